@@ -42,7 +42,7 @@ from .errors import InputError, UnstableSystemError
 from .integrate import lifted_cycles, rk4_cycles
 from .params import Case, as_dict
 from .results import VarianceResult
-from .statespace import onera_system
+from .statespace import onera_system, with_mass_resolvent
 from .stats import Accumulator, bin_samples
 from .turbulence.synthesis import STREAM_ALPHA_G, STREAM_U_ETA, realization_phases
 
@@ -256,11 +256,12 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
         df_u = gust.u_eta_band_hz / gust.u_eta_bins
         G_u = (gust.u_eta_rms_ratio * flow.u0) ** 2 / gust.u_eta_f_hi_hz
         amps_u = jnp.where(jnp.asarray(f_u) <= gust.u_eta_f_hi_hz, jnp.sqrt(2.0 * G_u * df_u), 0.0)
+        system_u = with_mass_resolvent(system)  # closed-form dof mass: no solve per RK4 stage
 
         def run(r):
             ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size, STREAM_ALPHA_G))(r)
             phu = jax.vmap(lambda i: realization_phases(key, i, f_u.size, STREAM_U_ETA))(r)
-            x, S1, S2, ln0 = _rk4_chunk(system, flow, amps, ph, amps_u, jnp.asarray(f_u), phu, k_idx=k_idx,
+            x, S1, S2, ln0 = _rk4_chunk(system_u, flow, amps, ph, amps_u, jnp.asarray(f_u), phu, k_idx=k_idx,
                                         N=N, ku_idx=ku_idx, Nu=Nu, P=P, n_cycles=n_cycles,
                                         c_settle=c_settle, dt=dt)
             ln1 = np.log(np.linalg.norm(np.asarray(x), axis=1) + 1e-300)

@@ -29,23 +29,34 @@ taken once from the aero functions (four evaluations; exact by that linearity), 
 every per-step quantity is a few scalar-weighted sums of constant matrices. The
 apparent mass lives only in the flap-acceleration columns: the dof mass is
 M - U^2 Ma with Ma of rank <= min(nf, NN), constant.
+
+``MassResolvent`` (made once, host side, by ``mass_resolvent``) inverts that dof
+mass for every U in closed form (Woodbury on the nf apparent-mass columns and a
+diagonalisation of an nf x nf matrix), so that the per-realization right-hand side
+of the u_eta != 0 Monte Carlo is a few GEMMs with no linear solve.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .aero.onera import onera_circulation_rate, onera_loads
 from .params import Case, Sizes, pytree_dataclass
 from .structure import gauss_legendre, modal_basis, structural_matrices, tip_vectors
 
-__all__ = ["StateLayout", "OneraSystem", "onera_system", "element_projections"]
+__all__ = ["StateLayout", "OneraSystem", "onera_system", "element_projections", "MassResolvent",
+           "mass_resolvent", "with_mass_resolvent", "MAX_EIGVEC_COND"]
 
 #: Gauss points per element for the projection of the element loads on the modes.
 ELEMENT_QUAD = 12
+#: Largest condition number of the eigenvector matrix X of C (see ``mass_resolvent``)
+#: for which the closed-form dof-mass inverse is used; its relative error is about
+#: cond(X) * 1e-16, far below RK4's truncation error at this bound.
+MAX_EIGVEC_COND = 1e8
 
 
 @dataclass(frozen=True)
@@ -140,7 +151,8 @@ class OneraSystem:
     J0..J3: load Jacobian coefficients (n_dof + NN, n + nf + 1) of the monomials
     1, U, U^2, U Udot (see the module docstring); M, C, K: structural matrices over
     [W, Phi] (kg m^2, N m s, N m); outputs: (4, n) rows giving [w_tip (m),
-    phi_tip (rad), wdot_tip (m/s), phidot_tip (rad/s)] from the state.
+    phi_tip (rad), wdot_tip (m/s), phidot_tip (rad/s)] from the state; resolvent:
+    None, or the ``MassResolvent`` that ``rhs`` then uses (``with_mass_resolvent``).
     """
 
     J0: jax.Array
@@ -152,6 +164,7 @@ class OneraSystem:
     K: jax.Array
     outputs: jax.Array
     layout: StateLayout = field(default=None, metadata=dict(static=True))
+    resolvent: MassResolvent | None = None
 
     # -- per-(U, Udot) pieces ------------------------------------------------------
     def jacobian(self, U, Udot):
@@ -186,11 +199,21 @@ class OneraSystem:
         return sol[:, :-1], sol[:, -1]
 
     def rhs(self, x, u, U, Udot):
-        """qdot for a batch of states: x (B, n), u, U, Udot (B,) -> (B, n).
+        """qdot for a batch of states: x (B, n), u (rad), U (m/s), Udot (m/s^2) (B,)
+        -> (B, n), the per-realization right-hand side (u_eta != 0).
 
-        The per-realization fast path (u_eta != 0): the load Jacobian applied as
-        four constant matmuls weighted by the monomials, and the dof mass
-        (M - U^2 Ma) solved per realization (n_dof x n_dof, batched LU)."""
+        With a ``resolvent`` (``with_mass_resolvent``): ``MassResolvent.rhs``, a
+        few GEMMs and no solve. Without one (none made, or its eigenvector matrix
+        was ill-conditioned and ``mass_resolvent`` fell back): ``rhs_solve``."""
+        if self.resolvent is not None:
+            return self.resolvent.rhs(x, u, U, Udot)
+        return self.rhs_solve(x, u, U, Udot)
+
+    def rhs_solve(self, x, u, U, Udot):
+        """``rhs`` by the reference path: the load Jacobian applied as four constant
+        matmuls weighted by the monomials, and the dof mass (M - U^2 Ma) solved per
+        realization (n_dof x n_dof, batched LU: slow, and a batched LAPACK call
+        inside a loop is what deadlocked XLA's 2-thread CPU pool)."""
         lay = self.layout
         n, nf, nt = lay.n, lay.n_flap, lay.n_torsion
         nd = nf + nt
@@ -242,3 +265,102 @@ def onera_system(case: Case) -> OneraSystem:
     out = out.at[0, lay.w].set(c_w[:nf]).at[1, lay.phi].set(c_p[nf:])
     out = out.at[2, lay.wdot].set(c_w[:nf]).at[3, lay.phidot].set(c_p[nf:])
     return OneraSystem(J0=f0, J1=J1, J2=J2, J3=J3, M=s.M, C=s.C, K=s.K, outputs=out, layout=lay)
+
+
+@pytree_dataclass
+class MassResolvent:
+    """The ONERA right-hand side with the dof mass inverted in closed form for every
+    stream speed (a pytree of constants; built host side by ``mass_resolvent``).
+
+    The apparent mass is only in the nf flap-acceleration columns:
+    Mdof(s) = M0 - s Ja2 S^T, s = U^2, M0 = M - [Ja0 0] (Ja0, Ja2: the (nd, nf)
+    acceleration blocks of J0, J2; S^T takes the flap rows). Woodbury gives
+
+        Mdof(s)^-1 = M0^-1 + s M0^-1 Ja2 (I - s C)^-1 S^T M0^-1,   C = S^T M0^-1 Ja2,
+
+    and with C = X diag(lam) X^-1 (nf x nf, constant),
+
+        Mdof(s)^-1 r = M0^-1 r + P diag(s / (1 - s lam)) Q r,
+        P = M0^-1 Ja2 X (nd, nf),  Q = X^-1 S^T M0^-1 (nf, nd).
+
+    The maps from [x, u] to M0^-1 r, Q r, the position rates and Gammadot, per
+    monomial 1, U, U^2, U Udot (the structural C, K folded into the constant one),
+    are one matrix W, so that qdot = z_base + (g(s) * z_small) @ Pout with
+    z = sum_k w_k ([x, u] @ W)_k: one GEMM, a weighted sum over the four monomials,
+    an elementwise scaling and one small GEMM per evaluation.
+
+    lam: (nf,) eigenvalues of C (1/(m/s)^2; complex if C has complex pairs, and then
+    W and Pout are complex and the result is the real part); W: (n + 1, 4 (n + nf));
+    Pout: (nf, n), P placed on the acceleration columns of the state.
+    """
+
+    lam: jax.Array
+    W: jax.Array
+    Pout: jax.Array
+    layout: StateLayout = field(default=None, metadata=dict(static=True))
+
+    def rhs(self, x, u, U, Udot):
+        """qdot for a batch: x (B, n), u (rad), U (m/s), Udot (m/s^2) (B,) -> (B, n);
+        equal to ``OneraSystem.rhs_solve`` to rounding (about cond(X) eps)."""
+        n, nf = self.layout.n, self.layout.n_flap
+        B = x.shape[0]
+        xu = jnp.concatenate([x, u[:, None]], axis=1)
+        Y = (xu @ self.W).reshape(B, 4, n + nf)
+        s = U * U
+        z = (Y[:, 0] + U[:, None] * Y[:, 1] + s[:, None] * Y[:, 2] + (U * Udot)[:, None] * Y[:, 3])
+        g = s[:, None] / (1.0 - s[:, None] * self.lam)
+        out = z[:, :n] + (g * z[:, n:]) @ self.Pout
+        return jnp.real(out) if jnp.iscomplexobj(out) else out
+
+
+def mass_resolvent(system: OneraSystem, max_cond: float = MAX_EIGVEC_COND) -> MassResolvent | None:
+    """The ``MassResolvent`` of ``system`` (concrete arrays: NumPy, host side, not
+    differentiable), or None when the eigenvector matrix X of C is ill-conditioned
+    (cond(X) > max_cond: C defective or nearly so), in which case the caller keeps
+    the per-realization solve (``OneraSystem.rhs_solve``), the fallback."""
+    lay = system.layout
+    n, nf, nt = lay.n, lay.n_flap, lay.n_torsion
+    nd = nf + nt
+    try:
+        J = [np.asarray(system.J0), np.asarray(system.J1), np.asarray(system.J2), np.asarray(system.J3)]
+        M, C, K = (np.asarray(v) for v in (system.M, system.C, system.K))
+    except jax.errors.TracerArrayConversionError as e:
+        raise ValueError("mass_resolvent needs a system with concrete arrays (build it outside jit)") from e
+    acc_cols = slice(n, n + nf)
+    if np.any(J[1][:nd, acc_cols]) or np.any(J[3][:nd, acc_cols]):
+        raise ValueError("mass_resolvent: the apparent mass must depend on U^2 only (J1, J3 "
+                         "acceleration blocks are not zero)")
+    M0 = M.copy()
+    M0[:, :nf] -= J[0][:nd, acc_cols]
+    Ja2 = J[2][:nd, acc_cols]
+    M0inv = np.linalg.inv(M0)
+    T = M0inv @ Ja2  # (nd, nf)
+    lam, X = np.linalg.eig(T[:nf])
+    if not np.all(np.isfinite(X)) or np.linalg.cond(X) > max_cond:
+        return None
+    P = T @ X
+    Q = np.linalg.solve(X, M0inv[:nf])
+    acc = np.r_[np.arange(lay.wdot.start, lay.wdot.stop), np.arange(lay.phidot.start, lay.phidot.stop)]
+    pos = np.r_[np.arange(lay.w.start, lay.w.stop), np.arange(lay.phi.start, lay.phi.stop)]
+    cols = np.r_[np.arange(n), n + nf]  # [x, u]: the acceleration columns are in the mass
+    blocks = []
+    for k in range(4):
+        R = J[k][:nd, cols].copy()  # r = loads - C qdot - K q, per monomial
+        base = np.zeros((n, n + 1))
+        if k == 0:
+            R[:, acc] -= C
+            R[:, pos] -= K
+            base[pos, acc] = 1.0  # W' = Wdot, Phi' = Phidot
+        base[acc] = M0inv @ R
+        base[lay.gamma] = J[k][nd:, cols]
+        blocks.append(np.concatenate([base.astype(P.dtype), Q @ R], axis=0))  # (n + nf, n + 1)
+    W = np.stack(blocks).transpose(2, 0, 1).reshape(n + 1, 4 * (n + nf))
+    Pout = np.zeros((nf, n), dtype=P.dtype)
+    Pout[:, acc] = P.T
+    return MassResolvent(lam=jnp.asarray(lam), W=jnp.asarray(W), Pout=jnp.asarray(Pout), layout=lay)
+
+
+def with_mass_resolvent(system: OneraSystem, max_cond: float = MAX_EIGVEC_COND) -> OneraSystem:
+    """``system`` with its ``MassResolvent`` attached, so that ``system.rhs`` does no
+    solve; unchanged (solve fallback) when ``mass_resolvent`` returns None."""
+    return replace(system, resolvent=mass_resolvent(system, max_cond))

@@ -1,0 +1,137 @@
+"""The closed-form dof-mass inverse of the ONERA system (``statespace.MassResolvent``):
+the fast right-hand side against the per-realization solve, the fallback, and the
+u_eta != 0 Monte Carlo unchanged by it."""
+
+from dataclasses import replace
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxblade import montecarlo
+from jaxblade.params import Case, Gust, Sizes
+from jaxblade.statespace import MAX_EIGVEC_COND, mass_resolvent, onera_system, with_mass_resolvent
+from jaxblade.structure import default_blade
+
+U0 = 23.0
+# U = 0 (no apparent mass) up to 5 u0
+SPEEDS = np.array([0.0, 1.0, 0.5 * U0, 0.9 * U0, U0, 1.1 * U0, 2 * U0, 3 * U0, 5 * U0])
+
+
+def _compare(system, fast, rtol=1e-12, seed=0):
+    """Largest difference of fast.rhs from system.rhs_solve over SPEEDS, relative to
+    each row's largest component; asserted below rtol and returned."""
+    n = system.layout.n
+    B = SPEEDS.size
+    kx, ku, kd = jax.random.split(jax.random.PRNGKey(seed), 3)
+    x = jax.random.normal(kx, (B, n))
+    u = 0.1 * jax.random.normal(ku, (B,))
+    Ud = 300.0 * jax.random.normal(kd, (B,))
+    U = jnp.asarray(SPEEDS)
+    ref = np.asarray(system.rhs_solve(x, u, U, Ud))
+    got = np.asarray(fast.rhs(x, u, U, Ud))
+    rel = np.max(np.abs(got - ref) / np.max(np.abs(ref), axis=1, keepdims=True))
+    assert rel < rtol, rel
+    return rel
+
+
+@pytest.fixture(scope="module")
+def system():
+    return onera_system(Case(blade=default_blade()))
+
+
+@pytest.mark.parametrize("sizes", [Sizes(), Sizes(n_flap=5, n_torsion=5, n_elements=10)],
+                         ids=["3+2,NN=4", "5+5,NN=10"])
+def test_fast_rhs_equals_solve(sizes):
+    s = onera_system(Case(blade=default_blade(), sizes=sizes))
+    fast = with_mass_resolvent(s)
+    assert fast.resolvent is not None and not jnp.iscomplexobj(fast.resolvent.lam)
+    _compare(s, fast)
+
+
+def test_apparent_mass_eigenvalues_make_no_singular_speed(system):
+    """The apparent mass adds mass: the eigenvalues of C are negative, so
+    1 - U^2 lam never vanishes (Mdof(U) is regular at every speed)."""
+    lam = np.asarray(mass_resolvent(system).lam)
+    assert np.all(lam < 0)
+
+
+def _with_acceleration_block(system, M, T):
+    """``system`` with mass M and the U^2 flap-acceleration block set so that
+    M^-1 Ja2 = T (nd, nf): C is T's first nf rows."""
+    lay = system.layout
+    n, nf, nd = lay.n, lay.n_flap, lay.n_flap + lay.n_torsion
+    J2 = system.J2.at[:nd, n: n + nf].set(jnp.asarray(M @ T))
+    return replace(system, M=jnp.asarray(M), J2=J2)
+
+
+def _exact_mass(system):
+    """A diagonal mass of powers of two near the system's own (inverted exactly)."""
+    d = np.diag(np.asarray(system.M))
+    return np.diag(2.0 ** np.round(np.log2(d)))
+
+
+def test_complex_eigenvalues_are_handled(system):
+    """C with a complex pair: the resolvent is complex and its rhs (the real part)
+    still equals the solve."""
+    M = _exact_mass(system)
+    nf = system.layout.n_flap
+    T = np.linalg.solve(M, np.asarray(system.J2)[: M.shape[0], system.layout.n: system.layout.n + nf])
+    T[:2, :2] = [[-5e-5, 2e-5], [-2e-5, -5e-5]]
+    s = _with_acceleration_block(system, M, T)
+    res = mass_resolvent(s)
+    assert res is not None and jnp.iscomplexobj(res.lam)
+    assert np.max(np.abs(np.asarray(res.lam).imag)) > 1e-5
+    _compare(s, replace(s, resolvent=res))
+
+
+def test_defective_C_falls_back_to_the_solve(system):
+    """C with a Jordan block (exactly: M is inverted exactly): its eigenvector matrix
+    is singular to working precision, so no resolvent is made and rhs solves."""
+    M = _exact_mass(system)
+    lay = system.layout
+    nf, nd = lay.n_flap, lay.n_flap + lay.n_torsion
+    T = np.zeros((nd, nf))
+    T[:nf, :nf] = np.diag([-4e-5, -4e-5, -6e-5])
+    T[0, 1] = 1e-5
+    T[nf:] = 1e-6
+    s = _with_acceleration_block(system, M, T)
+    assert mass_resolvent(s) is None
+    fb = with_mass_resolvent(s)
+    assert fb.resolvent is None
+    x = jnp.ones((3, lay.n))
+    args = (x, jnp.zeros(3), jnp.array([10.0, 23.0, 40.0]), jnp.zeros(3))
+    np.testing.assert_array_equal(fb.rhs(*args), s.rhs_solve(*args))
+
+
+def test_fallback_switch(system):
+    """The switch itself: cond(X) >= 1 always, so max_cond = 1 refuses any C, and the
+    default bound accepts the blade's (cond(X) about 1.2)."""
+    assert MAX_EIGVEC_COND == 1e8
+    assert mass_resolvent(system, max_cond=1.0) is None
+    assert with_mass_resolvent(system, max_cond=1.0).resolvent is None
+    assert mass_resolvent(system) is not None
+
+
+def test_needs_concrete_arrays(system):
+    with pytest.raises(ValueError, match="concrete"):
+        jax.jit(lambda s: mass_resolvent(s).W)(system)
+
+
+def test_u_eta_monte_carlo_unchanged():
+    """The u_eta != 0 variance with the closed-form mass equals the per-stage solve's
+    (same seed and realizations) to rounding."""
+    case = Case(blade=default_blade(), gust=Gust(u_eta_rms_ratio=0.04))
+    kw = dict(realizations=2, chunk=2, seed=5, duration=0.5, settle_time=0.25)
+    fast = montecarlo.onera_mc_variance(case, **kw)
+    mp = pytest.MonkeyPatch()
+    try:
+        mp.setattr(montecarlo, "with_mass_resolvent", lambda s, *a, **k: s)
+        slow = montecarlo.onera_mc_variance(case, **kw)
+    finally:
+        mp.undo()
+    for f in ("var_w", "var_phi", "var_wdot", "var_phidot", "mean_w", "mean_phi"):
+        a, b = getattr(fast, f), getattr(slow, f)
+        assert np.all(np.isfinite(a)) and np.max(np.abs(a)) > 0
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * np.max(np.abs(b)), err_msg=f)
