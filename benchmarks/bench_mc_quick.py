@@ -3,9 +3,11 @@
 The paper's case (15 s at dt = 1/800 s, 14-state ONERA system, u_eta = 0) with the
 exact periodic discretization lifted into K-step blocks, timed after compilation
 (median of a few calls, ``block_until_ready``); compile time on its own. Also the
-u_eta != 0 RK4 path at one batch size. Usage:
+u_eta != 0 RK4 path at one batch size, as the solver runs it (closed-form dof mass,
+``statespace.MassResolvent``), and with ``--rk4-solve`` the per-stage solve beside it.
+Usage:
 
-    python benchmarks/bench_mc_quick.py [--batches 1 64 1024] [--K 10] [--json FILE]
+    python benchmarks/bench_mc_quick.py [--batches 1 64 1024] [--K 10] [--rk4-solve] [--json FILE]
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import jaxblade  # noqa: F401  (float64)
 from jaxblade import montecarlo as mc
 from jaxblade.discretize import discretize_periodic, lifted_blocks, steps_per_cycle
 from jaxblade.params import Case, Gust
-from jaxblade.statespace import onera_system
+from jaxblade.statespace import onera_system, with_mass_resolvent
 from jaxblade.structure import default_blade
 from jaxblade.turbulence.synthesis import realization_phases
 
@@ -47,6 +49,8 @@ def main(argv=None):
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--lanes", type=int, default=mc.LANES, help="sub-batch width")
     ap.add_argument("--rk4-batch", type=int, default=64, help="batch for the u_eta RK4 figure (0: skip)")
+    ap.add_argument("--rk4-solve", action="store_true",
+                    help="also time the u_eta RK4 path with the per-stage dof-mass solve (the fallback)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
 
@@ -89,13 +93,17 @@ def main(argv=None):
         r = jnp.arange(B, dtype=jnp.uint32)
         ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size))(r)
         phu = jax.vmap(lambda i: realization_phases(key, i, f_u.size, 1))(r)
-        call = lambda: mc._rk4_chunk(system, c2.flow, amps, ph, amps_u, jnp.asarray(f_u), phu,  # noqa: E731
-                                     k_idx=k2, N=N2, ku_idx=ku, Nu=Nu, P=P, n_cycles=n_cycles,
-                                     c_settle=28, dt=dt)
-        t = _time(call, 1)
-        ns = t / (B * steps) * 1e9
-        rows.append(dict(method="rk4-u_eta", batch=B, seconds=t, ns_per_realization_step=ns))
-        print(f"rk4 u_eta         B={B:6d}: {t:8.4f} s  {ns:8.2f} ns/realization-step", flush=True)
+        variants = [("rk4-u_eta", with_mass_resolvent(system))]
+        if a.rk4_solve:
+            variants.append(("rk4-u_eta-solve", system))
+        for name, sysv in variants:
+            call = lambda: mc._rk4_chunk(sysv, c2.flow, amps, ph, amps_u, jnp.asarray(f_u), phu,  # noqa: E731
+                                         k_idx=k2, N=N2, ku_idx=ku, Nu=Nu, P=P, n_cycles=n_cycles,
+                                         c_settle=28, dt=dt)
+            t = _time(call, a.reps)
+            ns = t / (B * steps) * 1e9
+            rows.append(dict(method=name, batch=B, seconds=t, ns_per_realization_step=ns))
+            print(f"{name:17s} B={B:6d}: {t:8.4f} s  {ns:8.2f} ns/realization-step", flush=True)
     out = dict(machine=dict(platform=platform.platform(), processor=platform.processor(),
                             devices=[str(d) for d in jax.devices()], jax=jax.__version__),
                steps=steps, rows=rows)
