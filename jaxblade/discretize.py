@@ -121,10 +121,13 @@ def monodromy(pm: PeriodicMap):
     return Mc
 
 
+_monodromy_j = jax.jit(monodromy)
+
+
 def floquet(pm: PeriodicMap):
     """(multipliers sorted by decreasing modulus (complex, NumPy), spectral radius,
     slowest growth rate ln|rho|/T (1/s; negative when stable)). Host side."""
-    Mc = np.asarray(monodromy(pm))
+    Mc = np.asarray(_monodromy_j(pm))
     mult = np.linalg.eigvals(Mc)
     mult = mult[np.argsort(-np.abs(mult))]
     T = pm.Phi.shape[0] * float(pm.dt)

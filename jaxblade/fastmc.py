@@ -44,6 +44,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .errors import InputError
+from .integrate import lifted_cycles
 from .params import Case, pytree_dataclass, _static
 from .turbulence.synthesis import STREAM_ALPHA_G, realization_phases
 
@@ -171,34 +172,12 @@ def chunk_sums(plan: LiftedPlan, key, r, weight=None):
     per-realization cycle means m1 = s1_r/Nc, m2 = s2_r/Nc, and count (= C).
     Pure; jit/vmap/grad-able.
     """
-    K, P, n, p = plan.K, plan.P, plan.n, plan.period
-    nb = P // K
+    P = plan.P
     C = r.shape[0]
     u = _table(plan, key, r)
-    G = plan.G
     nc = plan.n_cycles - plan.skip
-
-    def block(carry, jb):
-        x, a1, a2, on = carry
-        b, j0 = jb
-        ub = jax.lax.dynamic_slice_in_dim(u, j0, K + 1, axis=0)  # (K + 1, C)
-        z = G[b] @ jnp.concatenate([x, ub], axis=0)  # (4K + n, C)
-        y = z[: 4 * K] * on
-        # per-realization sums updated in place, block by block: the working set
-        # stays small (a chunk's (P, 4, C) sums), no per-cycle output is stacked
-        return (z[4 * K:], a1.at[b].add(y), a2.at[b].add(y * y), on), None
-
-    def cycle(carry, c):
-        j0 = jnp.mod(c * P + jnp.arange(nb) * K, p)
-        carry, _ = jax.lax.scan(block, carry, (jnp.arange(nb), j0))
-        return carry, None
-
-    x0 = jnp.zeros((n, C), u.dtype)
-    z = jnp.zeros((nb, 4 * K, C), u.dtype)
-    # the transient cycles run with the statistics switched off (on = 0)
-    carry, _ = jax.lax.scan(cycle, (x0, z, z, jnp.zeros((), u.dtype)), jnp.arange(plan.skip))
-    carry = (carry[0], z, z, jnp.ones((), u.dtype))
-    (x, s1, s2, _), _ = jax.lax.scan(cycle, carry, jnp.arange(plan.skip, plan.n_cycles))
+    x0 = jnp.zeros((plan.n, C), u.dtype)
+    _, s1, s2 = lifted_cycles(plan.G, u, x0, plan.n_cycles, plan.skip, 4)
     s1, s2 = s1.reshape(P, 4, C), s2.reshape(P, 4, C)
     m1, m2 = s1 / nc, s2 / nc
     w = jnp.ones(C, u.dtype) if weight is None else jnp.asarray(weight, u.dtype)

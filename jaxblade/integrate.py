@@ -24,7 +24,7 @@ import jax.numpy as jnp
 
 from .statespace import OneraSystem
 
-__all__ = ["rk4_step", "integrate_rk4", "lifted_cycles", "rk4_cycles", "RK4_ORDER"]
+__all__ = ["rk4_step", "integrate_rk4", "lifted_cycles", "periodic_table", "rk4_cycles", "RK4_ORDER"]
 
 RK4_ORDER = 4
 
@@ -56,36 +56,51 @@ def integrate_rk4(system: OneraSystem, stream, inp, x0, dt, n_steps: int):
     return jnp.concatenate([x0[None], xs], axis=0)
 
 
-def lifted_cycles(G, u_cycle, x0, n_cycles: int, c_settle: int, n_out: int):
+def lifted_cycles(G, tab, x0, n_cycles: int, c_settle, n_out: int):
     """Scan the block-lifted periodic maps over ``n_cycles`` cycles.
 
-    G: (nb, n_out K + n, n + K + 1) from ``discretize.lifted_blocks``;
-    u_cycle(c) -> (P + 1, B): theta0 + alpha_G (rad) at the cycle's samples
-    cP .. cP + P; x0: (n, B). Returns (x_end (n, B), S1, S2) with S1, S2 of shape
-    (P n_out, B): per realization, the sums over cycles c >= c_settle of y_k and
-    y_k^2, row index k n_out + output.
+    G: (nb, n_out K + n, n + K + 1) from ``discretize.lifted_blocks``; tab:
+    (Np + K + 1, B) input samples theta0 + alpha_G (rad) at t_j = j dt, periodic in
+    Np samples (rows Np.. repeat rows 0..); x0: (n, B); n_cycles (static): cycles
+    run; c_settle (may be traced): the first cycle counted. Returns (x_end (n, B),
+    S1, S2) with S1, S2 of shape (P n_out, B): per realization, the sums over cycles
+    c >= c_settle of y_k and y_k^2, row index k n_out + output.
+
+    One scan step per block: a single (n_out K + n, n + K + 1) @ (n + K + 1, B)
+    GEMM, and the block's rows of the sums updated in place, so the loop body and
+    its working set stay small whatever P (measured: 2x faster than an unrolled
+    cycle body).
     """
     nb, rows, cols = G.shape
     n = x0.shape[0]
     K = cols - n - 1
     P = nb * K
     B = x0.shape[1]
+    Np = tab.shape[0] - K - 1
+
+    def block(carry, jb):
+        x, s1, s2, on = carry
+        b, j0 = jb
+        ub = jax.lax.dynamic_slice_in_dim(tab, j0, K + 1, axis=0)  # (K + 1, B)
+        z = G[b] @ jnp.concatenate([x, ub], axis=0)
+        y = z[: n_out * K] * on
+        return (z[n_out * K:], s1.at[b].add(y), s2.at[b].add(y * y), on), None
 
     def cycle(carry, c):
-        x, S1, S2 = carry
-        u = u_cycle(c)
-        ys = []
-        for b in range(nb):  # unrolled: static block index, one matmul each
-            z = G[b] @ jnp.concatenate([x, u[b * K: b * K + K + 1]], axis=0)
-            ys.append(z[: n_out * K])
-            x = z[n_out * K:]
-        y = jnp.concatenate(ys, axis=0)
-        w = (c >= c_settle).astype(y.dtype)
-        return (x, S1 + w * y, S2 + w * (y * y)), None
+        j0 = jnp.mod(c * P + jnp.arange(nb) * K, Np)
+        on = (c >= c_settle).astype(x0.dtype)
+        (x, s1, s2, _), _ = jax.lax.scan(block, carry[:3] + (on,), (jnp.arange(nb), j0))
+        return (x, s1, s2), None
 
-    z = jnp.zeros((P * n_out, B))
+    z = jnp.zeros((nb, n_out * K, B), x0.dtype)
     (x, S1, S2), _ = jax.lax.scan(cycle, (x0, z, z), jnp.arange(n_cycles))
-    return x, S1, S2
+    return x, S1.reshape(P * n_out, B), S2.reshape(P * n_out, B)
+
+
+def periodic_table(u, rows: int):
+    """Rows 0..rows-1 of the periodic extension of u (Np, B) along axis 0."""
+    reps = -(-rows // u.shape[0])
+    return jnp.concatenate([u] * reps, axis=0)[:rows]
 
 
 def rk4_cycles(system: OneraSystem, stream_half, inp_half, x0, dt, P: int, n_cycles: int, c_settle: int):

@@ -27,6 +27,7 @@ up to whole cycles.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -39,9 +40,10 @@ import numpy as np
 
 from .discretize import check_stable, discretize_periodic, lifted_blocks, steps_per_cycle
 from .errors import InputError, UnstableSystemError
-from .integrate import lifted_cycles, rk4_cycles
+from .integrate import lifted_cycles, periodic_table, rk4_cycles
 from .params import Case, as_dict
 from .results import VarianceResult
+from .sharding import gather, sharded_chunk_sums
 from .statespace import onera_system, with_mass_resolvent
 from .stats import Accumulator, bin_samples
 from .turbulence.synthesis import STREAM_ALPHA_G, STREAM_U_ETA, realization_phases
@@ -52,13 +54,16 @@ __all__ = ["onera_mc_variance", "variance_from_cli", "settle_cycles", "SETTLE_TO
 #: of the statistics.
 SETTLE_TOL = 1e-3
 DEFAULT_CHUNK = 1024
-#: Realizations per sub-batch inside a chunk (the kernel's fixed width; chunks are
-#: padded to a multiple of it).
-LANES = 64
+#: Realizations per lane batch, the lifted kernel's fixed width (u_eta = 0): chunks
+#: are padded to a multiple of it, so every realization is computed by the same
+#: program on the same shapes (bit-identical results whatever the chunk or the
+#: devices). 128-256 measured fastest on 2 cores (the batch's states and sums stay
+#: in cache); 128 wastes less on small runs.
+LANES = 128
 #: Growth of the state norm (a factor) between the first statistics cycle and the
 #: end that counts as divergence in a u_eta != 0 run.
 GROWTH_FACTOR = 1e4
-_VERSION = 1
+_VERSION = 2  # 2: lifted sums grouped by lane batch (checkpoints of 1 are refused)
 
 
 _system_j = jax.jit(onera_system)
@@ -103,30 +108,46 @@ def _fft_table(k_idx, N: int, amps, phases, deriv: bool = False, f_hz=None):
     return jnp.fft.irfft(X, n=N, axis=-1)
 
 
-@partial(jax.jit, static_argnames=("k_idx", "N", "P", "n_cycles", "c_settle", "n_out", "lanes"))
-def _lifted_chunk(G, amps, phases, theta0, *, k_idx, N, P, n_cycles, c_settle, n_out, lanes=None):
-    """The lifted kernel over a chunk of realizations, run as a sequence (lax.map) of
-    sub-batches of ``lanes`` realizations: each sub-batch's carry (per-sample sums,
-    2 P n_out lanes doubles) and input table stay in cache, and every realization is
-    computed with the same shapes whatever the chunk size (bit-identical results)."""
-    Btot = phases.shape[0]
-    lanes = lanes or Btot
-    nx = G.shape[2] - (P // G.shape[0]) - 1
+@functools.lru_cache(maxsize=32)
+def _lane_kernel(k_idx, N: int, K: int, n: int, n_cycles: int, n_out: int):
+    """The lifted kernel of one lane batch (LANES realizations), as the function
+    fn(args, r, w) that ``sharding.sharded_chunk_sums`` maps over the lane batches
+    of a chunk on every device: args = (G, amps, theta0, key, c_settle); r (LANES,)
+    realization indices; w (LANES,) 1 for a realization, 0 for padding. Returns the
+    lane batch's sums over its realizations of the cycle sums S1 = sum_c y, S2 = sum_c
+    y^2 and of S1^2, S2^2, S2 S1, each (P n_out,) (keys m, z, mm, zz, zm: divided by
+    the cycle count on the host, they are the sums of ``stats.Accumulator``). Cached on the static sizes so that the
+    compiled program is reused."""
 
-    def one(ph):
-        B = ph.shape[0]
-        tab = _fft_table(k_idx, N, amps, ph).T + theta0  # (N, B)
-        reps = (P + 1 + N - 1) // N + 1
-        tab = jnp.concatenate([tab] * reps, axis=0)[: N + P + 1]
+    def fn(args, r, w):
+        G, amps, theta0, key, c_settle = args
+        ph = jax.vmap(lambda i: realization_phases(key, i, amps.shape[0], STREAM_ALPHA_G))(r)
+        tab = periodic_table(_fft_table(k_idx, N, amps, ph).T + theta0, N + K + 1)  # (N + K + 1, LANES)
+        _, S1, S2 = lifted_cycles(G, tab, jnp.zeros((n, r.shape[0]), tab.dtype), n_cycles, c_settle, n_out)
+        # sums of the per-realization cycle sums and their products; the division by
+        # the cycle count is left to the host (XLA was seen to turn x / n into
+        # x * (1/n) in one compile and not in another: different bits per device count)
+        return dict(m=S1 @ w, z=S2 @ w, mm=(S1 * S1) @ w, zz=(S2 * S2) @ w, zm=(S2 * S1) @ w)
 
-        def u_cycle(c):
-            return jax.lax.dynamic_slice(tab, ((c * P) % N, 0), (P + 1, B))
+    return fn
 
-        return lifted_cycles(G, u_cycle, jnp.zeros((nx, B)), n_cycles, c_settle, n_out)
 
-    x, S1, S2 = jax.lax.map(one, phases.reshape(Btot // lanes, lanes, -1))
-    cat = lambda a: jnp.transpose(a, (1, 0, 2)).reshape(a.shape[1], Btot)  # noqa: E731
-    return cat(x), cat(S1), cat(S2)
+def _lifted_sums(G, amps, theta0, key, c_settle, start: int, count: int, *, k_idx, N, n, n_cycles, n_out,
+                 devices):
+    """The sums of ``stats.Accumulator`` over realizations start..start+count-1
+    (start a multiple of LANES), one dict per lane batch in realization order, with
+    the lane batches spread over ``devices``. Every lane batch runs the same program
+    on the same shapes, so the sums are the same bit for bit whatever the chunk, the
+    devices or a resume."""
+    K = G.shape[2] - n - 1
+    fn = _lane_kernel(k_idx, N, K, n, n_cycles, n_out)
+    args = (G, amps, jnp.asarray(theta0, jnp.float64), key, jnp.asarray(c_settle, jnp.int32))
+    out = jax.tree_util.tree_map(np.asarray, gather(sharded_chunk_sums(fn, args, count, LANES, devices=devices,
+                                                                         start=start)))
+    n_stat = n_cycles - c_settle
+    scale = dict(m=n_stat, z=n_stat, mm=n_stat**2, zz=n_stat**2, zm=n_stat**2)
+    n_lane = out["m"].shape[0]
+    return [({f: a[q] / scale[f] for f, a in out.items()}, min(LANES, count - q * LANES)) for q in range(n_lane)]
 
 
 @partial(jax.jit, static_argnames=("k_idx", "N", "ku_idx", "Nu", "P", "n_cycles", "c_settle", "dt"))
@@ -183,7 +204,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
                       duration: float = 15.0, azimuth_bins: int | None = None, chunk: int | None = None,
                       single_record: bool = False, settle_time: float | None = None,
                       checkpoint: str | None = None, resume: bool = False, progress=None,
-                      stop_after_chunks: int | None = None) -> VarianceResult:
+                      stop_after_chunks: int | None = None, devices=None) -> VarianceResult:
     """Monte Carlo (or single-record) cyclostationary variance of the tip outputs.
 
     case: the Case (blade, flow, onera, gust, sizes); realizations: ensemble size
@@ -196,7 +217,10 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     slowest Floquet rate); checkpoint/resume: a file written atomically after every
     chunk and a continuation from it (identical final result); progress(done, total)
     is called after each chunk; stop_after_chunks: stop early, leaving the
-    checkpoint (for tests of resume).
+    checkpoint (for tests of resume); devices: where the lane batches of a chunk run
+    (u_eta = 0): None for every local device (``jax.local_devices()``; on a CPU,
+    ``JAX_NUM_CPU_DEVICES=2`` makes one device per core), "first", or a list of
+    devices — the result is the same bit for bit.
 
     Returns a VarianceResult: variances in m^2 / rad^2 (and the rates'), their
     standard errors across realizations, the periodic mean, per azimuth bin.
@@ -206,6 +230,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     _check_int("seed", seed, 0, 2**32 - 1)
     if chunk is not None:
         _check_int("chunk", chunk, 1, 1_000_000)
+    devs = _resolve_devices(devices)
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise InputError("duration", duration, "a record length > 0 (s)")
     from .validate import case_time_grid
@@ -272,14 +297,16 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
         K = _block_length(P)
         G = _lift_j(pm, system.outputs, K)
 
-        def run(r):
-            ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size, STREAM_ALPHA_G))(r)
-            x, S1, S2 = _lifted_chunk(G, amps, ph, flow.theta0, k_idx=k_idx, N=N, P=P, n_cycles=n_cycles,
-                                      c_settle=c_settle, n_out=n_out, lanes=lanes)
-            if not np.all(np.isfinite(np.asarray(S2))):
+        B = -(-min(chunk or DEFAULT_CHUNK, realizations) // LANES) * LANES
+
+        def run_sums(start, count):
+            parts = _lifted_sums(G, amps, flow.theta0, key, c_settle, start, count, k_idx=k_idx, N=N,
+                                 n=system.layout.n, n_cycles=n_cycles, n_out=n_out, devices=devs)
+            if not all(np.all(np.isfinite(a)) for p, _ in parts for a in p.values()):
                 raise UnstableSystemError("onera-mc: the time-domain run produced non-finite states",
                                           multiplier=complex(mult[0]), growth_rate=rate)
-            return S1, S2
+            shp = (P, n_out)
+            return [({f: a.reshape(shp) for f, a in p.items()}, c) for p, c in parts]
         method = "onera-mc"
 
     fp = _fingerprint(case, realizations=realizations, seed=seed, dt=dt, duration=duration,
@@ -292,12 +319,15 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     done_chunks = 0
     while acc.count < realizations:
         start = acc.count
-        r = jnp.arange(start, start + B, dtype=jnp.uint32)  # padded to B: one compile
-        S1, S2 = run(r)
         valid = min(B, realizations - start)
-        m = (np.asarray(S1).T / n_stat).reshape(B, P, n_out)[:valid]
-        z = (np.asarray(S2).T / n_stat).reshape(B, P, n_out)[:valid]
-        acc.add(m, z)
+        if u_eta:
+            S1, S2 = run(jnp.arange(start, start + B, dtype=jnp.uint32))  # padded to B: one compile
+            m = (np.asarray(S1).T / n_stat).reshape(B, P, n_out)[:valid]
+            z = (np.asarray(S2).T / n_stat).reshape(B, P, n_out)[:valid]
+            acc.add(m, z)
+        else:
+            for sums, count in run_sums(start, valid):  # lane batches, in realization order
+                acc.add_sums(sums, count)
         if checkpoint is not None:
             _save_checkpoint(checkpoint, acc, fp)
         if progress is not None:
@@ -324,6 +354,16 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     return VarianceResult(method=method, psi_over_pi=psi, var_w=g(0), var_phi=g(1),
                           stderr_var_w=sv(0), stderr_var_phi=sv(1), var_wdot=g(2), var_phidot=g(3),
                           mean_w=mean[:, 0], mean_phi=mean[:, 1], info=info)
+
+
+def _resolve_devices(devices):
+    if devices is None:
+        return jax.local_devices()
+    if isinstance(devices, str) and devices == "first":
+        return jax.local_devices()[:1]
+    if isinstance(devices, (list, tuple)) and devices and all(isinstance(d, jax.Device) for d in devices):
+        return list(devices)
+    raise InputError("devices", devices, "None (every local device), 'first' or a non-empty list of jax devices")
 
 
 def _check_growth(S2, dln, dt_span):

@@ -67,19 +67,20 @@ def realization_mesh(devices=None) -> Mesh:
     return Mesh(np.array(devs), (AXIS,))
 
 
-def chunk_layout(n_realizations: int, chunk: int, n_devices: int):
+def chunk_layout(n_realizations: int, chunk: int, n_devices: int, start: int = 0):
     """(indices (Q, C) uint32, weights (Q, C) float64, n_chunks): the realization
-    indices r = q C + c of Q chunks, Q = n_chunks padded up to a multiple of
-    n_devices; weight 1 for r < n_realizations, else 0. Host side (NumPy)."""
-    for name, v, lo in (("n_realizations", n_realizations, 1), ("chunk", chunk, 1), ("n_devices", n_devices, 1)):
+    indices r = start + q C + c of Q chunks, Q = n_chunks padded up to a multiple of
+    n_devices; weight 1 for r < start + n_realizations, else 0. Host side (NumPy)."""
+    for name, v, lo in (("n_realizations", n_realizations, 1), ("chunk", chunk, 1), ("n_devices", n_devices, 1),
+                        ("start", start, 0)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise InputError(name, v, f"an integer >= {lo}")
-    if n_realizations >= 2**32:
-        raise InputError("n_realizations", n_realizations, "fewer than 2^32 realizations")
     n_chunks = -(-n_realizations // chunk)
     Q = -(-n_chunks // n_devices) * n_devices
-    idx = np.arange(Q * chunk, dtype=np.uint32).reshape(Q, chunk)
-    w = (idx < n_realizations).astype(np.float64)
+    if start + Q * chunk > 2**32:
+        raise InputError("n_realizations", n_realizations, f"realization indices below 2^32 (from {start})")
+    idx = (start + np.arange(Q * chunk, dtype=np.uint64)).astype(np.uint32).reshape(Q, chunk)
+    w = (idx.astype(np.uint64) < start + n_realizations).astype(np.float64)
     return idx, w, n_chunks
 
 
@@ -100,8 +101,8 @@ def _place(a: np.ndarray, sharding: NamedSharding):
     return jax.make_array_from_callback(a.shape, sharding, lambda i: a[i])
 
 
-def sharded_chunk_sums(fn, args, n_realizations: int, chunk: int, *, devices=None):
-    """Per-chunk results of ``fn`` over realizations 0..n_realizations-1, spread over
+def sharded_chunk_sums(fn, args, n_realizations: int, chunk: int, *, devices=None, start: int = 0):
+    """Per-chunk results of ``fn`` over realizations start..start+n_realizations-1, spread over
     the devices of :func:`realization_mesh` (devices).
 
     fn(args, r, w) -> pytree of arrays: r (chunk,) uint32 realization indices,
@@ -113,7 +114,7 @@ def sharded_chunk_sums(fn, args, n_realizations: int, chunk: int, *, devices=Non
     :func:`gather`.
     """
     mesh = realization_mesh(devices)
-    idx, w, n_chunks = chunk_layout(n_realizations, chunk, mesh.size)
+    idx, w, n_chunks = chunk_layout(n_realizations, chunk, mesh.size, start)
     sh = NamedSharding(mesh, PartitionSpec(AXIS))
     rep = NamedSharding(mesh, PartitionSpec())
     args = jax.device_put(args, rep)

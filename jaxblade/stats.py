@@ -15,6 +15,9 @@ Determinism: ``Accumulator.add`` sums per-realization values strictly in
 realization order (a running sequential sum, ``np.cumsum`` along the realizations,
 which NumPy does not reorder), so the totals do not depend on how realizations
 were grouped into chunks, nor on a checkpoint/resume in between.
+``Accumulator.add_sums`` adds partial sums over fixed groups of realizations (the
+Monte Carlo kernel's lane batches: realizations q L .. q L + L - 1, summed on the
+device by one program whatever the chunk), in group order: the same argument.
 """
 
 from __future__ import annotations
@@ -44,6 +47,13 @@ class Accumulator:
             stacked = np.concatenate([self.sums[f][None], vals[f]], axis=0)
             self.sums[f] = np.cumsum(stacked, axis=0)[-1]
         self.count += m.shape[0]
+
+    def add_sums(self, sums: dict, count: int):
+        """Add the sums (keys ``m, z, mm, zz, zm``, each of ``shape``) over ``count``
+        realizations that come next in realization order."""
+        for f in _FIELDS:
+            self.sums[f] = self.sums[f] + np.asarray(sums[f], dtype=np.float64)
+        self.count += int(count)
 
     def state(self) -> dict:
         """Arrays for a checkpoint."""

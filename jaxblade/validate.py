@@ -252,9 +252,10 @@ def highest_frequency_hz(case):
     evaluated eagerly on concrete parameters (a few small kernels, no solver compiled).
     InputError if the blade buckles under its own weight (an imaginary frequency).
     """
+    from ._jit import jitted
     from .structure import natural_frequencies
 
-    f, _ = natural_frequencies(case.blade, case.sizes)
+    f, _ = jitted(natural_frequencies)(case.blade, case.sizes)  # eager, it would compile its loops per call
     f = np.asarray(f)
     if not np.all(np.isfinite(f)):
         raise InputError("blade", "buckled under gravity (imaginary natural frequency)",

@@ -63,41 +63,46 @@ def test_steady_stream_gives_the_same_variance_at_every_azimuth(case):
         assert np.all(se > 0) and np.all(se < 0.1 * v)
 
 
+# 300 realizations: three lane batches of the lifted kernel (LANES = 128), the last
+# one padded, so that chunks of 1 (-> 128), 128, 200 (-> 256) and one chunk differ
+R_BASE = 300
+
+
 @pytest.fixture(scope="module")
 def base(case):
-    return onera_mc_variance(case, realizations=7, chunk=7, seed=5, **SHORT)
+    return onera_mc_variance(case, realizations=R_BASE, seed=5, **SHORT)
 
 
 def test_variance_scales_with_the_psd_level(case, base):
     c = replace(case, gust=replace(case.gust, alpha_psd=4.0 * case.gust.alpha_psd))
-    r = onera_mc_variance(c, realizations=7, chunk=7, seed=5, **SHORT)
+    r = onera_mc_variance(c, realizations=R_BASE, seed=5, **SHORT)
     np.testing.assert_allclose(r.var_w, 4.0 * base.var_w, rtol=1e-11)
     np.testing.assert_allclose(r.var_phi, 4.0 * base.var_phi, rtol=1e-11)
     np.testing.assert_allclose(r.stderr_var_w, 4.0 * base.stderr_var_w, rtol=1e-9)
 
 
-@pytest.mark.parametrize("chunk", [3, 5])
+@pytest.mark.parametrize("chunk", [1, 128, 200])
 def test_identical_whatever_the_chunk_size(case, base, chunk):
-    r = onera_mc_variance(case, realizations=7, chunk=chunk, seed=5, **SHORT)
+    r = onera_mc_variance(case, realizations=R_BASE, chunk=chunk, seed=5, **SHORT)
     for f in ("var_w", "var_phi", "var_wdot", "var_phidot", "stderr_var_w", "stderr_var_phi", "mean_w"):
         assert np.array_equal(getattr(r, f), getattr(base, f)), f
 
 
 def test_resume_gives_the_uninterrupted_result(case, base, tmp_path):
     ck = str(tmp_path / "run.ckpt")
-    assert onera_mc_variance(case, realizations=7, chunk=3, seed=5, checkpoint=ck, stop_after_chunks=1,
+    assert onera_mc_variance(case, realizations=R_BASE, chunk=128, seed=5, checkpoint=ck, stop_after_chunks=1,
                              **SHORT) is None
-    r = onera_mc_variance(case, realizations=7, chunk=5, seed=5, checkpoint=ck, resume=True, **SHORT)
+    r = onera_mc_variance(case, realizations=R_BASE, chunk=256, seed=5, checkpoint=ck, resume=True, **SHORT)
     for f in ("var_w", "var_phi", "stderr_var_w", "stderr_var_phi", "mean_phi"):
         assert np.array_equal(getattr(r, f), getattr(base, f)), f
-    assert r.info["realizations"] == 7
+    assert r.info["realizations"] == R_BASE
     with pytest.raises(InputError, match="resume"):
-        onera_mc_variance(case, realizations=7, chunk=3, seed=6, checkpoint=ck, resume=True, **SHORT)
+        onera_mc_variance(case, realizations=R_BASE, chunk=128, seed=6, checkpoint=ck, resume=True, **SHORT)
 
 
 def test_seeds_differ_and_stderr_is_honest(case, base):
     """Another seed gives a different estimate, within a few combined standard errors."""
-    r = onera_mc_variance(case, realizations=7, chunk=7, seed=11, **SHORT)
+    r = onera_mc_variance(case, realizations=R_BASE, seed=11, **SHORT)
     assert not np.array_equal(r.var_w, base.var_w)
     z = (r.var_w - base.var_w) / np.hypot(r.stderr_var_w, base.stderr_var_w)
     assert np.mean(np.abs(z)) < 2.0

@@ -162,29 +162,27 @@ def _mc(case, **kw):
     return onera_mc_variance(case, dt=DT, duration=1.0, **kw)
 
 
+# 300 realizations: three lane batches of the lifted kernel (LANES = 128), the last padded
+R_MC = 300
+
+
 @pytest.fixture(scope="module")
 def mc_reference(mc_case):
     pytest.importorskip("jaxblade.montecarlo")
-    return _mc(mc_case, realizations=5, seed=12345)  # one chunk of 5
+    return _mc(mc_case, realizations=R_MC, seed=12345)  # one chunk
 
 
-# Each chunk size is its own compile (the batch is the kernel's width), so the chunk
-# sizes are listed rather than drawn: 1 (a single lane), 2 (with a padded last chunk),
-# 3 (padded, odd).
-@pytest.mark.parametrize("chunk", [
-    pytest.param(1, marks=pytest.mark.xfail(strict=True, reason=(
-        "found by this test: a chunk of one realization (a one-lane batch) rounds differently "
-        "(differences ~1e-21 m^2 in var_w) from wider chunks; reported to the Monte Carlo module"))),
-    2, 3])
+# chunks of 1 (rounded up to one lane batch), 2, 128, 200 (two lane batches) and 1000
+@pytest.mark.parametrize("chunk", [1, 2, 128, 200, 1000])
 def test_same_seed_is_bit_identical_whatever_the_chunk(mc_case, mc_reference, chunk):
     a = mc_reference
-    b = _mc(mc_case, realizations=5, seed=12345, chunk=chunk)
+    b = _mc(mc_case, realizations=R_MC, seed=12345, chunk=chunk)
     for f in ("var_w", "var_phi", "var_wdot", "var_phidot", "stderr_var_w", "stderr_var_phi", "mean_w"):
         assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
 
 def test_the_seed_matters(mc_case, mc_reference):
-    c = _mc(mc_case, realizations=5, seed=12346)
+    c = _mc(mc_case, realizations=R_MC, seed=12346)
     assert not np.array_equal(mc_reference.var_w, c.var_w)
 
 

@@ -1,8 +1,8 @@
 """Realizations sharded over devices (jaxblade.sharding): identical bits to one device.
 
 The multi-device runs need XLA's forced host devices, which must be set before JAX
-starts, so they run in subprocesses (small sizes: an 8-state blade, 1 s, 24
-realizations in chunks of 4).
+starts, so they run in subprocesses (small sizes: an 8-state blade, 1 s, 22
+realizations in chunks of 4 for fastmc, 300 for the solver).
 """
 
 import json
@@ -34,6 +34,12 @@ SCRIPT = textwrap.dedent("""
     out = dict(n_devices=len(jax.devices()))
     for name, devs in (("one", None), ("all", "all")):
         r = fastmc.fast_variance(case, 22, seed=3, chunk=4, devices=devs, plan=plan)
+        out[name] = dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),
+                         var_wdot=r.var_wdot.tolist(), mean_w=r.mean_w.tolist())
+    # the solver: 300 realizations = 3 lane batches (padded to 4 on 4 devices)
+    from jaxblade.montecarlo import onera_mc_variance
+    for name, devs in (("mc_first", "first"), ("mc_all", None)):
+        r = onera_mc_variance(case, realizations=300, seed=3, duration=1.0, settle_time=0.25, devices=devs)
         out[name] = dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),
                          var_wdot=r.var_wdot.tolist(), mean_w=r.mean_w.tolist())
     json.dump(out, sys.stdout)
@@ -77,6 +83,16 @@ def test_bit_identical_across_device_counts(runs, field):
     assert np.array_equal(np.asarray(four["all"][field]), ref)
     assert np.array_equal(np.asarray(four["one"][field]), ref)
     assert np.array_equal(np.asarray(one["all"][field]), ref)
+
+
+@pytest.mark.parametrize("field", ["var_w", "var_phi", "se_w", "var_wdot", "mean_w"])
+def test_solver_bit_identical_across_device_counts(runs, field):
+    """onera_mc_variance spreads a chunk's lane batches over every local device."""
+    four, one = runs
+    ref = np.asarray(one["mc_all"][field])
+    assert np.all(np.isfinite(ref)) and np.any(ref != 0)
+    assert np.array_equal(np.asarray(four["mc_all"][field]), ref)
+    assert np.array_equal(np.asarray(four["mc_first"][field]), ref)
 
 
 def test_chunk_layout_pads_to_whole_devices():
