@@ -37,7 +37,9 @@ def register(sub) -> None:
     p.add_argument("--dt", type=float, default=1.0 / 800.0, metavar="S", help="time step, s (default 1/800)")
     p.add_argument("--duration", type=float, default=15.0, metavar="S", help="record length, s (default 15)")
     p.add_argument("--azimuth-bins", type=int, default=100, help="azimuth bins per cycle (default 100)")
-    p.add_argument("--chunk", type=int, default=None, help="realizations per vmapped chunk")
+    p.add_argument("--chunk", type=int, default=None,
+                   help="realizations per checkpoint and progress step (rounded up to whole lane batches "
+                        "of 128 for u_eta = 0); the result does not depend on it")
     p.add_argument("--single-record", action="store_true",
                    help="onera-mc: the paper's single long record (variance over its cycles)")
     p.add_argument("--discrete", action="store_true",

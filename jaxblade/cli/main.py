@@ -54,5 +54,33 @@ def main(argv=None) -> int:
         return 130
 
 
+def use_every_core() -> int:
+    """One JAX CPU device per core (the Monte Carlo spreads its lane batches over the
+    devices: about 2x on 2 cores), unless JAX_NUM_CPU_DEVICES or XLA's
+    --xla_force_host_platform_device_count already says otherwise. Only before JAX
+    has started its backends; returns the device count asked for (0: left alone)."""
+    import os
+
+    import jax
+
+    if "JAX_NUM_CPU_DEVICES" in os.environ or "force_host_platform_device_count" in os.environ.get("XLA_FLAGS", ""):
+        return 0
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:
+        n = os.cpu_count() or 1
+    try:
+        jax.config.update("jax_num_cpu_devices", n)
+    except Exception:  # noqa: BLE001 - the backends are up already: keep them
+        return 0
+    return n
+
+
+def entry() -> int:
+    """The ``jaxblade`` console script: every core, then :func:`main`."""
+    use_every_core()
+    return main()
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())
