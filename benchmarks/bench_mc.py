@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import hashlib
 import json
 import math
 import os
@@ -144,16 +145,18 @@ def worker(a) -> dict:
     t = time.perf_counter()
     r0 = onera_mc_variance(case, realizations=warm_n, seed=a.seed, **kw)
     first = time.perf_counter() - t
-    t = time.perf_counter()
-    r = onera_mc_variance(case, realizations=N, seed=a.seed, **kw)
-    warm = time.perf_counter() - t
+    kern = _KernelClock()
+    with kern:
+        t = time.perf_counter()
+        r = onera_mc_variance(case, realizations=N, seed=a.seed, **kw)
+        warm = time.perf_counter() - t
     steps = r.info["cycles"] * r.info["steps_per_cycle"]
-    # a third execution of the solver's compiled chunk from here hung (XLA futex wait)
-    # in every 15 s run tried; timed only with --kernel
-    kern = solver_kernel(case, N, r.info, a.dt) if a.kernel else dict(error="not timed (no --kernel)")
-    kernel_s = kern.get("kernel_s", float("nan"))
-    out = dict(kernel=kern, kernel_s=kernel_s, setup_s=warm - kernel_s,
-               kernel_ns_per_realization_step=ns_per(kernel_s, N, steps),realizations=N, steps=steps, first_call_s=first, warm_s=warm,
+    kernel_s = kern.seconds if kern.calls else float("nan")
+    digest = hashlib.sha256(np.concatenate([r.var_w, r.var_phi, r.stderr_var_w if r.stderr_var_w is not None
+                                            else np.zeros(0)]).tobytes()).hexdigest()
+    out = dict(kernel=dict(calls=kern.calls, what=kern.what), kernel_s=kernel_s, setup_s=warm - kernel_s,
+               kernel_ns_per_realization_step=ns_per(kernel_s, N, steps), realizations=N, steps=steps,
+               first_call_s=first, warm_s=warm, devices=len(jax.local_devices()), result_sha256=digest,
                compile_s=max(first - warm * warm_n / N, 0.0), ns_per_realization_step=ns_per(warm, N, steps),
                realizations_per_s=N / warm, settle_cycles=r.info["settle_cycles"], n_state=2 * (a.n_flap + a.n_torsion)
                + a.n_elements, method=r.method)
@@ -204,51 +207,47 @@ def worker(a) -> dict:
     return out
 
 
-def solver_kernel(case, N, info, dt=DT) -> dict:
-    """The solver's compiled chunk kernel alone (``montecarlo._lifted_chunk``, or
-    ``_rk4_chunk`` for u_eta != 0, called as the solver calls it; warm), times the
-    number of chunks: the time without the per-call setup (assembly, step maps,
-    stability check, validation) and the host-side accumulation. Private API: on
-    any mismatch the error is recorded instead."""
-    import inspect
+class _KernelClock:
+    """Wall time spent inside the solver's compiled kernel calls during one run:
+    ``montecarlo._lifted_sums`` (u_eta = 0: the lane batches on every device, the
+    gather and the host-side scaling) or ``_rk4_chunk`` (u_eta != 0), wrapped for
+    the duration of a ``with`` block. The rest of the call (validation, assembly,
+    step maps, Floquet check, accumulation) is the setup."""
 
-    from jaxblade import montecarlo as mc
-    from jaxblade.discretize import discretize_periodic, lifted_blocks
-    from jaxblade.statespace import onera_system
-    from jaxblade.turbulence.synthesis import realization_phases
+    def __enter__(self):
+        from jaxblade import montecarlo as mc
 
-    try:
-        if float(case.gust.u_eta_rms_ratio) != 0.0:
-            return dict(error="u_eta != 0: kernel not timed separately")
-        P, n_cycles, c_settle = info["steps_per_cycle"], info["cycles"], info["settle_cycles"]
-        system = onera_system(case)
-        pm = jax.jit(discretize_periodic, static_argnums=(3,))(system, case.flow, dt, P)
-        K = mc._block_length(P)
-        G = jax.jit(lifted_blocks, static_argnums=(2,))(pm, system.outputs, K)
-        f_a = case.gust.bin_centres_hz()
-        k_idx, Nf = mc._periodic_grid(f_a, dt, "alpha_G")
-        amps = jnp.full(f_a.shape, jnp.sqrt(2.0 * case.gust.alpha_psd * case.gust.bin_width_hz))
-        B = min(mc.DEFAULT_CHUNK, N)
-        kw = dict(k_idx=k_idx, N=Nf, P=P, n_cycles=n_cycles, c_settle=c_settle, n_out=4)
-        if "lanes" in inspect.signature(mc._lifted_chunk).parameters:
-            lanes = min(getattr(mc, "LANES", B), B)
-            B = -(-B // lanes) * lanes
-            kw["lanes"] = lanes
-        key = jax.random.PRNGKey(0)
-        ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size, 0))(jnp.arange(B, dtype=jnp.uint32))
-        _, best = best_time(lambda: mc._lifted_chunk(G, amps, ph, case.flow.theta0, **kw), 2)
-        n_chunks = -(-N // B)
-        return dict(block=K, chunk=B, lanes=kw.get("lanes"), chunk_s=best, kernel_s=best * n_chunks)
-    except Exception as e:  # noqa: BLE001 - a benchmark of private internals
-        return dict(error=repr(e)[:300])
+        self.mc, self.seconds, self.calls, self.what = mc, 0.0, 0, []
+        self.saved = {}
+        for name in ("_lifted_sums", "_rk4_chunk"):
+            fn = getattr(mc, name)
+            self.saved[name] = fn
+
+            def timed(*args, _fn=fn, _name=name, **kw):
+                t = time.perf_counter()
+                out = jax.block_until_ready(_fn(*args, **kw))
+                self.seconds += time.perf_counter() - t
+                self.calls += 1
+                if _name not in self.what:
+                    self.what.append(_name)
+                return out
+
+            setattr(mc, name, timed)
+        return self
+
+    def __exit__(self, *exc):
+        for name, fn in self.saved.items():
+            setattr(self.mc, name, fn)
+        return False
 
 
-def run_worker(args: list[str], timeout=240) -> dict:
+def run_worker(args: list[str], timeout=240, devices=1) -> dict:
     cmd = [sys.executable, os.path.abspath(__file__), "--worker", *args]
     # OpenBLAS's thread pool deadlocked (futex) twice in np.linalg.eigvals (the
     # Floquet check) after XLA work in these fresh processes; the workers' NumPy work
-    # is small (eigenvalues of 14x14, the host sums), so one BLAS thread
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    # is small (eigenvalues of 14x14, the host sums), so one BLAS thread.
+    # devices: JAX CPU devices in the worker (the solver spreads its lane batches)
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", JAX_NUM_CPU_DEVICES=str(devices))
     t = time.perf_counter()
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT, env=env)
@@ -265,26 +264,34 @@ def run_worker(args: list[str], timeout=240) -> dict:
 # ------------------------------------------------------------------ sections
 
 
-def solver_sizes(sizes, duration, fastmc=True) -> list:
+def solver_sizes(sizes, duration, fastmc=True, devices=(1,)) -> list:
+    """The solver at each size, in a fresh process per (size, device count)."""
     rows = []
     for N in sizes:
-        d = run_worker(["--realizations", str(N), "--duration", str(duration)]
-                       + (["--fastmc"] if fastmc else []) + (["--save-curves"] if N == max(sizes) else []))
-        rows.append(d)
-        if "error" in d:
-            print(f"  N = {N}: {d['error']}")
-            continue
-        f = d.get("fastmc", {})
-        print(f"  N = {N:>6}: {d['ns_per_realization_step']:8.2f} ns/rs  {d['realizations_per_s']:10.1f} real/s  "
-              f"compile {d['compile_s']:6.2f} s  peak RSS {d['peak_rss_mib']:7.1f} MiB"
-              + f"  (kernel {d['kernel_ns_per_realization_step']:8.2f}; setup + host {d['setup_s']:.2f} s)"
-              + (f"   fastmc {f['ns_per_realization_step']:8.2f} ns/rs" if f else "")
-              + (f"   superposed {d['superposed']['ns_per_realization_step']:8.3f} ns/rs" if "superposed" in d else ""),
-              flush=True)
+        for nd in devices:
+            last = nd == devices[-1]
+            d = run_worker(["--realizations", str(N), "--duration", str(duration)]
+                           + (["--fastmc"] if fastmc and nd == 1 else [])
+                           + (["--save-curves"] if N == max(sizes) and nd == 1 else []), devices=nd, timeout=420)
+            d["devices_asked"] = nd
+            rows.append(d)
+            if "error" in d:
+                print(f"  N = {N}, {nd} device(s): {d['error']}")
+                continue
+            f = d.get("fastmc", {})
+            print(f"  N = {N:>6}, {nd} dev: {d['ns_per_realization_step']:8.2f} ns/rs  {d['realizations_per_s']:10.1f} "
+                  f"real/s  compile {d['compile_s']:6.2f} s  peak RSS {d['peak_rss_mib']:7.1f} MiB"
+                  + f"  (kernel {d['kernel_ns_per_realization_step']:8.2f}; setup + host {d['setup_s']:.3f} s)"
+                  + (f"   fastmc {f['ns_per_realization_step']:8.2f} ns/rs" if f else "")
+                  + (f"   superposed {d['superposed']['ns_per_realization_step']:8.3f} ns/rs" if "superposed" in d
+                     else ""), flush=True)
+            if last and len(devices) > 1:
+                same = {r["result_sha256"] for r in rows[-len(devices):] if "result_sha256" in r}
+                print(f"           same bits on {', '.join(map(str, devices))} devices: {len(same) == 1}", flush=True)
     return rows
 
 
-def baselines_section(case, seed, settle, quick, solver_ns, kernel_ns=None) -> dict:
+def baselines_section(case, seed, settle, quick, solver_ns, kernel_ns=None, solver_one_ns=None) -> dict:
     import baselines as bl
 
     pb = bl.make_problem(case, DT)
@@ -344,6 +351,7 @@ def baselines_section(case, seed, settle, quick, solver_ns, kernel_ns=None) -> d
         if "ns_per_realization_step" in v:
             v["ratio_to_solver"] = v["ns_per_realization_step"] / solver_ns
             v["ratio_to_solver_kernel"] = (v["ns_per_realization_step"] / kernel_ns) if kernel_ns else None
+            v["ratio_to_solver_one_device"] = (v["ns_per_realization_step"] / solver_one_ns) if solver_one_ns else None
             print(f"  {k:<20} {v['ns_per_realization_step']:12.1f} ns/rs   x{v['ratio_to_solver']:10.1f} the solver's "
                   f"whole call" + (f", x{v['ratio_to_solver_kernel']:10.1f} its kernel" if kernel_ns else ""),
                   flush=True)
@@ -408,8 +416,11 @@ def bounds_section(case, settle, N=1024, quick=False) -> dict:
     """Variants of the lifted kernel on the same chunk: what the time goes to."""
     from jaxblade import fastmc
 
+    from jaxblade.montecarlo import _block_length
+
+    # the solver's block length (10 steps at P = 100)
     plan = fastmc.plan_lifted(case, dt=DT, duration_s=15.0 if not quick else 3.75,
-                              transient_cycles=min(settle, 2 if quick else settle))
+                              transient_cycles=min(settle, 2 if quick else settle), block=_block_length(100))
     key = jax.random.PRNGKey(0)
     K, P, n, p = plan.K, plan.P, plan.n, plan.period
     nb = P // K
@@ -494,55 +505,29 @@ def scaling_section(quick) -> dict:
     return out
 
 
-SHARD_SCRIPT = """
-import json, sys, time
-import jax, numpy as np
-import jaxblade
-from jaxblade.params import Case
-from jaxblade.structure import default_blade
-from jaxblade import fastmc
-N, dur = int(sys.argv[1]), float(sys.argv[2])
-case = Case(blade=default_blade())
-plan = fastmc.plan_lifted(case, duration_s=dur, transient_cycles=2)
-out = dict(devices=len(jax.devices()), realizations=N, steps=plan.n_steps)
-res = {}
-for name, devs in (("one", None), ("all", "all")):
-    fastmc.fast_variance(case, N, plan=plan, devices=devs)
-    t = time.perf_counter()
-    res[name] = fastmc.fast_variance(case, N, plan=plan, devices=devs)
-    out[name + "_s"] = time.perf_counter() - t
-out["identical"] = bool(np.array_equal(res["one"].var_w, res["all"].var_w)
-                        and np.array_equal(res["one"].stderr_var_w, res["all"].stderr_var_w))
-print(json.dumps(out))
-"""
-
-
-def sharding_section(N, duration) -> dict:
-    """fastmc over 2 forced host devices (each an XLA CPU client sharing the same 2
-    cores) against 1 device in the same process: same bits; the time says whether
-    device-level parallelism adds anything to XLA's own intra-op threads here."""
-    env = dict(os.environ)
-    env["XLA_FLAGS"] = (env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2").strip()
-    env["OPENBLAS_NUM_THREADS"] = "1"
-    try:
-        p = subprocess.run([sys.executable, "-c", SHARD_SCRIPT, str(N), str(duration)], capture_output=True,
-                           text=True, env=env, cwd=ROOT, timeout=420)
-    except subprocess.TimeoutExpired:
-        return dict(error="timed out after 420 s")
-    if p.returncode != 0:
-        return dict(error=p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "failed")
-    d = json.loads(p.stdout.strip().splitlines()[-1])
-    d["ns_one"] = ns_per(d["one_s"], N, d["steps"])
-    d["ns_all"] = ns_per(d["all_s"], N, d["steps"])
-    print(f"  {d['devices']} devices: {d['ns_all']:.2f} ns/rs vs 1 device {d['ns_one']:.2f} ns/rs; "
-          f"identical bits: {d['identical']}", flush=True)
-    return d
+def sharding_summary(rows, devs) -> dict:
+    """The solver on 1 device and on one device per core (JAX_NUM_CPU_DEVICES): the
+    speed-up and whether the result bits (a hash of var_w, var_phi, stderr) agree."""
+    out = []
+    for N in sorted({r["realizations"] for r in rows if "error" not in r}):
+        by = {r["devices"]: r for r in rows if "error" not in r and r["realizations"] == N}
+        if len(by) < 2:
+            continue
+        lo, hi = by[min(by)], by[max(by)]
+        out.append(dict(realizations=N, devices=[min(by), max(by)], ns_one=lo["ns_per_realization_step"],
+                        ns_all=hi["ns_per_realization_step"],
+                        speedup=lo["ns_per_realization_step"] / hi["ns_per_realization_step"],
+                        identical=lo["result_sha256"] == hi["result_sha256"]))
+    print("sharding: " + "; ".join(f"N = {d['realizations']}: x{d['speedup']:.2f} on {d['devices'][1]} devices, "
+                                   f"identical bits {d['identical']}" for d in out), flush=True)
+    return dict(rows=out, how="JAX_NUM_CPU_DEVICES=<cores>: one XLA CPU device per core; the solver spreads "
+                              "its 128-lane batches over jax.local_devices()")
 
 
 def parametric_section(quick) -> dict:
     """u_eta != 0 (0.2 mu u0 rms): RK4 with per-realization coefficients."""
     rows = []
-    for N in ([16] if quick else [16, 256]):
+    for N in ([16] if quick else [16, 256, 1024]):
         r = run_worker(["--realizations", str(N), "--duration", "1.875" if quick else "3.75", "--settle-time", "0.25",
                         "--u-eta", "0.02"])
         rows.append(r)
@@ -567,7 +552,6 @@ def main(argv=None):
     ap.add_argument("--n-elements", type=int, default=4, help=argparse.SUPPRESS)
     ap.add_argument("--u-eta", type=float, default=0.0, help=argparse.SUPPRESS)
     ap.add_argument("--dt", type=float, default=DT, help=argparse.SUPPRESS)
-    ap.add_argument("--kernel", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--fastmc", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--save-curves", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
@@ -587,17 +571,25 @@ def main(argv=None):
     duration = 3.75 if a.quick else 15.0
     sizes = [1, 64, 256] if a.quick else [1, 64, 1024, 16384]
     print(f"solver (jaxblade.montecarlo.onera_mc_variance), {duration} s at dt = 1/800 s:", flush=True)
-    res["solver"] = solver_sizes(sizes, duration)
+    ncores = res["machine"]["cores_available"]
+    devs = (1, ncores) if ncores > 1 else (1,)
+    res["solver"] = solver_sizes(sizes, duration, devices=devs)
     ok = [r for r in res["solver"] if "error" not in r]
-    ref = [r for r in ok if r["realizations"] >= (256 if a.quick else 1024)]
-    ref = ref[0] if ref else (ok[-1] if ok else None)
+    one = [r for r in ok if r["devices"] == 1]
+    ok_all = [r for r in ok if r["devices"] == devs[-1]]
+    ref = [r for r in ok_all if r["realizations"] >= (256 if a.quick else 1024)]
+    ref = ref[0] if ref else (ok_all[-1] if ok_all else None)
+    ref1 = [r for r in one if ref and r["realizations"] == ref["realizations"]]
+    ref1 = ref1[0] if ref1 else None
+    res["sharding"] = sharding_summary(res["solver"], devs)
     case = paper_case()
     settle = ref["settle_cycles"] if ref else 20
     if not a.skip_baselines and ref:
         print("baselines (same realizations):", flush=True)
         kn = ref.get("kernel_ns_per_realization_step")
         res["baselines"] = baselines_section(case, a.seed, settle, a.quick, ref["ns_per_realization_step"],
-                                             kn if kn and math.isfinite(kn) else None)
+                                             kn if kn and math.isfinite(kn) else None,
+                                             ref1["ns_per_realization_step"] if ref1 else None)
     gem = max(res["gemm"]["numpy_gflops"], res["gemm"]["jax_gflops"])
     if ref:
         from baselines import FLOPS
@@ -658,9 +650,9 @@ def main(argv=None):
                  f"(z = {ex['mc_vs_exact']['at_exact_peak_z']:+.2f}), cycle mean "
                  f"{ex['mc_vs_exact']['cycle_mean_rel']:+.4f}" if "mc_vs_exact" in ex else ""), flush=True)
         print("what bounds the kernel:", flush=True)
-        res["bounds"] = bounds_section(case, settle, 256 if a.quick else 1024, a.quick)
-    print("sharding (2 forced host devices vs 1, fastmc):", flush=True)
-    res["sharding"] = sharding_section(256 if a.quick else 4096, 3.75 if a.quick else 15.0)
+        from jaxblade.montecarlo import LANES
+
+        res["bounds"] = bounds_section(case, settle, LANES, a.quick)  # one lane batch, as the solver runs it
     if not a.quick:
         print("scaling:", flush=True)
         res["scaling"] = scaling_section(a.quick)

@@ -47,7 +47,6 @@ def main(argv=None):
     ap.add_argument("--K", type=int, default=None, help="block length (default: montecarlo's choice)")
     ap.add_argument("--duration", type=float, default=15.0)
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--lanes", type=int, default=mc.LANES, help="sub-batch width")
     ap.add_argument("--rk4-batch", type=int, default=64, help="batch for the u_eta RK4 figure (0: skip)")
     ap.add_argument("--rk4-solve", action="store_true",
                     help="also time the u_eta RK4 path with the per-stage dof-mass solve (the fallback)")
@@ -69,10 +68,10 @@ def main(argv=None):
     key = jax.random.PRNGKey(0)
     rows = []
     for B in a.batches:
-        ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size))(jnp.arange(B, dtype=jnp.uint32))
-        call = lambda: mc._lifted_chunk(G, amps, ph, 0.0, k_idx=k_idx, N=N, P=P,  # noqa: E731
-                                        n_cycles=n_cycles, c_settle=28, n_out=4,
-                                        lanes=min(a.lanes, B))
+        # the solver's kernel: B realizations in 128-lane batches over every local device
+        call = lambda: mc._lifted_sums(G, amps, 0.0, key, 28, 0, B, k_idx=k_idx, N=N,  # noqa: E731
+                                       n=system.layout.n, n_cycles=n_cycles, n_out=4,
+                                       devices=jax.local_devices())
         t0 = time.perf_counter()
         jax.block_until_ready(call())
         first = time.perf_counter() - t0
