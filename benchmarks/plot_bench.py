@@ -24,12 +24,17 @@ def _ok(rows):
 def scaling(res, path):
     fig, ax = plt.subplots(2, 2, figsize=(10, 8))
     a = ax[0, 0]
-    rows = _ok(res["solver"])
+    allrows = _ok(res["solver"])
+    ndevs = sorted({r.get("devices", 1) for r in allrows})
+    for nd in ndevs:
+        rr = [r for r in allrows if r.get("devices", 1) == nd]
+        Nd = [r["realizations"] for r in rr]
+        a.loglog(Nd, [r["ns_per_realization_step"] for r in rr], "o-", label=f"solver, whole call, {nd} device(s)")
+        a.loglog(Nd, [r["kernel_ns_per_realization_step"] for r in rr], "s--", label=f"solver, kernel, {nd} device(s)")
+    rows = [r for r in allrows if r.get("devices", 1) == 1]
     N = [r["realizations"] for r in rows]
-    a.loglog(N, [r["ns_per_realization_step"] for r in rows], "o-", label="solver, whole call")
-    a.loglog(N, [r["kernel_ns_per_realization_step"] for r in rows], "s--", label="solver, kernel alone")
     if all("fastmc" in r for r in rows):
-        a.loglog(N, [r["fastmc"]["ns_per_realization_step"] for r in rows], "^-", label="fastmc (lifted K=20)")
+        a.loglog(N, [r["fastmc"]["ns_per_realization_step"] for r in rows], "^-", label="fastmc.fast_variance (lifted K=20, 1 device)")
     if all("superposed" in r for r in rows):
         a.loglog(N, [r["superposed"]["ns_per_realization_step"] for r in rows], "v-",
                  label="fastmc superposition (same estimate)")
@@ -81,9 +86,9 @@ def scaling(res, path):
 
 def parametric(res, path):
     fig, a = plt.subplots(figsize=(6, 4.5))
-    rows = _ok(res["solver"])
+    rows = [r for r in _ok(res["solver"]) if r.get("devices", 1) == 1]
     a.loglog([r["realizations"] for r in rows], [r["ns_per_realization_step"] for r in rows], "o-",
-             label="u_eta = 0: exact periodic maps, lifted (15 s)")
+             label="u_eta = 0: exact periodic maps, lifted (15 s, 1 device)")
     pr = _ok(res["parametric"]["rows"])
     a.loglog([r["realizations"] for r in pr], [r["ns_per_realization_step"] for r in pr], "s-",
              label=f"u_eta rms = {res['parametric']['u_eta_rms_ratio']} u0: RK4, own coefficients")
