@@ -120,9 +120,12 @@ def gemm_rates(n=1500, repeat=3) -> dict:
     return dict(n=n, numpy_gflops=2 * n**3 / best / 1e9, jax_gflops=2 * n**3 / bj / 1e9)
 
 
-def paper_case(n_flap=3, n_torsion=2, n_elements=4, u_eta=0.0) -> Case:
+def paper_case(n_flap=3, n_torsion=2, n_elements=4, u_eta=0.0, zeta=0.0) -> Case:
+    from dataclasses import replace
+
     sizes = Sizes(n_flap=n_flap, n_torsion=n_torsion, n_elements=n_elements)
-    return Case(blade=default_blade(sizes=sizes), sizes=sizes, gust=Gust(u_eta_rms_ratio=u_eta))
+    blade = replace(default_blade(sizes=sizes), zeta=zeta)
+    return Case(blade=blade, sizes=sizes, gust=Gust(u_eta_rms_ratio=u_eta))
 
 
 def ns_per(seconds, realizations, steps):
@@ -136,7 +139,7 @@ def worker(a) -> dict:
     """One size in this process: the solver (and the fastmc kernel) timed; peak RSS."""
     from jaxblade.montecarlo import DEFAULT_CHUNK, onera_mc_variance
 
-    case = paper_case(a.n_flap, a.n_torsion, a.n_elements, a.u_eta)
+    case = paper_case(a.n_flap, a.n_torsion, a.n_elements, a.u_eta, a.zeta)
     N = a.realizations
     kw = dict(dt=a.dt, duration=a.duration)
     if a.settle_time is not None:
@@ -209,9 +212,9 @@ def worker(a) -> dict:
 
 class _KernelClock:
     """Wall time spent inside the solver's compiled kernel calls during one run:
-    ``montecarlo._lifted_sums`` (u_eta = 0: the lane batches on every device, the
-    gather and the host-side scaling) or ``_rk4_chunk`` (u_eta != 0), wrapped for
-    the duration of a ``with`` block. The rest of the call (validation, assembly,
+    ``montecarlo._sums_by_lane`` (the lane batches on every device, lifted maps for
+    u_eta = 0 or RK4 for u_eta != 0, the gather and the host-side scaling), wrapped
+    for the duration of a ``with`` block. The rest of the call (validation, assembly,
     step maps, Floquet check, accumulation) is the setup."""
 
     def __enter__(self):
@@ -219,7 +222,7 @@ class _KernelClock:
 
         self.mc, self.seconds, self.calls, self.what = mc, 0.0, 0, []
         self.saved = {}
-        for name in ("_lifted_sums", "_rk4_chunk"):
+        for name in ("_sums_by_lane",):
             fn = getattr(mc, name)
             self.saved[name] = fn
 
@@ -487,10 +490,14 @@ def scaling_section(quick) -> dict:
         out["durations"].append(dict(duration_s=d, **r))
     # dt must resolve the highest mode (jaxblade.validate): 1/800 s for 3 flap modes,
     # 1/1600 s for 5, 1/6400 s for 10 (10th flap mode about 2.5 kHz); the cost per
-    # realization-step is what is compared
+    # realization-step is what is compared. 2 % structural damping in every mode row:
+    # with none, the ONERA model leaves high flap modes undamped and 10 + 10 is
+    # unstable (Floquet |rho| = 1.16, refused); damping does not change the cost
+    out["modes_zeta"] = 0.02
     for nf, nt, dt in [(3, 2, 1 / 800), (5, 5, 1 / 1600), (10, 10, 1 / 6400)]:
         r = run_worker(["--realizations", str(N), "--duration", str(dur if dt == DT else 1.25), "--settle-time",
-                        "0.25", "--n-flap", str(nf), "--n-torsion", str(nt), "--dt", repr(dt)])
+                        "0.25", "--n-flap", str(nf), "--n-torsion", str(nt), "--dt", repr(dt), "--zeta", "0.02"],
+                       timeout=600)
         out["modes"].append(dict(n_flap=nf, n_torsion=nt, dt_s=dt, **r))
     for NN in ([4, 10] if quick else [4, 10, 20]):
         r = run_worker(["--realizations", str(N), "--duration", str(dur), "--settle-time", "0.25",
@@ -551,6 +558,7 @@ def main(argv=None):
     ap.add_argument("--n-torsion", type=int, default=2, help=argparse.SUPPRESS)
     ap.add_argument("--n-elements", type=int, default=4, help=argparse.SUPPRESS)
     ap.add_argument("--u-eta", type=float, default=0.0, help=argparse.SUPPRESS)
+    ap.add_argument("--zeta", type=float, default=0.0, help=argparse.SUPPRESS)
     ap.add_argument("--dt", type=float, default=DT, help=argparse.SUPPRESS)
     ap.add_argument("--fastmc", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--save-curves", action="store_true", help=argparse.SUPPRESS)

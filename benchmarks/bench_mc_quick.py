@@ -28,7 +28,6 @@ from jaxblade.discretize import discretize_periodic, lifted_blocks, steps_per_cy
 from jaxblade.params import Case, Gust
 from jaxblade.statespace import onera_system, with_mass_resolvent
 from jaxblade.structure import default_blade
-from jaxblade.turbulence.synthesis import realization_phases
 
 
 def _time(f, reps):
@@ -67,11 +66,14 @@ def main(argv=None):
     amps = jnp.full(f_a.shape, math.sqrt(2.0 * case.gust.alpha_psd * case.gust.bin_width_hz))
     key = jax.random.PRNGKey(0)
     rows = []
+    c_settle = jnp.asarray(28, jnp.int32)
+    fn = mc._lane_kernel(k_idx, N, K, system.layout.n, n_cycles, 4)
+    args = (G, amps, jnp.asarray(0.0), key, c_settle)
     for B in a.batches:
         # the solver's kernel: B realizations in 128-lane batches over every local device
-        call = lambda: mc._lifted_sums(G, amps, 0.0, key, 28, 0, B, k_idx=k_idx, N=N,  # noqa: E731
-                                       n=system.layout.n, n_cycles=n_cycles, n_out=4,
-                                       devices=jax.local_devices())
+        # (a partial batch is padded: timed per padded lane)
+        B = -(-B // mc.LANES) * mc.LANES
+        call = lambda: mc._sums_by_lane(fn, args, 0, B, n_cycles - 28, jax.local_devices())  # noqa: E731
         t0 = time.perf_counter()
         jax.block_until_ready(call())
         first = time.perf_counter() - t0
@@ -89,16 +91,16 @@ def main(argv=None):
         ku, Nu = mc._periodic_grid(f_u, dt / 2, "u_eta")
         k2, N2 = mc._periodic_grid(f_a, dt / 2, "alpha_G")
         amps_u = jnp.where(jnp.asarray(f_u) <= 40.0, math.sqrt(2 * (0.02 * 23.0) ** 2 / 40.0 * 0.8), 0.0)
-        r = jnp.arange(B, dtype=jnp.uint32)
-        ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size))(r)
-        phu = jax.vmap(lambda i: realization_phases(key, i, f_u.size, 1))(r)
+        B = -(-B // mc.LANES) * mc.LANES  # whole lane batches
+        fu = jnp.asarray(f_u)
         variants = [("rk4-u_eta", with_mass_resolvent(system))]
         if a.rk4_solve:
             variants.append(("rk4-u_eta-solve", system))
+        fr = mc._rk4_lane_kernel(k2, N2, ku, Nu, P, n_cycles, dt)
         for name, sysv in variants:
-            call = lambda: mc._rk4_chunk(sysv, c2.flow, amps, ph, amps_u, jnp.asarray(f_u), phu,  # noqa: E731
-                                         k_idx=k2, N=N2, ku_idx=ku, Nu=Nu, P=P, n_cycles=n_cycles,
-                                         c_settle=28, dt=dt)
+            args_u = (sysv, c2.flow, amps, amps_u, fu, key, c_settle)
+            call = lambda: mc._sums_by_lane(fr, args_u, 0, B, n_cycles - 28,  # noqa: E731
+                                            jax.local_devices())
             t = _time(call, a.reps)
             ns = t / (B * steps) * 1e9
             rows.append(dict(method=name, batch=B, seconds=t, ns_per_realization_step=ns))

@@ -11,14 +11,20 @@ variance and the variance's standard error across realizations follow
 
 - u_eta = 0: the coefficients are periodic; the exact per-step maps
   (``discretize``) lifted into blocks of K steps run as one matmul per block over
-  the (n, B) batch.
+  the (n, LANES) batch.
 - u_eta != 0 (random parametric excitation): every realization has its own
   U(t) = u0 (1 + mu sin Omega t) + u_eta(t); RK4 (order 4) with the per-realization
-  fast right-hand side (``OneraSystem.rhs``).
+  right-hand side, the dof mass inverted in closed form (``MassResolvent``).
+
+Realizations run in lane batches of LANES = 128 (r = q LANES .. q LANES + 127; the
+last padded with weight 0), each by the same compiled program, spread over every
+local device (``sharding``); each batch returns its sums, which the host adds in
+realization order. So a result does not depend, bit for bit, on the chunk (how many
+realizations a call takes between checkpoints), the device count or a resume.
 
 The alpha_G bins f_i = f_lo + (i - 1/2) df make alpha_G periodic over 2/df (2 s:
 1600 steps at 1/800 s); each realization's samples over that period are one inverse
-real FFT per chunk. Stability is checked first (Floquet multipliers of the periodic
+real FFT per lane batch. Stability is checked first (Floquet multipliers of the periodic
 system): an unstable case raises UnstableSystemError. The transient is discarded for
 ``settle_time`` = ln(1/SETTLE_TOL) / (2 sigma), sigma the slowest Floquet decay rate
 (the initial-condition part of the covariance decays like exp(-2 sigma t)), rounded
@@ -32,7 +38,6 @@ import hashlib
 import json
 import math
 import os
-from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -108,69 +113,79 @@ def _fft_table(k_idx, N: int, amps, phases, deriv: bool = False, f_hz=None):
     return jnp.fft.irfft(X, n=N, axis=-1)
 
 
+def _lane_sums(S1, S2, w):
+    """A lane batch's sums over its realizations (weights w: 1, or 0 for padding) of
+    the cycle sums S1 = sum_c y, S2 = sum_c y^2 and of S1^2, S2^2, S2 S1, each
+    (P n_out,) (keys m, z, mm, zz, zm: divided by the cycle count on the host, they
+    are the sums of ``stats.Accumulator``). The division is left to the host: XLA
+    was seen to turn x / n into x * (1/n) in one compile and not in another, which
+    changed the bits with the device count."""
+    return dict(m=S1 @ w, z=S2 @ w, mm=(S1 * S1) @ w, zz=(S2 * S2) @ w, zm=(S2 * S1) @ w)
+
+
 @functools.lru_cache(maxsize=32)
 def _lane_kernel(k_idx, N: int, K: int, n: int, n_cycles: int, n_out: int):
-    """The lifted kernel of one lane batch (LANES realizations), as the function
-    fn(args, r, w) that ``sharding.sharded_chunk_sums`` maps over the lane batches
-    of a chunk on every device: args = (G, amps, theta0, key, c_settle); r (LANES,)
-    realization indices; w (LANES,) 1 for a realization, 0 for padding. Returns the
-    lane batch's sums over its realizations of the cycle sums S1 = sum_c y, S2 = sum_c
-    y^2 and of S1^2, S2^2, S2 S1, each (P n_out,) (keys m, z, mm, zz, zm: divided by
-    the cycle count on the host, they are the sums of ``stats.Accumulator``). Cached on the static sizes so that the
-    compiled program is reused."""
+    """The lifted kernel (u_eta = 0) of one lane batch (LANES realizations), as the
+    function fn(args, r, w) that ``sharding.sharded_chunk_sums`` maps over the lane
+    batches of a chunk on every device: args = (G, amps, theta0, key, c_settle); r
+    (LANES,) realization indices; w (LANES,) 1 for a realization, 0 for padding.
+    Returns ``_lane_sums``. Cached on the static sizes (one compiled program)."""
 
     def fn(args, r, w):
         G, amps, theta0, key, c_settle = args
         ph = jax.vmap(lambda i: realization_phases(key, i, amps.shape[0], STREAM_ALPHA_G))(r)
         tab = periodic_table(_fft_table(k_idx, N, amps, ph).T + theta0, N + K + 1)  # (N + K + 1, LANES)
         _, S1, S2 = lifted_cycles(G, tab, jnp.zeros((n, r.shape[0]), tab.dtype), n_cycles, c_settle, n_out)
-        # sums of the per-realization cycle sums and their products; the division by
-        # the cycle count is left to the host (XLA was seen to turn x / n into
-        # x * (1/n) in one compile and not in another: different bits per device count)
-        return dict(m=S1 @ w, z=S2 @ w, mm=(S1 * S1) @ w, zz=(S2 * S2) @ w, zm=(S2 * S1) @ w)
+        return _lane_sums(S1, S2, w)
 
     return fn
 
 
-def _lifted_sums(G, amps, theta0, key, c_settle, start: int, count: int, *, k_idx, N, n, n_cycles, n_out,
-                 devices):
-    """The sums of ``stats.Accumulator`` over realizations start..start+count-1
-    (start a multiple of LANES), one dict per lane batch in realization order, with
-    the lane batches spread over ``devices``. Every lane batch runs the same program
-    on the same shapes, so the sums are the same bit for bit whatever the chunk, the
-    devices or a resume."""
-    K = G.shape[2] - n - 1
-    fn = _lane_kernel(k_idx, N, K, n, n_cycles, n_out)
-    args = (G, amps, jnp.asarray(theta0, jnp.float64), key, jnp.asarray(c_settle, jnp.int32))
+@functools.lru_cache(maxsize=32)
+def _rk4_lane_kernel(k_idx, N: int, ku_idx, Nu: int, P: int, n_cycles: int, dt: float):
+    """The u_eta != 0 kernel of one lane batch: RK4 with each realization's own stream
+    U = u0 (1 + mu sin Omega t) + u_eta(t); args = (system, flow, amps, amps_u, f_u,
+    key, c_settle). Returns ``_lane_sums`` and dln, the largest growth of the log
+    state norm from the first statistics cycle to the end over the batch's
+    realizations (for ``_check_growth``)."""
+
+    def fn(args, r, w):
+        system, flow, amps, amps_u, fu, key, c_settle = args
+        ph = jax.vmap(lambda i: realization_phases(key, i, amps.shape[0], STREAM_ALPHA_G))(r)
+        phu = jax.vmap(lambda i: realization_phases(key, i, amps_u.shape[0], STREAM_U_ETA))(r)
+        # half-step tables: alpha_G at j dt/2 (period N half-steps), u_eta and its rate
+        tab = _fft_table(k_idx, N, amps, ph).T + flow.theta0  # (N, LANES)
+        ue = _fft_table(ku_idx, Nu, amps_u, phu).T
+        ued = _fft_table(ku_idx, Nu, amps_u, phu, deriv=True, f_hz=fu).T
+
+        def stream_half(j):
+            wt = flow.omega * (j * (0.5 * dt))
+            U = flow.u0 * (1.0 + flow.mu * jnp.sin(wt)) + ue[j % Nu]
+            Ud = flow.u0 * flow.mu * flow.omega * jnp.cos(wt) + ued[j % Nu]
+            return U, Ud
+
+        x0 = jnp.zeros((r.shape[0], system.layout.n))
+        x, S1, S2, ln0 = rk4_cycles(system, stream_half, lambda j: tab[j % N], x0, dt, P, n_cycles, c_settle)
+        ln1 = jnp.log(jnp.linalg.norm(x, axis=1) + 1e-300)
+        out = _lane_sums(S1, S2, w)
+        out["dln"] = jnp.max(jnp.where(w > 0, ln1 - ln0, -jnp.inf))
+        return out
+
+    return fn
+
+
+def _sums_by_lane(fn, args, start: int, count: int, n_stat: int, devices):
+    """Run ``fn`` over the lane batches of realizations start..start+count-1 (start a
+    multiple of LANES) spread over ``devices``; returns, in realization order, one
+    (sums scaled for ``stats.Accumulator``, realizations, extras) per lane batch.
+    Every lane batch runs the same program on the same shapes, so the sums are the
+    same bit for bit whatever the chunk, the devices or a resume."""
     out = jax.tree_util.tree_map(np.asarray, gather(sharded_chunk_sums(fn, args, count, LANES, devices=devices,
                                                                          start=start)))
-    n_stat = n_cycles - c_settle
     scale = dict(m=n_stat, z=n_stat, mm=n_stat**2, zz=n_stat**2, zm=n_stat**2)
     n_lane = out["m"].shape[0]
-    return [({f: a[q] / scale[f] for f, a in out.items()}, min(LANES, count - q * LANES)) for q in range(n_lane)]
-
-
-@partial(jax.jit, static_argnames=("k_idx", "N", "ku_idx", "Nu", "P", "n_cycles", "c_settle", "dt"))
-def _rk4_chunk(system, flow, amps, phases, amps_u, fu, phases_u, *, k_idx, N, ku_idx, Nu, P, n_cycles,
-               c_settle, dt):
-    # half-step tables: alpha_G at j dt/2 (period N half-steps), u_eta and its rate
-    tab = _fft_table(k_idx, N, amps, phases).T + flow.theta0  # (N, B)
-    ue = _fft_table(ku_idx, Nu, amps_u, phases_u).T
-    ued = _fft_table(ku_idx, Nu, amps_u, phases_u, deriv=True, f_hz=fu).T
-    B = phases.shape[0]
-
-    def inp_half(j):
-        return tab[j % N]
-
-    def stream_half(j):
-        t = j * (0.5 * dt)
-        wt = flow.omega * t
-        U = flow.u0 * (1.0 + flow.mu * jnp.sin(wt)) + ue[j % Nu]
-        Ud = flow.u0 * flow.mu * flow.omega * jnp.cos(wt) + ued[j % Nu]
-        return U, Ud
-
-    x0 = jnp.zeros((B, system.layout.n))
-    return rk4_cycles(system, stream_half, inp_half, x0, dt, P, n_cycles, c_settle)
+    return [({f: out[f][q] / scale[f] for f in scale}, min(LANES, count - q * LANES),
+             {f: out[f][q] for f in out if f not in scale}) for q in range(n_lane)]
 
 
 def _fingerprint(case, **opts) -> str:
@@ -236,7 +251,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     from .validate import case_time_grid
 
     case_time_grid(case, dt)  # dt within the Nyquist limits of the gust band and the model
-    flow, gust, sizes = case.flow, case.gust, case.sizes
+    flow, gust = case.flow, case.gust
     P = steps_per_cycle(flow, dt)
     T = P * dt
     n_cycles = int(math.floor(duration / T + 1e-9))
@@ -272,9 +287,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     n_out = 4
     amps = jnp.full(f_a.shape, jnp.sqrt(2.0 * gust.alpha_psd * gust.bin_width_hz))
     key = jax.random.PRNGKey(seed)
-    B = min(chunk or DEFAULT_CHUNK, realizations)
-    lanes = min(LANES, B)
-    B = -(-B // lanes) * lanes
+    B = -(-min(chunk or DEFAULT_CHUNK, realizations) // LANES) * LANES  # whole lane batches
     if u_eta:
         f_u = (np.arange(gust.u_eta_bins) + 0.5) * (gust.u_eta_band_hz / gust.u_eta_bins)
         ku_idx, Nu = _periodic_grid(f_u, dt / 2, "u_eta")
@@ -282,32 +295,27 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
         G_u = (gust.u_eta_rms_ratio * flow.u0) ** 2 / gust.u_eta_f_hi_hz
         amps_u = jnp.where(jnp.asarray(f_u) <= gust.u_eta_f_hi_hz, jnp.sqrt(2.0 * G_u * df_u), 0.0)
         system_u = with_mass_resolvent(system)  # closed-form dof mass: no solve per RK4 stage
-
-        def run(r):
-            ph = jax.vmap(lambda i: realization_phases(key, i, f_a.size, STREAM_ALPHA_G))(r)
-            phu = jax.vmap(lambda i: realization_phases(key, i, f_u.size, STREAM_U_ETA))(r)
-            x, S1, S2, ln0 = _rk4_chunk(system_u, flow, amps, ph, amps_u, jnp.asarray(f_u), phu, k_idx=k_idx,
-                                        N=N, ku_idx=ku_idx, Nu=Nu, P=P, n_cycles=n_cycles,
-                                        c_settle=c_settle, dt=dt)
-            ln1 = np.log(np.linalg.norm(np.asarray(x), axis=1) + 1e-300)
-            _check_growth(np.asarray(S2), ln1 - np.asarray(ln0), (n_cycles - 1 - c_settle) * T)
-            return S1, S2
+        fn = _rk4_lane_kernel(k_idx, N, ku_idx, Nu, P, n_cycles, float(dt))
+        args = (system_u, flow, amps, amps_u, jnp.asarray(f_u), key, jnp.asarray(c_settle, jnp.int32))
         method = "onera-mc (RK4, u_eta)"
     else:
         K = _block_length(P)
         G = _lift_j(pm, system.outputs, K)
-
-        B = -(-min(chunk or DEFAULT_CHUNK, realizations) // LANES) * LANES
-
-        def run_sums(start, count):
-            parts = _lifted_sums(G, amps, flow.theta0, key, c_settle, start, count, k_idx=k_idx, N=N,
-                                 n=system.layout.n, n_cycles=n_cycles, n_out=n_out, devices=devs)
-            if not all(np.all(np.isfinite(a)) for p, _ in parts for a in p.values()):
-                raise UnstableSystemError("onera-mc: the time-domain run produced non-finite states",
-                                          multiplier=complex(mult[0]), growth_rate=rate)
-            shp = (P, n_out)
-            return [({f: a.reshape(shp) for f, a in p.items()}, c) for p, c in parts]
+        fn = _lane_kernel(k_idx, N, K, system.layout.n, n_cycles, n_out)
+        args = (G, amps, jnp.asarray(flow.theta0, jnp.float64), key, jnp.asarray(c_settle, jnp.int32))
         method = "onera-mc"
+
+    def run_sums(start, count):
+        parts = _sums_by_lane(fn, args, start, count, n_stat, devs)
+        finite = all(np.all(np.isfinite(a)) for p, _, _ in parts for a in p.values())
+        if u_eta:
+            dln = np.array([e["dln"] for _, _, e in parts])
+            _check_growth(finite, dln, (n_cycles - 1 - c_settle) * T)
+        elif not finite:
+            raise UnstableSystemError("onera-mc: the time-domain run produced non-finite states",
+                                      multiplier=complex(mult[0]), growth_rate=rate)
+        shp = (P, n_out)
+        return [({f: a.reshape(shp) for f, a in p.items()}, c) for p, c, _ in parts]
 
     fp = _fingerprint(case, realizations=realizations, seed=seed, dt=dt, duration=duration,
                       single_record=single_record, c_settle=c_settle)
@@ -320,14 +328,8 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     while acc.count < realizations:
         start = acc.count
         valid = min(B, realizations - start)
-        if u_eta:
-            S1, S2 = run(jnp.arange(start, start + B, dtype=jnp.uint32))  # padded to B: one compile
-            m = (np.asarray(S1).T / n_stat).reshape(B, P, n_out)[:valid]
-            z = (np.asarray(S2).T / n_stat).reshape(B, P, n_out)[:valid]
-            acc.add(m, z)
-        else:
-            for sums, count in run_sums(start, valid):  # lane batches, in realization order
-                acc.add_sums(sums, count)
+        for sums, count in run_sums(start, valid):  # lane batches, in realization order
+            acc.add_sums(sums, count)
         if checkpoint is not None:
             _save_checkpoint(checkpoint, acc, fp)
         if progress is not None:
@@ -366,8 +368,8 @@ def _resolve_devices(devices):
     raise InputError("devices", devices, "None (every local device), 'first' or a non-empty list of jax devices")
 
 
-def _check_growth(S2, dln, dt_span):
-    if not np.all(np.isfinite(S2)) or not np.all(np.isfinite(dln)):
+def _check_growth(finite: bool, dln, dt_span):
+    if not finite or not np.all(np.isfinite(dln)):
         raise UnstableSystemError("onera-mc: the u_eta run diverged (non-finite states)", growth_rate=math.inf)
     worst = float(np.max(dln))
     if worst > math.log(GROWTH_FACTOR):

@@ -138,6 +138,17 @@ def test_random_parametric_path_agrees_with_the_exact_path(case):
     assert np.all(np.isfinite(u.var_w)) and not np.allclose(u.var_w, a.var_w, rtol=1e-3)
 
 
+def test_random_parametric_path_is_bit_identical_whatever_the_chunk(case):
+    """u_eta != 0 runs in the same lane batches: 150 realizations (two batches) in
+    one chunk and in chunks of 1 (-> one batch per call) give the same bits."""
+    c = replace(case, gust=Gust(u_eta_rms_ratio=0.02))
+    a = onera_mc_variance(c, realizations=150, seed=4, duration=0.75, settle_time=0.25)
+    b = onera_mc_variance(c, realizations=150, seed=4, duration=0.75, settle_time=0.25, chunk=1)
+    for f in ("var_w", "var_phi", "stderr_var_w", "mean_w"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    assert np.all(a.var_w > 0)
+
+
 def test_single_record(case):
     r = onera_mc_variance(case, single_record=True, seed=3, **SHORT)
     assert r.stderr_var_w is None and r.info["realizations"] == 1
