@@ -179,7 +179,7 @@ def worker(a) -> dict:
         plan = fastmc.plan_lifted(case, dt=DT, duration_s=a.duration, transient_cycles=r.info["settle_cycles"])
         plan_s = time.perf_counter() - t
         t = time.perf_counter()
-        fastmc.fast_variance(case, min(N, 256), seed=a.seed, plan=plan)
+        fastmc.fast_variance(case, N, seed=a.seed, plan=plan)  # compiles for this chunk count
         f_first = time.perf_counter() - t
         t = time.perf_counter()
         rf = fastmc.fast_variance(case, N, seed=a.seed, plan=plan)
