@@ -74,25 +74,23 @@ def test_four_devices_are_used(runs):
     assert one["n_devices"] == 1
 
 
+# (reference, the same in that process with 4 devices, the same with 1): fastmc with
+# devices None / "all"; the solver (onera_mc_variance) with "first" / every local device
+RUNS = {"fastmc": ("one", "all", "one"), "solver": ("mc_all", "mc_all", "mc_first")}
+
+
+@pytest.mark.parametrize("kind", sorted(RUNS))
 @pytest.mark.parametrize("field", ["var_w", "var_phi", "se_w", "var_wdot", "mean_w"])
-def test_bit_identical_across_device_counts(runs, field):
+def test_bit_identical_across_device_counts(runs, kind, field):
     four, one = runs
-    ref = np.asarray(one["one"][field])
+    ref_key, all_key, first_key = RUNS[kind]
+    ref = np.asarray(one[ref_key][field])
     assert np.all(np.isfinite(ref)) and np.any(ref != 0)
     # 4 devices vs 1 device in the same process, and vs a process with one device
-    assert np.array_equal(np.asarray(four["all"][field]), ref)
-    assert np.array_equal(np.asarray(four["one"][field]), ref)
-    assert np.array_equal(np.asarray(one["all"][field]), ref)
-
-
-@pytest.mark.parametrize("field", ["var_w", "var_phi", "se_w", "var_wdot", "mean_w"])
-def test_solver_bit_identical_across_device_counts(runs, field):
-    """onera_mc_variance spreads a chunk's lane batches over every local device."""
-    four, one = runs
-    ref = np.asarray(one["mc_all"][field])
-    assert np.all(np.isfinite(ref)) and np.any(ref != 0)
-    assert np.array_equal(np.asarray(four["mc_all"][field]), ref)
-    assert np.array_equal(np.asarray(four["mc_first"][field]), ref)
+    assert np.array_equal(np.asarray(four[all_key][field]), ref)
+    assert np.array_equal(np.asarray(four[first_key][field]), ref)
+    other = "all" if kind == "fastmc" else "mc_first"
+    assert np.array_equal(np.asarray(one[other][field]), ref)
 
 
 def test_chunk_layout_pads_to_whole_devices():
