@@ -1,4 +1,7 @@
-"""A lifted-block Monte Carlo kernel for the periodic ONERA system (u_eta = 0).
+"""Plan-based Monte Carlo estimates for the periodic ONERA system (u_eta = 0): the
+lifted-block run (the solver's kernel, ``integrate.lifted_cycles``, driven by a
+reusable ``LiftedPlan``, with per-chunk sums over a global device mesh) and the
+superposition estimate below.
 
 The direct time-domain method of MODEL.md section 9 (the paper's Eq. 17 integrated
 with Shinozuka realizations of alpha_G), arranged for throughput:

@@ -68,8 +68,8 @@ def lifted_cycles(G, tab, x0, n_cycles: int, c_settle, n_out: int):
 
     One scan step per block: a single (n_out K + n, n + K + 1) @ (n + K + 1, B)
     GEMM, and the block's rows of the sums updated in place, so the loop body and
-    its working set stay small whatever P (measured: 2x faster than an unrolled
-    cycle body).
+    its working set stay small whatever P (measured 1.6x faster than a cycle
+    body with its blocks unrolled).
     """
     nb, rows, cols = G.shape
     n = x0.shape[0]

@@ -59,8 +59,8 @@ __all__ = ["onera_mc_variance", "variance_from_cli", "settle_cycles", "SETTLE_TO
 #: of the statistics.
 SETTLE_TOL = 1e-3
 DEFAULT_CHUNK = 1024
-#: Realizations per lane batch, the lifted kernel's fixed width (u_eta = 0): chunks
-#: are padded to a multiple of it, so every realization is computed by the same
+#: Realizations per lane batch, the kernels' fixed width: chunks are padded to a
+#: multiple of it, so every realization is computed by the same
 #: program on the same shapes (bit-identical results whatever the chunk or the
 #: devices). 128-256 measured fastest on 2 cores (the batch's states and sums stay
 #: in cache); 128 wastes less on small runs.
@@ -227,13 +227,14 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     variance over the cycles of one record); seed: PRNG seed (realization r uses
     fold_in(PRNGKey(seed), r)); dt (s): must divide the period 2 pi/Omega; duration
     (s) of each record; azimuth_bins: must divide the steps per cycle (default: one
-    bin per step); chunk: realizations per vmapped batch (the result does not depend
-    on it, bit for bit); settle_time (s): transient discarded (default from the
+    bin per step); chunk: realizations per call between checkpoints and progress
+    reports, rounded up to whole lane batches of LANES (the result does not depend on
+    it, bit for bit); settle_time (s): transient discarded (default from the
     slowest Floquet rate); checkpoint/resume: a file written atomically after every
     chunk and a continuation from it (identical final result); progress(done, total)
     is called after each chunk; stop_after_chunks: stop early, leaving the
-    checkpoint (for tests of resume); devices: where the lane batches of a chunk run
-    (u_eta = 0): None for every local device (``jax.local_devices()``; on a CPU,
+    checkpoint (for tests of resume); devices: where the lane batches of a chunk run:
+    None for every local device (``jax.local_devices()``; on a CPU,
     ``JAX_NUM_CPU_DEVICES=2`` makes one device per core), "first", or a list of
     devices — the result is the same bit for bit.
 

@@ -11,13 +11,11 @@ and the standard error of var_k is taken across realizations by the delta method
 var_k is, to first order, the mean of d_r = z_r - 2 mean_k m_r (+ const), so
 se(var_k) = std_r(d_r) / sqrt(R).
 
-Determinism: ``Accumulator.add`` sums per-realization values strictly in
-realization order (a running sequential sum, ``np.cumsum`` along the realizations,
-which NumPy does not reorder), so the totals do not depend on how realizations
-were grouped into chunks, nor on a checkpoint/resume in between.
-``Accumulator.add_sums`` adds partial sums over fixed groups of realizations (the
-Monte Carlo kernel's lane batches: realizations q L .. q L + L - 1, summed on the
-device by one program whatever the chunk), in group order: the same argument.
+Determinism: ``Accumulator.add_sums`` adds partial sums over fixed groups of
+realizations (the Monte Carlo kernel's lane batches: realizations q L .. q L + L - 1,
+summed on the device by one program whatever the chunk or device) strictly in group
+order, so the totals do not depend on how the groups were spread over chunks or
+devices, nor on a checkpoint/resume in between.
 """
 
 from __future__ import annotations
@@ -30,23 +28,14 @@ _FIELDS = ("m", "z", "mm", "zz", "zm")
 
 
 class Accumulator:
-    """Running sums over realizations of m, z, m^2, z^2, z m (each shape ``shape``)."""
+    """Running sums over realizations of m, z, m^2, z^2, z m (each shape ``shape``),
+    added group by group in realization order (``add_sums``)."""
 
     def __init__(self, shape, count: int = 0, sums=None):
         self.shape = tuple(shape)
         self.count = int(count)
         self.sums = {f: np.zeros(self.shape) for f in _FIELDS} if sums is None else {
             f: np.array(sums[f], dtype=np.float64) for f in _FIELDS}
-
-    def add(self, m, z):
-        """Add realizations in order: m, z of shape (R_chunk,) + shape."""
-        m = np.asarray(m, dtype=np.float64)
-        z = np.asarray(z, dtype=np.float64)
-        vals = dict(m=m, z=z, mm=m * m, zz=z * z, zm=z * m)
-        for f in _FIELDS:
-            stacked = np.concatenate([self.sums[f][None], vals[f]], axis=0)
-            self.sums[f] = np.cumsum(stacked, axis=0)[-1]
-        self.count += m.shape[0]
 
     def add_sums(self, sums: dict, count: int):
         """Add the sums (keys ``m, z, mm, zz, zm``, each of ``shape``) over ``count``
