@@ -71,11 +71,10 @@ def lifted_cycles(G, tab, x0, n_cycles: int, c_settle, n_out: int):
     its working set stay small whatever P (measured 1.6x faster than a cycle
     body with its blocks unrolled).
     """
-    nb, rows, cols = G.shape
+    nb, _, cols = G.shape
     n = x0.shape[0]
     K = cols - n - 1
     P = nb * K
-    B = x0.shape[1]
     Np = tab.shape[0] - K - 1
 
     def block(carry, jb):
