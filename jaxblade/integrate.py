@@ -75,6 +75,7 @@ def lifted_cycles(G, tab, x0, n_cycles: int, c_settle, n_out: int):
     n = x0.shape[0]
     K = cols - n - 1
     P = nb * K
+    B = x0.shape[1]
     Np = tab.shape[0] - K - 1
 
     def block(carry, jb):
