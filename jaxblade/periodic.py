@@ -51,6 +51,7 @@ __all__ = [
     "PeriodicSteadyState",
     "periodic_steady_state",
     "response_from_rest",
+    "harmonic_rk4_cycle",
     "check_stable",
 ]
 
@@ -225,6 +226,32 @@ def periodic_steady_state(A_fn, b_fn, omega, T, n_steps: int, *, n_out: int | No
     return PeriodicSteadyState(p=p, multipliers=mult)
 
 
+def harmonic_rk4_cycle(A_fn, b_fn, omega, T, n_steps: int, stride: int = 1, t0=0.0):
+    """One period of classical RK4 (n_steps steps of h = T/n_steps) for the
+    harmonically forced periodic system z' = A(t) z + b(t) e^{i omega t}.
+
+    Returns cycle(z, c) -> (z after cycle c, z at every ``stride``-th step of cycle
+    c, starting at t0 + c T): the building block of the start-from-rest methods
+    (``response_from_rest`` here, ``timefreq.classical_tf_u_eta``)."""
+    h = T / n_steps
+
+    def f(t, z):
+        return A_fn(t) @ z + b_fn(t) * jnp.exp(1j * omega * t)
+
+    def rk4(z, t):
+        k1 = f(t, z)
+        k2 = f(t + 0.5 * h, z + 0.5 * h * k1)
+        k3 = f(t + 0.5 * h, z + 0.5 * h * k2)
+        k4 = f(t + h, z + h * k3)
+        return z + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4), z
+
+    def cycle(z, c):
+        z1, zs = jax.lax.scan(rk4, z, t0 + c * T + h * jnp.arange(n_steps))
+        return z1, zs[::stride]
+
+    return cycle
+
+
 def response_from_rest(A_fn, b_fn, omega, T, n_steps: int, *, n_out: int | None = None, t0=0.0,
                        tol: float = 1e-8, max_cycles: int = 2000, min_cycles: int = 3,
                        observe=None):
@@ -249,20 +276,11 @@ def response_from_rest(A_fn, b_fn, omega, T, n_steps: int, *, n_out: int | None 
     h = T / n_steps
     observe = observe or (lambda z: jnp.abs(z) ** 2)
 
-    def f(t, z):
-        return A_fn(t) @ z + b_fn(t) * jnp.exp(1j * omega * t)
-
-    def rk4(z, t):
-        k1 = f(t, z)
-        k2 = f(t + 0.5 * h, z + 0.5 * h * k1)
-        k3 = f(t + 0.5 * h, z + 0.5 * h * k2)
-        k4 = f(t + h, z + h * k3)
-        return z + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4), z
+    cycle = harmonic_rk4_cycle(A_fn, b_fn, omega, T, n_steps, stride, t0)
 
     def one_cycle(z0, c):
-        ts = t0 + c * T + h * jnp.arange(n_steps)
-        z1, zs = jax.lax.scan(rk4, z0, ts)
-        return z1, zs[::stride], ts[::stride]
+        z1, zs = cycle(z0, c)
+        return z1, zs, t0 + c * T + h * stride * jnp.arange(n_out)
 
     n = b_fn(t0).shape[-1]
     z0 = jnp.zeros(n, complex)

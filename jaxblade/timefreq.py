@@ -168,7 +168,7 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
 
     from .classical_system import bin_aero, classical_system, u_eta_components
     from .exact import classical_floquet, classical_mean_response
-    from .periodic import check_stable
+    from .periodic import check_stable, harmonic_rk4_cycle
     from .results import VarianceResult
 
     from .exact import _spa
@@ -187,29 +187,13 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
     ba = bin_aero(case)
     T = sys.T
     n_steps = n_azimuth * steps_per_azimuth
-    h = T / n_steps
     t0 = 0.5 * T / n_azimuth
     out = sys.outputs
     w = _bin_weights(case)
 
     def per_bin(bi, ue):
-        A_fn = lambda t: sys.A(t, bi.C, bi.omega, ue)
-        b_fn = lambda t: sys.b_gust(t, bi, ue)
-
-        def f(t, z):
-            return A_fn(t) @ z + b_fn(t) * jnp.exp(1j * bi.omega * t)
-
-        def rk4(z, t):
-            k1 = f(t, z)
-            k2 = f(t + 0.5 * h, z + 0.5 * h * k1)
-            k3 = f(t + 0.5 * h, z + 0.5 * h * k2)
-            k4 = f(t + h, z + h * k3)
-            return z + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4), z
-
-        def cycle(z, c):
-            ts = t0 + c * T + h * jnp.arange(n_steps)
-            z1, zs = jax.lax.scan(rk4, z, ts)
-            return z1, zs[::steps_per_azimuth]
+        cycle = harmonic_rk4_cycle(lambda t: sys.A(t, bi.C, bi.omega, ue), lambda t: sys.b_gust(t, bi, ue),
+                                   bi.omega, T, n_steps, steps_per_azimuth, t0)
 
         z = jax.lax.fori_loop(0, settle_cycles, lambda c, z: cycle(z, c)[0], jnp.zeros(2 * sys.n_dof, complex))
         _, zs = jax.lax.scan(cycle, z, settle_cycles + jnp.arange(record_cycles))
