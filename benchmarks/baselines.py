@@ -1,9 +1,9 @@
 """What a user would otherwise write for the paper's direct time-domain case.
 
-The same ONERA system (``jaxblade.statespace.onera_system``), the same realizations
+The same ONERA system (``jaxblade.systems.onera.onera_system``), the same realizations
 (phases from ``jaxblade.turbulence.synthesis.realization_phases``, stream
 STREAM_ALPHA_G) and the same statistics (per-step-in-cycle sums of y, y^2 over the
-cycles after the transient) as ``jaxblade.montecarlo``, integrated four ways:
+cycles after the transient) as ``jaxblade.mc.driver``, integrated four ways:
 
 - ``scipy_solve_ivp``: one realization at a time with ``scipy.integrate.solve_ivp``
   (RK45, rtol 1e-6), the right-hand side as one would write it from Eq. 17:
@@ -31,7 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxblade  # noqa: F401  (float64)
-from jaxblade.statespace import onera_system
+from jaxblade.systems.onera import onera_system
 from jaxblade.turbulence.synthesis import STREAM_ALPHA_G, realization_phases
 
 __all__ = ["Problem", "make_problem", "scipy_solve_ivp", "numpy_rk4", "jax_rk4", "diffrax_tsit5",
@@ -43,15 +43,15 @@ class Problem:
 
     Mhat(U) = M0 + U^2 M2, Khat(U, Ud) = K0 + U K1 + U^2 K2 + U Ud K3 and the same
     monomials for Fhat (exact: the ONERA loads are polynomial in U, Udot, see
-    ``jaxblade.statespace``); A_half, B_half: A(t), B(t) at t = j dt/2,
+    ``jaxblade.systems.onera``); A_half, B_half: A(t), B(t) at t = j dt/2,
     j = 0..2P-1 (one cycle); C: (4, n) output rows; f_hz, amp: the alpha_G bins (Hz)
     and amplitudes sqrt(2 G df) (rad).
     """
 
 
 def make_problem(case, dt: float = 1.0 / 800.0):
-    from jaxblade.discretize import steps_per_cycle
-    from jaxblade.flowfield import pulsating_stream
+    from jaxblade.integrate.discretize import steps_per_cycle
+    from jaxblade.aero.stream import pulsating_stream
     from jaxblade.turbulence.spectra import bins_from_gust
 
     system = onera_system(case)

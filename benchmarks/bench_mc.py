@@ -6,18 +6,18 @@ at dt = 1/800 s (120 cycles, 12,000 steps), float64, u_eta = 0. Measured:
 
 1. the machine (CPU, cores, load, versions, XLA flags) and its float64 GEMM rate
    (NumPy and JAX), for the roofline ratio;
-2. the solver ``jaxblade.montecarlo.onera_mc_variance`` at 1, 64, 1024 and 16,384
+2. the solver ``jaxblade.mc.driver.onera_mc_variance`` at 1, 64, 1024 and 16,384
    realizations, each in a fresh subprocess (peak RSS from getrusage): the warm
    time, ns per realization-step, realizations per second, the compile time
    (first call minus the warm time of the same work) on its own; and the
-   lifted kernel of ``jaxblade.fastmc`` beside it;
+   lifted kernel of ``jaxblade.mc.fastmc`` beside it;
 3. the baselines of ``benchmarks/baselines.py`` on the same realizations (SciPy
    solve_ivp on a few, NumPy batched RK4, a plain lax.scan RK4, diffrax Tsit5 +
    vmap if installed), their ns per realization-step and ratios to the solver, and
    the variances they give beside the solver's;
 4. floating-point work per step of each method and the measured rate against the
    GEMM rate (roofline ratio);
-5. the exact periodic steady-state variance (``jaxblade.exact``; a composition of
+5. the exact periodic steady-state variance (``jaxblade.periodic.exact``; a composition of
    ``jaxblade.periodic`` where the ONERA exact method is not in the tree yet), its
    time, and the Monte Carlo run that reaches a 1 % standard error on the peak flap
    variance (from the measured standard error, which falls as 1/sqrt(N));
@@ -61,7 +61,7 @@ import numpy as np  # noqa: E402
 
 import jaxblade  # noqa: E402,F401  (float64)
 from jaxblade.params import Case, Gust, Sizes  # noqa: E402
-from jaxblade.structure import default_blade  # noqa: E402
+from jaxblade.structure.calibrate import default_blade  # noqa: E402
 
 DT = 1.0 / 800.0
 
@@ -137,7 +137,7 @@ def ns_per(seconds, realizations, steps):
 
 def worker(a) -> dict:
     """One size in this process: the solver (and the fastmc kernel) timed; peak RSS."""
-    from jaxblade.montecarlo import DEFAULT_CHUNK, onera_mc_variance
+    from jaxblade.mc.driver import DEFAULT_CHUNK, onera_mc_variance
 
     case = paper_case(a.n_flap, a.n_torsion, a.n_elements, a.u_eta, a.zeta)
     N = a.realizations
@@ -173,7 +173,7 @@ def worker(a) -> dict:
                              stderr_var_w=None if r.stderr_var_w is None else r.stderr_var_w.tolist())
     del r0
     if a.fastmc and a.u_eta == 0.0 and a.dt == DT:
-        from jaxblade import fastmc
+        from jaxblade.mc import fastmc
 
         t = time.perf_counter()
         plan = fastmc.plan_lifted(case, dt=DT, duration_s=a.duration, transient_cycles=r.info["settle_cycles"])
@@ -190,7 +190,7 @@ def worker(a) -> dict:
                              max_rel_diff_var_phi_vs_solver=float(np.max(np.abs(rf.var_phi - r.var_phi))
                                                                   / np.max(r.var_phi)))
     if a.fastmc and a.u_eta == 0.0 and a.dt == DT:
-        from jaxblade import fastmc
+        from jaxblade.mc import fastmc
 
         fastmc.superposed_variance(case, N, seed=a.seed, plan=plan)
         t = time.perf_counter()
@@ -218,7 +218,7 @@ class _KernelClock:
     step maps, Floquet check, accumulation) is the setup."""
 
     def __enter__(self):
-        from jaxblade import montecarlo as mc
+        from jaxblade.mc import driver as mc
 
         self.mc, self.seconds, self.calls, self.what = mc, 0.0, 0, []
         self.saved = {}
@@ -334,7 +334,7 @@ def baselines_section(case, seed, settle, quick, solver_ns, kernel_ns=None, solv
     # the same realizations' variance: the solver's (lifted, FOH input) vs RK4
     # (continuous input at the half-steps), full length, with the solver's transient
     if not quick:
-        from jaxblade import fastmc
+        from jaxblade.mc import fastmc
 
         Rv = 256
         ph = bl.phases(seed, np.arange(Rv), M)
@@ -363,7 +363,7 @@ def baselines_section(case, seed, settle, quick, solver_ns, kernel_ns=None, solv
 
 def exact_section(case) -> dict:
     """Time of the exact periodic steady-state variance (warm, and with compile)."""
-    from jaxblade import exact
+    from jaxblade.periodic import exact
 
     fn = getattr(exact, "onera_exact_variance", None)
     if fn is not None:
@@ -373,14 +373,14 @@ def exact_section(case) -> dict:
         t = time.perf_counter()
         r = fn(case)
         warm = time.perf_counter() - t
-        src = "jaxblade.exact.onera_exact_variance"
+        src = "jaxblade.periodic.exact.onera_exact_variance"
         var_w = np.asarray(r.var_w)
     else:
         # the same method from public pieces: per gust bin, p periodic with
         # pdot = (A - i w) p + B (jaxblade.periodic), y = C p e^{iwt}, var = sum G df |y|^2
-        from jaxblade.flowfield import pulsating_stream
-        from jaxblade.periodic import periodic_steady_state
-        from jaxblade.statespace import onera_system
+        from jaxblade.aero.stream import pulsating_stream
+        from jaxblade.periodic.steady import periodic_steady_state
+        from jaxblade.systems.onera import onera_system
 
         g = case.gust
         w_i = jnp.asarray(2 * np.pi * g.bin_centres_hz())
@@ -409,7 +409,7 @@ def exact_section(case) -> dict:
 
         first, warm = best_time(lambda: curves(case), 2)
         var_w = np.asarray(curves(case))[:, 0]
-        src = "composed from jaxblade.periodic.periodic_steady_state (magnus4, 200 steps/period, 40 bins)"
+        src = "composed from jaxblade.periodic.steady.periodic_steady_state (magnus4, 200 steps/period, 40 bins)"
     i = int(np.argmax(var_w))
     return dict(source=src, first_call_s=first, warm_s=warm, peak_var_w_m2=float(var_w[i]),
                 peak_psi_over_pi=float(2 * i / var_w.size), var_w_m2=[float(v) for v in var_w])
@@ -417,9 +417,9 @@ def exact_section(case) -> dict:
 
 def bounds_section(case, settle, N=1024, quick=False) -> dict:
     """Variants of the lifted kernel on the same chunk: what the time goes to."""
-    from jaxblade import fastmc
+    from jaxblade.mc import fastmc
 
-    from jaxblade.montecarlo import _block_length
+    from jaxblade.mc.driver import _block_length
 
     # the solver's block length (10 steps at P = 100)
     plan = fastmc.plan_lifted(case, dt=DT, duration_s=15.0 if not quick else 3.75,
@@ -488,7 +488,7 @@ def scaling_section(quick) -> dict:
     for d in ([0.625, 1.25] if quick else [3.75, 15.0]):
         r = run_worker(["--realizations", str(N), "--duration", str(d), "--settle-time", "0.25"])
         out["durations"].append(dict(duration_s=d, **r))
-    # dt must resolve the highest mode (jaxblade.validate): 1/800 s for 3 flap modes,
+    # dt must resolve the highest mode (jaxblade.checks): 1/800 s for 3 flap modes,
     # 1/1600 s for 5, 1/6400 s for 10 (10th flap mode about 2.5 kHz); the cost per
     # realization-step is what is compared. 2 % structural damping in every mode row:
     # with none, the ONERA model leaves high flap modes undamped and 10 + 10 is
@@ -578,7 +578,7 @@ def main(argv=None):
           flush=True)
     duration = 3.75 if a.quick else 15.0
     sizes = [1, 64, 256] if a.quick else [1, 64, 1024, 16384]
-    print(f"solver (jaxblade.montecarlo.onera_mc_variance), {duration} s at dt = 1/800 s:", flush=True)
+    print(f"solver (jaxblade.mc.driver.onera_mc_variance), {duration} s at dt = 1/800 s:", flush=True)
     ncores = res["machine"]["cores_available"]
     devs = (1, ncores) if ncores > 1 else (1,)
     res["solver"] = solver_sizes(sizes, duration, devices=devs)
@@ -658,7 +658,7 @@ def main(argv=None):
                  f"(z = {ex['mc_vs_exact']['at_exact_peak_z']:+.2f}), cycle mean "
                  f"{ex['mc_vs_exact']['cycle_mean_rel']:+.4f}" if "mc_vs_exact" in ex else ""), flush=True)
         print("what bounds the kernel:", flush=True)
-        from jaxblade.montecarlo import LANES
+        from jaxblade.mc.driver import LANES
 
         res["bounds"] = bounds_section(case, settle, LANES, a.quick)  # one lane batch, as the solver runs it
     if not a.quick:

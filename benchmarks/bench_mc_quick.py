@@ -23,11 +23,12 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxblade  # noqa: F401  (float64)
-from jaxblade import montecarlo as mc
-from jaxblade.discretize import discretize_periodic, lifted_blocks, steps_per_cycle
+from jaxblade.mc import driver as mc
+from jaxblade.integrate.discretize import discretize_periodic, steps_per_cycle
+from jaxblade.integrate.lifted import lifted_blocks
 from jaxblade.params import Case, Gust
-from jaxblade.statespace import onera_system, with_mass_resolvent
-from jaxblade.structure import default_blade
+from jaxblade.systems.onera import onera_system, with_mass_resolvent
+from jaxblade.structure.calibrate import default_blade
 
 
 def _time(f, reps):

@@ -18,7 +18,8 @@ _jax.config.update("jax_cpu_enable_async_dispatch", False)
 from . import units  # noqa: E402
 from .errors import InputError, UnstableSystemError  # noqa: E402
 from .params import Blade, Case, Flow, Gust, Onera, Sizes, raw_blade  # noqa: E402
-from .structure import calibrated_blade, default_blade, natural_frequencies  # noqa: E402
+from .structure.calibrate import calibrated_blade, default_blade
+from .structure.galerkin import natural_frequencies  # noqa: E402
 
 __version__ = "0.1.0"
 

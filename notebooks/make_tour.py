@@ -51,9 +51,9 @@ difference is model error."""),
     ("code", """gust = Gust(n_bins=10) if QUICK else Gust()
 case = Case(blade=blade, flow=Flow(), gust=gust, sizes=sizes)
 
-from jaxblade.exact import classical_exact_variance, onera_exact_variance
-from jaxblade.timefreq import classical_tf_variance
-from jaxblade.montecarlo import onera_mc_variance
+from jaxblade.periodic.exact import classical_exact_variance, onera_exact_variance
+from jaxblade.periodic.timefreq import classical_tf_variance
+from jaxblade.mc.driver import onera_mc_variance
 
 results = {
     "classical-exact": classical_exact_variance(case),
@@ -75,7 +75,7 @@ fig = plot_variance_panels(curves, "Tip variance against azimuth")"""),
 
 Fit the ONERA lag coefficient to the classical lift curves by L-BFGS (optax), differentiating
 through the `lax.scan` of the circulation equation."""),
-    ("code", """from jaxblade.identify import make_problem, fit_onera
+    ("code", """from jaxblade.analysis.identify import make_problem, fit_onera
 problem = make_problem("lift", k_omega=np.linspace(0.02, 0.3, 4 if QUICK else 12))
 fit = fit_onera(problem, fit=("lam",))
 print(fit)"""),

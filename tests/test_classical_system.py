@@ -1,4 +1,4 @@
-"""The classical model's per-bin system (Eq. 16; jaxblade.classical_system)."""
+"""The classical model's per-bin system (Eq. 16; jaxblade.systems.classical)."""
 
 import math
 from dataclasses import replace
@@ -7,9 +7,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade.classical_system import bin_aero, classical_system, section_coefficients
+from jaxblade.systems.classical import bin_aero, classical_system, section_coefficients
 from jaxblade.params import Case, Flow, Gust, Sizes
-from jaxblade.structure import default_blade, structural_matrices
+from jaxblade.structure.calibrate import default_blade
+from jaxblade.structure.galerkin import structural_matrices
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 
@@ -58,7 +59,7 @@ def test_modal_projection_of_uniform_loads(case):
     Q_Phi_j = R int Theta_j dxb (the Gram vectors s); a rigid unit flap/pitch has
     int dx = R (S entries)."""
     sys = classical_system(case)
-    from jaxblade.structure import gauss_legendre, modal_basis
+    from jaxblade.structure.shapes import gauss_legendre, modal_basis
 
     x, w = gauss_legendre(64)
     basis = modal_basis(case.blade, SIZES)

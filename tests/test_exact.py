@@ -1,4 +1,4 @@
-"""Exact periodic steady-state variances (jaxblade.exact): step convergence, the ONERA
+"""Exact periodic steady-state variances (jaxblade.periodic.exact): step convergence, the ONERA
 continuous- vs discrete-time difference, the Monte Carlo cross-check, instability."""
 
 from dataclasses import replace
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from jaxblade.errors import UnstableSystemError
-from jaxblade.exact import (
+from jaxblade.periodic.exact import (
     classical_exact_variance,
     classical_variance_curves,
     onera_discrete_variance_curves,
@@ -16,7 +16,7 @@ from jaxblade.exact import (
     onera_variance_curves,
 )
 from jaxblade.params import Case, Flow, Gust, Sizes
-from jaxblade.structure import default_blade
+from jaxblade.structure.calibrate import default_blade
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 
@@ -60,7 +60,7 @@ def test_onera_exact_converges_and_discrete_differs_little(case):
 
 @pytest.mark.slow
 def test_monte_carlo_is_within_its_standard_error_of_the_discrete_exact_variance(case):
-    from jaxblade.montecarlo import onera_mc_variance
+    from jaxblade.mc.driver import onera_mc_variance
 
     mc = onera_mc_variance(case, realizations=64, seed=3, duration=6.0)
     ex = onera_exact_variance(case, discrete_dt=1.0 / 800.0)

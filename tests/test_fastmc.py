@@ -1,5 +1,5 @@
-"""The lifted-block Monte Carlo kernel (jaxblade.fastmc): the same numbers as a
-step-by-step run of the exact maps, as the solver (jaxblade.montecarlo), whatever
+"""The lifted-block Monte Carlo kernel (jaxblade.mc.fastmc): the same numbers as a
+step-by-step run of the exact maps, as the solver (jaxblade.mc.driver), whatever
 the chunking; zero input gives zero response. Small sizes: an 8-state blade, 1 s."""
 
 from dataclasses import replace
@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import jaxblade  # noqa: F401
-from jaxblade import fastmc
+from jaxblade.mc import fastmc
 from jaxblade.errors import InputError
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.structure import default_blade
+from jaxblade.structure.calibrate import default_blade
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2)
 DT = 1.0 / 800.0
@@ -33,8 +33,8 @@ def test_lifted_equals_step_by_step(case, plan):
     """Blocks of K steps reproduce x_{k+1} = Phi_k x_k + G0_k u_k + G1_k u_{k+1},
     y_k = C x_k (rounding only: the lifted map is a re-association of the same
     products)."""
-    from jaxblade.discretize import discretize_periodic
-    from jaxblade.statespace import onera_system
+    from jaxblade.integrate.discretize import discretize_periodic
+    from jaxblade.systems.onera import onera_system
 
     system = onera_system(case)
     pm = jax.jit(discretize_periodic, static_argnums=(2, 3))(system, case.flow, DT, plan.P)
@@ -66,7 +66,7 @@ def test_lifted_equals_step_by_step(case, plan):
 def test_same_variance_as_the_solver(case, plan):
     """Same realizations, same transient: the solver's estimate to rounding (its
     table is an inverse FFT, ours a GEMM of the same sum)."""
-    from jaxblade.montecarlo import onera_mc_variance
+    from jaxblade.mc.driver import onera_mc_variance
 
     ref = onera_mc_variance(case, realizations=10, seed=1, dt=DT, duration=1.0, settle_time=2 * plan.P * DT)
     got = fastmc.fast_variance(case, 10, seed=1, plan=plan, chunk=4)

@@ -1,4 +1,4 @@
-"""Flutter speed at mu = 0 (jaxblade.flutter): the p-k search against a published
+"""Flutter speed at mu = 0 (jaxblade.analysis.flutter): the p-k search against a published
 typical-section result and an independent harmonic flutter determinant, the bracket
 refinement, ONERA against Theodorsen, the inertial coupling e, and the CLI.
 
@@ -18,7 +18,7 @@ import scipy.special
 
 from jaxblade.cli.main import main
 from jaxblade.errors import InputError
-from jaxblade.flutter import (
+from jaxblade.analysis.flutter import (
     classical_matrices,
     flutter_search,
     flutter_speed,
@@ -28,7 +28,7 @@ from jaxblade.flutter import (
     typical_section,
 )
 from jaxblade.params import Case, Onera
-from jaxblade.structure import default_blade
+from jaxblade.structure.calibrate import default_blade
 
 # Hodges & Pierce, Introduction to Structural Dynamics and Aeroelasticity (2nd ed.,
 # ch. 5, the typical-section flutter example): a = -1/5, e = -1/10 (centroid 1/10
@@ -251,7 +251,7 @@ def test_flutter_speed_gradient_matches_finite_differences(model):
         return flutter_search(model, system=typical_section(**{**HP, "x_theta": xt}), **kw)
 
     r = search(HP["x_theta"])
-    from jaxblade.flutter import flutter_speed_value
+    from jaxblade.analysis.flutter import flutter_speed_value
     import jax
 
     f = lambda xt: flutter_speed_value(r, system=typical_section(**{**HP, "x_theta": xt}), onera=on)  # noqa: E731

@@ -1,4 +1,4 @@
-"""Identification of the ONERA coefficients (jaxblade.identify, ``jaxblade fit-onera``)."""
+"""Identification of the ONERA coefficients (jaxblade.analysis.identify, ``jaxblade fit-onera``)."""
 
 import dataclasses
 import json
@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade import identify as I
+from jaxblade.analysis import identify as I
 from jaxblade.cli.main import main
 from jaxblade.errors import InputError
 from jaxblade.params import Onera

@@ -9,14 +9,14 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade.discretize import (check_stable, discretize_periodic, lifted_blocks, monodromy,
-                                 steps_per_cycle)
+from jaxblade.integrate.discretize import check_stable, discretize_periodic, monodromy, steps_per_cycle
+from jaxblade.integrate.lifted import lifted_blocks
 from jaxblade.errors import InputError
-from jaxblade.flowfield import pulsating_stream
-from jaxblade.integrate import RK4_ORDER, integrate_rk4
+from jaxblade.aero.stream import pulsating_stream
+from jaxblade.integrate.rk4 import RK4_ORDER, integrate_rk4
 from jaxblade.params import Case
-from jaxblade.statespace import onera_system
-from jaxblade.structure import default_blade
+from jaxblade.systems.onera import onera_system
+from jaxblade.structure.calibrate import default_blade
 
 DT = 1.0 / 800.0
 

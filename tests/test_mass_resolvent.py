@@ -9,10 +9,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade import montecarlo
+from jaxblade.mc import driver as montecarlo
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.statespace import MAX_EIGVEC_COND, mass_resolvent, onera_system, with_mass_resolvent
-from jaxblade.structure import default_blade
+from jaxblade.systems.onera import MAX_EIGVEC_COND, mass_resolvent, onera_system, with_mass_resolvent
+from jaxblade.structure.calibrate import default_blade
 
 U0 = 23.0
 # U = 0 (no apparent mass) up to 5 u0

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from jaxblade.errors import InputError, UnstableSystemError
-from jaxblade.flowfield import pulsating_stream
-from jaxblade.integrate import integrate_rk4
-from jaxblade.montecarlo import onera_mc_variance
+from jaxblade.aero.stream import pulsating_stream
+from jaxblade.integrate.rk4 import integrate_rk4
+from jaxblade.mc.driver import onera_mc_variance
 from jaxblade.params import Case, Gust
-from jaxblade.statespace import onera_system
-from jaxblade.structure import default_blade
+from jaxblade.systems.onera import onera_system
+from jaxblade.structure.calibrate import default_blade
 
 DT = 1.0 / 800.0
 # short runs that share one compiled kernel: 12 cycles, statistics from cycle 4 on

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from jaxblade.errors import UnstableSystemError
-from jaxblade.periodic import check_stable, monodromy, periodic_steady_state, response_from_rest
+from jaxblade.periodic.floquet import check_stable, monodromy
+from jaxblade.periodic.steady import periodic_steady_state, response_from_rest
 
 OM = 2 * math.pi * 8.0
 T = 2 * math.pi / OM

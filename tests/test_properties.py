@@ -30,7 +30,8 @@ from hypothesis import strategies as st
 from jaxblade import units
 from jaxblade.errors import UnstableSystemError
 from jaxblade.params import Blade, Case, Flow, Gust, Sizes, raw_blade
-from jaxblade.structure import default_blade, natural_frequencies
+from jaxblade.structure.calibrate import default_blade
+from jaxblade.structure.galerkin import natural_frequencies
 
 SETTINGS = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
@@ -41,9 +42,9 @@ GUST4 = Gust(n_bins=4)
 
 @pytest.fixture(scope="module")
 def exact_fns():
-    from jaxblade.classical_system import bin_aero, classical_system
-    from jaxblade.exact import classical_variance_curves
-    from jaxblade.periodic import floquet_multipliers, monodromy
+    from jaxblade.systems.classical import bin_aero, classical_system
+    from jaxblade.periodic.exact import classical_variance_curves
+    from jaxblade.periodic.floquet import floquet_multipliers, monodromy
 
     @jax.jit
     def curves(case):
@@ -65,7 +66,7 @@ def exact_fns():
        level_deg2_hz=st.floats(1e-6, 1e-2), aft=st.booleans(), scale=st.floats(1e-3, 1e3))
 def test_variance_nonnegative_finite_and_linear_in_the_psd(exact_fns, u0, mu, theta0_deg, level_deg2_hz, aft,
                                                            scale):
-    from jaxblade.periodic import check_stable
+    from jaxblade.periodic.floquet import check_stable
 
     curves, multipliers = exact_fns
     blade = default_blade()
@@ -156,7 +157,7 @@ def mc_case():
 
 
 def _mc(case, **kw):
-    from jaxblade.montecarlo import onera_mc_variance
+    from jaxblade.mc.driver import onera_mc_variance
 
     kw.setdefault("settle_time", 2 * 0.125)
     return onera_mc_variance(case, dt=DT, duration=1.0, **kw)
@@ -168,7 +169,7 @@ R_MC = 300
 
 @pytest.fixture(scope="module")
 def mc_reference(mc_case):
-    pytest.importorskip("jaxblade.montecarlo")
+    pytest.importorskip("jaxblade.mc.driver")
     return _mc(mc_case, realizations=R_MC, seed=12345)  # one chunk
 
 
@@ -218,7 +219,7 @@ def test_cli_paper_units_equal_the_api_si(mc_case, capsys):
     d = json.loads(cap.out)
     si = replace(mc_case, flow=Flow(u0=u0, omega=2 * np.pi * f_hz, theta0=th_deg * np.pi / 180),
                  gust=replace(mc_case.gust, alpha_psd=level * (np.pi / 180) ** 2))
-    from jaxblade.montecarlo import onera_mc_variance
+    from jaxblade.mc.driver import onera_mc_variance
 
     r = onera_mc_variance(si, realizations=3, seed=11, dt=DT, duration=5.0, azimuth_bins=100)
     # the two differ only by how the degrees were converted (an ulp or two)

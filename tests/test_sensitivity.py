@@ -1,4 +1,4 @@
-"""Sensitivities of the exact variances (jaxblade.sensitivity), against finite differences."""
+"""Sensitivities of the exact variances (jaxblade.analysis.sensitivity), against finite differences."""
 
 from dataclasses import replace
 
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.sensitivity import sensitivities, variance_summary
-from jaxblade.structure import default_blade
+from jaxblade.analysis.sensitivity import sensitivities, variance_summary
+from jaxblade.structure.calibrate import default_blade
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 

@@ -1,4 +1,4 @@
-"""Realizations sharded over devices (jaxblade.sharding): identical bits to one device.
+"""Realizations sharded over devices (jaxblade.mc.sharding): identical bits to one device.
 
 The multi-device runs need XLA's forced host devices, which must be set before JAX
 starts, so they run in subprocesses (small sizes: an 8-state blade, 1 s, 22
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from jaxblade.errors import InputError
-from jaxblade.sharding import chunk_layout, realization_mesh
+from jaxblade.mc.sharding import chunk_layout, realization_mesh
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -26,7 +26,7 @@ SCRIPT = textwrap.dedent("""
     import jaxblade
     from jaxblade.params import Case, Sizes
     from jaxblade.structure import default_blade
-    from jaxblade import fastmc
+    from jaxblade.mc import fastmc
 
     sizes = Sizes(n_flap=2, n_torsion=1, n_elements=2)
     case = Case(blade=default_blade(sizes=sizes), sizes=sizes)
@@ -37,7 +37,7 @@ SCRIPT = textwrap.dedent("""
         out[name] = dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),
                          var_wdot=r.var_wdot.tolist(), mean_w=r.mean_w.tolist())
     # the solver: 300 realizations = 3 lane batches (padded to 4 on 4 devices)
-    from jaxblade.montecarlo import onera_mc_variance
+    from jaxblade.mc.driver import onera_mc_variance
     for name, devs in (("mc_first", "first"), ("mc_all", None)):
         r = onera_mc_variance(case, realizations=300, seed=3, duration=1.0, settle_time=0.25, devices=devs)
         out[name] = dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from jaxblade.params import Case, Onera, Sizes
-from jaxblade.statespace import StateLayout, _load_jacobian, element_projections, onera_system
-from jaxblade.structure import default_blade, natural_frequencies
+from jaxblade.systems.onera import StateLayout, _load_jacobian, element_projections, onera_system
+from jaxblade.structure.calibrate import default_blade
+from jaxblade.structure.galerkin import natural_frequencies
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +90,7 @@ def test_apparent_mass_reduces_to_classical(case):
 def test_element_projection_converges_to_exact_integral(case):
     """Summed over the elements, the projections are int_0^1 psi_j (exact:
     2 sigma_j / lambda_j for the clamped-free beam) to quadrature accuracy."""
-    from jaxblade.structure import flap_roots
+    from jaxblade.structure.shapes import flap_roots
 
     _, _, P_psi, _ = element_projections(case)
     lam = flap_roots(3)

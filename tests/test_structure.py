@@ -10,19 +10,16 @@ import pytest
 from jaxblade import units
 from jaxblade.errors import InputError
 from jaxblade.params import Blade, Sizes, raw_blade
-from jaxblade.structure import (
-    calibrate,
-    calibrated_blade,
+from jaxblade.structure.calibrate import calibrate, calibrated_blade
+from jaxblade.structure.shapes import (
     flap_roots,
     flap_shape,
     gauss_legendre,
-    mode_labels,
-    natural_frequencies,
-    structural_matrices,
     tip_vectors,
     torsion_roots,
     torsion_shape,
 )
+from jaxblade.structure.galerkin import mode_labels, natural_frequencies, structural_matrices
 
 from .reference_values import CLAMPED_FREE_ROOTS, SELF_WEIGHT_BUCKLING
 

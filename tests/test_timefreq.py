@@ -1,4 +1,4 @@
-"""The paper's time-frequency method (jaxblade.timefreq): from rest against the exact
+"""The paper's time-frequency method (jaxblade.periodic.timefreq): from rest against the exact
 steady state, convergence in bin width, random parametric excitation, the CLI."""
 
 import json
@@ -7,10 +7,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from jaxblade.exact import classical_exact_variance, classical_variance_curves
+from jaxblade.periodic.exact import classical_exact_variance, classical_variance_curves
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.structure import default_blade
-from jaxblade.timefreq import classical_tf_u_eta, classical_tf_variance
+from jaxblade.structure.calibrate import default_blade
+from jaxblade.periodic.timefreq import classical_tf_u_eta, classical_tf_variance
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 

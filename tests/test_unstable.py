@@ -87,9 +87,9 @@ def test_every_method_stops_with_the_multiplier(method, capsys, monkeypatch):
 def test_the_default_centroid_is_stable_at_the_same_speed():
     """The same check passes with the centroid ahead (the default): the instability
     above is the flutter of the aft reading, not an artefact of the check."""
-    from jaxblade.exact import classical_floquet
+    from jaxblade.periodic.exact import classical_floquet
     from jaxblade.params import Case, Gust
-    from jaxblade.structure import default_blade
+    from jaxblade.structure.calibrate import default_blade
 
     case = Case(blade=default_blade(), gust=Gust(n_bins=4))
     mult, T = classical_floquet(case)

@@ -4,7 +4,7 @@ linear ONERA element, and the lift comparison of the paper's Figs. 2-6.
 Public API re-exported here; see the submodules for the equations.
 """
 
-from .functions import (  # noqa: F401
+from .functions import (
     apply_transfer,
     bessel01,
     hankel2_01,
@@ -17,7 +17,7 @@ from .functions import (  # noqa: F401
     wagner_jones,
 )
 from .onera import onera_alpha, onera_circulation_rate, onera_lift_parts, onera_loads  # noqa: F401
-from .classical import (  # noqa: F401
+from .classical import (
     apparent_mass_loads,
     circulatory_loads,
     circulatory_velocity,

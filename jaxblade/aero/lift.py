@@ -86,7 +86,7 @@ def classical_lift_cycle(onera, b, rho, u0, mu, omega, theta0, n_steps=256):
     pulsation Omega (rad/s); theta0 (rad, nonzero). Returns (t [s], ratio), each
     (n_steps,), t over [0, 2 pi/Omega). The pulsation passes through C(k_Omega).
     """
-    from ..validate import lift_cycle_inputs
+    from ..checks import lift_cycle_inputs
 
     lift_cycle_inputs(u0=u0, mu=mu, omega=omega, theta0=theta0, b=b, rho=rho)
     t, _ = _times(omega, n_steps)
@@ -155,7 +155,7 @@ def onera_lift_cycle(onera, b, rho, u0, mu, omega, theta0, n_steps=None, n_cycle
     (for the periodic start, the periodicity residual |Gamma(T) - Gamma(0)| / (a0 u0
     theta0) instead).
     """
-    from ..validate import lift_cycle_inputs
+    from ..checks import lift_cycle_inputs
 
     lift_cycle_inputs(u0=u0, mu=mu, omega=omega, theta0=theta0, b=b, rho=rho)
     vals = [_concrete(v) for v in (onera.lam, omega, b, u0)]
@@ -246,7 +246,7 @@ def lift_sweep(k_omega, *, model="onera", onera=None, mu=0.1, u0=20.0, theta0=ma
     k u0 / b. model: "onera" (periodic start, exact) or "classical". n_steps: samples
     per cycle, raised for ONERA to :func:`required_steps` over the grid.
     Returns a dict of arrays of k_omega's shape (and ``ratio``, (n_k, n_steps))."""
-    from ..validate import lift_inputs
+    from ..checks import lift_inputs
 
     lift_inputs(k_omega, mu=mu, u0=u0, theta0=theta0, b=b, rho=rho, n_steps=n_steps, model=model)
     onera = onera if onera is not None else Onera()
@@ -300,7 +300,7 @@ def onera_step_response(tau_max, onera=None, kind="pitch", n=2000, b=B_TABLE1, u
     onera = onera if onera is not None else Onera()
     if kind not in ("pitch", "plunge"):
         raise InputError("kind", kind, "'pitch' or 'plunge'")
-    from ..validate import integer, numbers, stream_inputs
+    from ..checks import integer, numbers, stream_inputs
 
     numbers("tau_max", tau_max, lo=0.0, lo_open=True, allowed="a finite reduced time > 0 (semichords)")
     integer("n", n, lo=1, hi=10_000_000)

@@ -15,7 +15,6 @@ a "circulation per semichord": the circulatory lift is rho b U Gamma).
 
 from __future__ import annotations
 
-import jax.numpy as jnp
 
 __all__ = ["onera_loads", "onera_circulation_rate", "onera_lift_parts", "onera_alpha"]
 

@@ -1,5 +1,5 @@
 """``jaxblade fit-onera``: identify ONERA's lambda_l (and a0_l, s_l, delta_l) by
-gradient descent through the model (optax L-BFGS; see jaxblade.identify)."""
+gradient descent through the model (optax L-BFGS; see jaxblade.analysis.identify)."""
 
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     enable_x64()
-    from .. import identify as I
+    from ..analysis import identify as I
     from ..errors import InputError
     from ..params import Onera
 

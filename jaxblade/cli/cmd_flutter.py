@@ -25,7 +25,7 @@ def register(sub) -> None:
 
 def _check(args):
     from ..errors import InputError
-    from ..flutter import MODELS
+    from ..analysis.flutter import MODELS
 
     if args.model not in MODELS:
         raise InputError("--model", args.model, f"one of {', '.join(MODELS)}")
@@ -43,7 +43,7 @@ def _check(args):
 def run(args) -> int:
     _check(args)  # before anything is built or compiled
     enable_x64()
-    from ..flutter import flutter_speed
+    from ..analysis.flutter import flutter_speed
     from ..params import Case, Onera, Sizes
 
     sizes = Sizes(n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)

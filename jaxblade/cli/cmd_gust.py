@@ -153,7 +153,7 @@ def run(args) -> int:
         _finite_positive(name, v)
     if args.realizations < 1:
         raise InputError("--realizations", args.realizations, "an integer >= 1")
-    from ..validate import seed
+    from ..checks import seed
 
     seed(args.seed)
     if args.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):

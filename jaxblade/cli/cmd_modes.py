@@ -20,7 +20,7 @@ def run(args) -> int:
 
     from ..errors import InputError
     from ..params import Sizes
-    from ..structure import mode_labels, natural_frequencies
+    from ..structure.galerkin import mode_labels, natural_frequencies
     from ..units import LBF_IN, LBF_IN2
 
     sizes = Sizes(n_flap=args.n_flap, n_torsion=args.n_torsion)

@@ -1,5 +1,5 @@
 """``jaxblade sensitivity``: gradients and elasticities of the exact tip variances
-(peak and cycle mean) w.r.t. every physical parameter (jaxblade.sensitivity)."""
+(peak and cycle mean) w.r.t. every physical parameter (jaxblade.analysis.sensitivity)."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ def run(args) -> int:
 
     from ..errors import InputError
     from ..params import Case, Gust, Onera, Sizes
-    from ..sensitivity import sensitivities
+    from ..analysis.sensitivity import sensitivities
     from ..units import deg2_per_hz_to_rad2_per_hz
     from .common import flow_from_args
 

@@ -12,10 +12,10 @@ import math
 from .common import add_blade_options, add_flow_options, add_json_flag, blade_from_args, emit, enable_x64
 
 METHODS = {
-    "onera-mc": "jaxblade.montecarlo:variance_from_cli",
-    "onera-exact": "jaxblade.exact:onera_variance_from_cli",
-    "classical-exact": "jaxblade.exact:classical_variance_from_cli",
-    "classical-tf": "jaxblade.timefreq:variance_from_cli",
+    "onera-mc": "jaxblade.mc.driver:variance_from_cli",
+    "onera-exact": "jaxblade.periodic.exact:onera_variance_from_cli",
+    "classical-exact": "jaxblade.periodic.exact:classical_variance_from_cli",
+    "classical-tf": "jaxblade.periodic.timefreq:variance_from_cli",
 }
 
 
@@ -89,7 +89,7 @@ def run(args) -> int:
 
     import numpy as np
 
-    from .. import validate
+    from . import checks as validate
 
     validate.variance_args(args)  # every option, before any model is built
     case = case_from_args(args)

@@ -36,7 +36,7 @@ def blade_from_args(args, sizes=None):
     from dataclasses import replace
 
     from ..params import Sizes
-    from ..structure import default_blade
+    from ..structure.calibrate import default_blade
 
     sizes = sizes or Sizes()
     blade = default_blade(raw=getattr(args, "raw", False), sizes=sizes)

@@ -1,4 +1,4 @@
-"""The plot of an ONERA fit (:func:`jaxblade.identify.fit_onera`): the target, the
+"""The plot of an ONERA fit (:func:`jaxblade.analysis.identify.fit_onera`): the target, the
 start and the fitted model, and the loss history."""
 
 from __future__ import annotations

@@ -75,7 +75,8 @@ def run_paper(out_dir, quick: bool = False, cases=None, progress=None) -> dict:
 
 def render_report(manifest: dict) -> str:
     from .. import __version__
-    from ..structure import default_blade, mode_labels, natural_frequencies
+    from ..structure.calibrate import default_blade
+    from ..structure.galerkin import mode_labels, natural_frequencies
     from ..params import Sizes
 
     lines = ["# jaxblade: Tang & Dowell (1995), Part I, reproduced", "",

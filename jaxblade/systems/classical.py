@@ -36,8 +36,9 @@ import numpy as np
 
 from dataclasses import field
 
-from .params import Case, pytree_dataclass
-from .structure import span_projections, structural_matrices, tip_vectors
+from ..params import Case, pytree_dataclass
+from ..structure.shapes import span_projections, tip_vectors
+from ..structure.galerkin import structural_matrices
 
 __all__ = [
     "ClassicalSystem",
@@ -197,7 +198,7 @@ def section_coefficients(rho, b, a, u0, U, Ud, ur2, C, omega):
 def classical_system(case: Case) -> ClassicalSystem:
     """Assemble the constant pieces of Eq. 16 for ``case`` (differentiable in every
     physical leaf of blade and flow)."""
-    from .aero.functions import theodorsen
+    from ..aero.functions import theodorsen
 
     blade, flow, sizes = case.blade, case.flow, case.sizes
     st = structural_matrices(blade, sizes)
@@ -218,7 +219,7 @@ def classical_system(case: Case) -> ClassicalSystem:
 def bin_aero(case: Case, f_hz=None) -> BinAero:
     """C(k_i) and S(k_i) at the gust bins f_i (Hz; default case.gust's bin centres),
     k_i = 2 pi f_i b / u0. Fields have shape (n_bins,)."""
-    from .aero.functions import sears, theodorsen
+    from ..aero.functions import sears, theodorsen
 
     f_hz = case.gust.bin_centres_hz() if f_hz is None else f_hz
     omega = 2.0 * jnp.pi * jnp.asarray(f_hz)
@@ -232,8 +233,8 @@ def u_eta_components(case: Case, key, r) -> UEta:
     (u_eta_rms_ratio u0)^2 / u_eta_f_hi_hz on [0, u_eta_f_hi_hz] and zero above;
     phases from ``turbulence.synthesis.realization_phases(key, r, n, STREAM_U_ETA)``.
     """
-    from .aero.functions import theodorsen
-    from .turbulence.synthesis import STREAM_U_ETA, bin_centres_hz, realization_phases
+    from ..aero.functions import theodorsen
+    from ..turbulence.synthesis import STREAM_U_ETA, bin_centres_hz, realization_phases
 
     g, flow, b = case.gust, case.flow, case.blade.b
     f = bin_centres_hz(0.0, g.u_eta_band_hz, g.u_eta_bins)

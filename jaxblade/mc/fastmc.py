@@ -6,9 +6,9 @@ superposition estimate below.
 The direct time-domain method of MODEL.md section 9 (the paper's Eq. 17 integrated
 with Shinozuka realizations of alpha_G), arranged for throughput:
 
-- the exact per-step maps of one cycle (:func:`jaxblade.discretize.discretize_periodic`,
+- the exact per-step maps of one cycle (:func:`jaxblade.integrate.discretize.discretize_periodic`,
   u linear between samples) are lifted to blocks of K steps
-  (:func:`jaxblade.discretize.lifted_blocks`): one (4K + n) x (n + K + 1) matrix
+  (:func:`jaxblade.integrate.lifted.lifted_blocks`): one (4K + n) x (n + K + 1) matrix
   gives the K tip outputs [w, phi, wdot, phidot] and the state after the block from
   the state before it and the K + 1 input samples. One matrix-matrix product per
   K steps for a whole chunk of realizations (realizations in the columns, so the
@@ -22,7 +22,7 @@ with Shinozuka realizations of alpha_G), arranged for throughput:
   cycle (azimuth psi_k = 2 pi k / P), the sums over the cycles after the transient
   of y and y^2; a chunk returns only sums over its realizations, so memory does not
   grow with the number of steps and chunks combine by addition
-  (:mod:`jaxblade.sharding` spreads the chunks over devices).
+  (:mod:`jaxblade.mc.sharding` spreads the chunks over devices).
 
 Phases are :func:`jaxblade.turbulence.synthesis.realization_phases` (key, r,
 STREAM_ALPHA_G): realization r is the same record whatever chunk or device it is
@@ -46,10 +46,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .errors import InputError
-from .integrate import lifted_cycles
-from .params import Case, pytree_dataclass, _static
-from .turbulence.synthesis import STREAM_ALPHA_G, realization_phases
+from ..errors import InputError
+from ..integrate.lifted import lifted_cycles
+from ..params import Case, pytree_dataclass, _static
+from ..turbulence.synthesis import STREAM_ALPHA_G, realization_phases
 
 __all__ = ["LiftedPlan", "plan_lifted", "chunk_sums", "combine_sums", "variance_from_sums",
            "fast_variance", "superposed_variance", "record_period", "SUM_KEYS"]
@@ -122,9 +122,10 @@ def plan_lifted(case: Case, *, dt: float = 1.0 / 800.0, duration_s: float = 15.0
     With ``check`` the periodic system's Floquet multipliers are checked first
     (UnstableSystemError if one is on or outside the unit circle). Host side.
     """
-    from .discretize import check_stable, discretize_periodic, lifted_blocks, steps_per_cycle
-    from .statespace import onera_system
-    from .turbulence.spectra import bins_from_gust
+    from ..integrate.discretize import check_stable, discretize_periodic, steps_per_cycle
+    from ..integrate.lifted import lifted_blocks
+    from ..systems.onera import onera_system
+    from ..turbulence.spectra import bins_from_gust
 
     if float(case.gust.u_eta_rms_ratio) != 0.0:
         raise InputError("u_eta_rms_ratio", float(case.gust.u_eta_rms_ratio),
@@ -232,11 +233,11 @@ def fast_variance(case: Case, n_realizations: int, seed: int = 0, *, dt: float =
     padded with realizations of weight 0);
     seed (int) gives jax.random.PRNGKey(seed). devices: None for one device, or a
     list of devices (or "all") to spread the chunks over with
-    :func:`jaxblade.sharding.sharded_chunk_sums` (identical results).
+    :func:`jaxblade.mc.sharding.sharded_chunk_sums` (identical results).
     Returns a :class:`jaxblade.results.VarianceResult` (method 'onera-mc-lifted';
     azimuth at the steps psi_k = 2 pi k / P).
     """
-    from .results import VarianceResult
+    from ..results import VarianceResult
 
     if isinstance(n_realizations, bool) or not isinstance(n_realizations, (int, np.integer)) or n_realizations < 1:
         raise InputError("n_realizations", n_realizations, "an integer >= 1")
@@ -332,7 +333,7 @@ def superposed_variance(case: Case, n_realizations: int, seed: int = 0, *, dt: f
     deterministic runs (see above). groups: equal groups for the batch-means
     standard error (default: the largest divisor of n_realizations <= 64; at least 2
     for an error). Returns a VarianceResult (method 'onera-mc-superposed')."""
-    from .results import VarianceResult
+    from ..results import VarianceResult
 
     if isinstance(n_realizations, bool) or not isinstance(n_realizations, (int, np.integer)) or n_realizations < 1:
         raise InputError("n_realizations", n_realizations, "an integer >= 1")

@@ -5,9 +5,9 @@ and in the discrete time of the Monte Carlo solver's discretization.
 For a gust bin omega_i and alpha_G = Re[e^{i omega_i t}], the state is
 x = Re[p(t) e^{i omega_i t}] with p the T-periodic solution of
 pdot = (A(t) - i omega_i) p + B(t), from the monodromy matrix
-(:func:`jaxblade.periodic.periodic_steady_state`: one period of integration, one
+(:func:`jaxblade.periodic.steady.periodic_steady_state`: one period of integration, one
 linear solve). The tip response y = c p e^{i omega t} is H_c + i H_s, so Eqs. 27-29
-(:func:`jaxblade.timefreq.variance_from_responses`) give the variance with no
+(:func:`jaxblade.periodic.responses.variance_from_responses`) give the variance with no
 transient and no sampling error. For Shinozuka's representation of alpha_G on the same
 bins this is exactly the ensemble variance the Monte Carlo converges to (the
 response to sum_i A_i cos(omega_i t + Phi_i) has variance sum_i A_i^2/2 |y_i|^2 over
@@ -19,7 +19,7 @@ Accuracy: the step maps are fourth order (RK4 or Magnus-4); the defaults
 step doubling). Magnus-4 (one expm a step) was less accurate per cost here.
 
 Everything here is differentiable in every physical leaf (the stability check is a
-separate host-side step); see :mod:`jaxblade.sensitivity`.
+separate host-side step); see :mod:`jaxblade.analysis.sensitivity`.
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._jit import jitted
-from .errors import InputError
-from .timefreq import _bin_weights, _check_grid, azimuth_grid, variance_from_responses
+from .._jit import jitted
+from ..errors import InputError
+from .responses import DEFAULT_STEPS_PER_PERIOD, bin_weights, check_grid, azimuth_grid, variance_from_responses, resolve_steps_per_azimuth
 
 __all__ = [
     "classical_floquet",
@@ -50,19 +50,10 @@ __all__ = [
 ]
 
 DEFAULT_METHOD = "rk4"
-#: Steps a period (rounded up to a multiple of the azimuth count): RK4 needs
-#: h |lambda| < 2.8 for the stiffest mode (~1300 rad/s in the bin-shifted frame).
-DEFAULT_STEPS_PER_PERIOD = 200
 DEFAULT_STEPS_PER_AZIMUTH = None
 
 
 # ---------------------------------------------------------------- classical (Eq. 16)
-
-
-def _spa(n_azimuth, steps_per_azimuth):
-    if steps_per_azimuth is None:
-        return -(-DEFAULT_STEPS_PER_PERIOD // max(int(n_azimuth), 1))
-    return steps_per_azimuth
 
 
 def classical_floquet(case, *, n_steps: int = 200, method: str = DEFAULT_METHOD):
@@ -74,8 +65,8 @@ def classical_floquet(case, *, n_steps: int = 200, method: str = DEFAULT_METHOD)
 
 
 def _classical_floquet(case, *, n_steps, method):
-    from .classical_system import bin_aero, classical_system
-    from .periodic import floquet_multipliers, monodromy
+    from ..systems.classical import bin_aero, classical_system
+    from .floquet import floquet_multipliers, monodromy
 
     sys = classical_system(case)
     return jax.vmap(lambda bi: floquet_multipliers(
@@ -87,9 +78,9 @@ def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: 
     """Per-bin tip responses y = H_c + i H_s (n_bins, n_azimuth, 4) of the periodic
     steady state at psi_k (azimuth bin centres), and the multipliers (n_bins, 2N).
     Traceable (no checks on values)."""
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
-    from .classical_system import bin_aero, classical_system
-    from .periodic import periodic_steady_state
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
+    from ..systems.classical import bin_aero, classical_system
+    from .steady import periodic_steady_state
 
     sys = classical_system(case)
     ba = bin_aero(case)
@@ -111,9 +102,9 @@ def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: in
     """The periodic mean response to theta0 (w_tip in m, phi_tip in rad, each
     (n_azimuth,)), with Theodorsen's C on the motion taken at k_Omega (the forcing's
     fundamental). Zero when theta0 = 0 (linear model)."""
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
-    from .classical_system import classical_system
-    from .periodic import periodic_steady_state
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
+    from ..systems.classical import classical_system
+    from .steady import periodic_steady_state
 
     sys = classical_system(case)
     T = sys.T
@@ -129,17 +120,17 @@ def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: in
 def classical_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
                               method: str = DEFAULT_METHOD):
     """Exact classical variances against azimuth (dict of (n_azimuth,) jnp arrays, see
-    :func:`jaxblade.timefreq.variance_from_responses`) plus 'multipliers'
+    :func:`jaxblade.periodic.responses.variance_from_responses`) plus 'multipliers'
     (n_bins, 2N). Pure and differentiable; no stability check."""
     y, mult = classical_exact_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                                         method=method)
-    v = variance_from_responses(y, _bin_weights(case))
+    v = variance_from_responses(y, bin_weights(case))
     v["multipliers"] = mult
     return v
 
 
 def _result(method_name, v, n_azimuth, mean_w, mean_phi, info):
-    from .results import VarianceResult
+    from ..results import VarianceResult
 
     v = {k: np.asarray(x) for k, x in v.items()}
     return VarianceResult(
@@ -157,10 +148,10 @@ def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: i
     method 'classical-exact'). Raises UnstableSystemError (with the largest multiplier
     and ln|rho|/T) if any bin's system has a Floquet multiplier on or outside the
     unit circle. u_eta must be 0 (the system is then periodic)."""
-    from .periodic import check_stable
+    from .floquet import check_stable
 
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
-    _check_grid(n_azimuth, steps_per_azimuth)
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
+    check_grid(n_azimuth, steps_per_azimuth)
     if case.gust.u_eta_rms_ratio != 0:
         raise InputError("u_eta_rms_ratio", case.gust.u_eta_rms_ratio,
                          "0 for classical-exact (random coefficients are not periodic; use classical-tf)")
@@ -188,8 +179,8 @@ def classical_variance_from_cli(case, args):
 
 
 def _onera_AB_fn(case):
-    from .flowfield import pulsating_stream
-    from .statespace import onera_system
+    from ..aero.stream import pulsating_stream
+    from ..systems.onera import onera_system
 
     system = onera_system(case)
 
@@ -202,7 +193,7 @@ def _onera_AB_fn(case):
 
 def onera_floquet(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """Floquet multipliers (2N + NN,) of the ONERA system (Eq. 17) and T (s)."""
-    from .periodic import floquet_multipliers, monodromy
+    from .floquet import floquet_multipliers, monodromy
 
     _, AB = _onera_AB_fn(case)
     T = 2.0 * jnp.pi / case.flow.omega
@@ -215,9 +206,9 @@ def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     Re[e^{i omega_i t}] at each gust bin (alpha_G enters undifferentiated, as in the
     paper): tip responses y (n_bins, n_azimuth, 4) complex at t_k = k T/n_azimuth, and
     the multipliers (n_bins, n) (the same for every bin). Traceable."""
-    from .periodic import periodic_steady_state
+    from .steady import periodic_steady_state
 
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     system, AB = _onera_AB_fn(case)
     T = 2.0 * jnp.pi / case.flow.omega
     f_hz = case.gust.bin_centres_hz() if f_hz is None else f_hz
@@ -235,9 +226,9 @@ def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
 def onera_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
                         method: str = DEFAULT_METHOD):
     """Periodic mean response to theta0 of the ONERA system: (w_tip m, phi_tip rad), each (n_azimuth,)."""
-    from .periodic import periodic_steady_state
+    from .steady import periodic_steady_state
 
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     system, AB = _onera_AB_fn(case)
     T = 2.0 * jnp.pi / case.flow.omega
     ss = periodic_steady_state(lambda t: AB(t)[0], lambda t: (case.flow.theta0 * AB(t)[1]).astype(complex), 0.0, T,
@@ -250,10 +241,10 @@ def onera_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int | 
 def onera_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
                           method: str = DEFAULT_METHOD):
     """Exact continuous-time ONERA variances against azimuth (dict of (n_azimuth,)
-    arrays as :func:`jaxblade.timefreq.variance_from_responses`, plus 'multipliers').
+    arrays as :func:`jaxblade.periodic.responses.variance_from_responses`, plus 'multipliers').
     Pure and differentiable in every leaf (blade, flow, onera, gust.alpha_psd)."""
     y, mult = onera_exact_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, method=method)
-    v = variance_from_responses(y, _bin_weights(case))
+    v = variance_from_responses(y, bin_weights(case))
     v["multipliers"] = mult[0]
     return v
 
@@ -261,7 +252,7 @@ def onera_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
 def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | None = None,
                                    substeps: int | None = None, pm=None):
     """The exact variance of the Monte Carlo solver's discrete-time system: the
-    per-step maps of :func:`jaxblade.discretize.discretize_periodic` (Magnus-4, alpha_G
+    per-step maps of :func:`jaxblade.integrate.discretize.discretize_periodic` (Magnus-4, alpha_G
     sampled and held first-order between samples, x_{k+1} = Phi_k x_k + G0_k u_k +
     G1_k u_{k+1}) driven by u_k = Re[e^{i omega t_k}]. With x_k = Re[p_k e^{i omega t_k}],
     p_{k+1} = e^{-i omega dt} (Phi_k p_k + G0_k) + G1_k, periodic over the P = T/dt
@@ -271,9 +262,9 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
     t_k = k dt (and 'multipliers'). dt must divide T (host-side check; under jit pass
     P = T/dt, static).
     """
-    from .discretize import MAGNUS_SUBSTEPS, discretize_periodic, steps_per_cycle
-    from .periodic import floquet_multipliers
-    from .statespace import onera_system
+    from ..integrate.discretize import MAGNUS_SUBSTEPS, discretize_periodic, steps_per_cycle
+    from .floquet import floquet_multipliers
+    from ..systems.onera import onera_system
 
     P = steps_per_cycle(case.flow, dt) if P is None else P
     system = onera_system(case)
@@ -300,7 +291,7 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
         return (p @ system.outputs.T.astype(p.dtype)) * jnp.exp(1j * om * ts)[:, None]
 
     y = jax.vmap(one)(omegas)
-    v = variance_from_responses(y, _bin_weights(case))
+    v = variance_from_responses(y, bin_weights(case))
     Mc = jax.lax.scan(lambda M, Ph: (Ph @ M, None), jnp.eye(n), pm.Phi)[0]
     v["multipliers"] = floquet_multipliers(Mc)
     return v
@@ -313,14 +304,14 @@ def onera_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int |
     (s), that of the Monte Carlo's discretization at that step instead (P = T/dt
     azimuth points; method 'onera-exact-discrete'). u_eta must be 0. Raises
     UnstableSystemError if a Floquet multiplier is on or outside the unit circle."""
-    from .periodic import check_stable
+    from .floquet import check_stable
 
     if case.gust.u_eta_rms_ratio != 0:
         raise InputError("u_eta_rms_ratio", case.gust.u_eta_rms_ratio,
                          "0 for onera-exact (random coefficients are not periodic; use onera-mc)")
     T = 2 * np.pi / float(case.flow.omega)
     if discrete_dt is not None:
-        from .discretize import steps_per_cycle
+        from ..integrate.discretize import steps_per_cycle
 
         P = steps_per_cycle(case.flow, discrete_dt)
         # the step maps by the MC solver's own (jitted) route, then the periodic solve
@@ -329,8 +320,8 @@ def onera_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int |
         n_az = v["var_w"].shape[0]
         name, integ = "onera-exact-discrete", f"discrete maps of the MC solver, dt = {discrete_dt:g} s"
     else:
-        steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
-        _check_grid(n_azimuth, steps_per_azimuth)
+        steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
+        check_grid(n_azimuth, steps_per_azimuth)
         v = jitted(onera_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                    method=method)(case)
         n_az, name, integ = n_azimuth, "onera-exact", method
@@ -346,8 +337,8 @@ def onera_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int |
 
 
 def _discrete_maps(case, *, dt, P):
-    from .discretize import discretize_periodic
-    from .statespace import onera_system
+    from ..integrate.discretize import discretize_periodic
+    from ..systems.onera import onera_system
 
     return discretize_periodic(onera_system(case), case.flow, dt, P)
 

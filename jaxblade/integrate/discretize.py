@@ -28,10 +28,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .errors import InputError, UnstableSystemError
-from .flowfield import pulsating_stream
-from .params import Flow, pytree_dataclass
-from .statespace import OneraSystem
+from ..errors import InputError, UnstableSystemError
+from ..aero.stream import pulsating_stream
+from .magnus import GAUSS_POINTS, magnus4_exponent
+from ..params import Flow, pytree_dataclass
+from ..systems.onera import OneraSystem
 
 __all__ = [
     "steps_per_cycle",
@@ -89,7 +90,7 @@ def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
     Differentiable in every physical parameter of ``system`` and ``flow``."""
     n = system.layout.n
     h = dt / substeps
-    c = jnp.array([0.5 - math.sqrt(3) / 6, 0.5 + math.sqrt(3) / 6])
+    c = jnp.array(GAUSS_POINTS)
 
     def one_step(k):
         t0 = k * dt
@@ -98,8 +99,7 @@ def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
             s1, s2 = (j + c) * h
             A1 = _aug(system, flow, t0 + s1, dt)
             A2 = _aug(system, flow, t0 + s2, dt)
-            Om = 0.5 * h * (A1 + A2) + (math.sqrt(3) / 12) * h**2 * (A2 @ A1 - A1 @ A2)
-            return jax.scipy.linalg.expm(Om) @ E, None
+            return jax.scipy.linalg.expm(magnus4_exponent(A1, A2, h)) @ E, None
 
         E, _ = jax.lax.scan(sub, jnp.eye(n + 3), jnp.arange(substeps, dtype=jnp.float64))
         # z(0) = v0: the x-response to v0 is E[:n, n] + E[:n, n+1]
@@ -148,30 +148,3 @@ def check_stable(pm: PeriodicMap, where: str = "onera-mc"):
     return mult, rho, rate
 
 
-def lifted_blocks(pm: PeriodicMap, outputs, K: int):
-    """Block-lifted maps of K steps: for block b of the cycle (steps bK .. bK+K-1),
-
-        [y_{bK}; ...; y_{bK+K-1}; x_{bK+K}] = G_b [x_{bK}; u_{bK}; ...; u_{bK+K}]
-
-    with y = outputs @ x (n_out rows). Returns G of shape (P/K, n_out K + n, n + K + 1).
-    One (n_out K + n) x (n + K + 1) matmul per K steps replaces K state updates and
-    computes only the outputs the statistics need."""
-    P, n = pm.Phi.shape[0], pm.Phi.shape[1]
-    if P % K:
-        raise InputError("K", K, f"a block length dividing the {P} steps of a cycle")
-    no = outputs.shape[0]
-    Phi = pm.Phi.reshape(P // K, K, n, n)
-    G0 = pm.G0.reshape(P // K, K, n)
-    G1 = pm.G1.reshape(P // K, K, n)
-
-    def block(Ph, g0, g1):
-        # S maps [x0; u_0..u_K] to the current state
-        S = jnp.zeros((n, n + K + 1)).at[:, :n].set(jnp.eye(n))
-        rows = []
-        for i in range(K):
-            rows.append(outputs @ S)
-            S = Ph[i] @ S
-            S = S.at[:, n + i].add(g0[i]).at[:, n + i + 1].add(g1[i])
-        return jnp.concatenate(rows + [S], axis=0)
-
-    return jax.vmap(block)(Phi, G0, G1)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from .params import Flow
+from ..params import Flow
 
 
 def pulsating_stream(flow: Flow, t):

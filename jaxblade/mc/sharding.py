@@ -7,7 +7,7 @@ with realizations of weight 0). A 1-D device mesh with the axis ``'realizations'
 device, a sequential ``lax.map`` of the same per-chunk function over its own chunks,
 and returns one set of additive sums per chunk. Nothing is reduced across devices
 inside the computation: the per-chunk sums are gathered (:func:`gather`) and added
-in chunk order (e.g. :func:`jaxblade.fastmc.combine_sums`), so that the arithmetic,
+in chunk order (e.g. :func:`jaxblade.mc.fastmc.combine_sums`), so that the arithmetic,
 and hence every bit of the result, is the same on 1, 2 or 64 devices. (A psum
 across devices would add in a device-count-dependent order and change the last
 bits.) The chunk count is padded up to a multiple of the device count with chunks
@@ -36,11 +36,10 @@ from __future__ import annotations
 import functools
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["AXIS", "realization_mesh", "chunk_layout", "sharded_chunk_sums", "gather"]
 

@@ -32,14 +32,15 @@ All functions are pure, jit/vmap/grad-able; host-side checks (stability) are in
 
 from __future__ import annotations
 
-import math
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
-from .errors import InputError, UnstableSystemError
-from .params import pytree_dataclass
+from ..errors import InputError
+from ..integrate.maps import METHODS, step_map
+from ..integrate.rk4 import harmonic_rk4_cycle
+from ..params import pytree_dataclass
+from .floquet import floquet_multipliers
 
 __all__ = [
     "METHODS",
@@ -55,44 +56,14 @@ __all__ = [
     "check_stable",
 ]
 
-METHODS = ("rk4", "magnus4")
-
-_C1 = 0.5 - math.sqrt(3.0) / 6.0
-_C2 = 0.5 + math.sqrt(3.0) / 6.0
-
-
-def _check_method(method):
-    if method not in METHODS:
-        raise InputError("method", method, f"one of {METHODS}")
-
-
-def _rk4_map(gen, t, h):
-    """One RK4 step map M (Y_{k+1} = M Y_k) of Y' = G(t) Y over [t, t + h]."""
-    G0, Gm, G1 = gen(t), gen(t + 0.5 * h), gen(t + h)
-    eye = jnp.eye(G0.shape[-1], dtype=jnp.result_type(G0, Gm, G1))
-    k1 = G0
-    k2 = Gm @ (eye + 0.5 * h * k1)
-    k3 = Gm @ (eye + 0.5 * h * k2)
-    k4 = G1 @ (eye + h * k3)
-    return eye + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-
-
-def _magnus4_map(gen, t, h):
-    """Fourth-order Magnus step map expm(Omega) with two Gauss-Legendre points."""
-    G1, G2 = gen(t + _C1 * h), gen(t + _C2 * h)
-    om = 0.5 * h * (G1 + G2) + (math.sqrt(3.0) / 12.0) * h**2 * (G2 @ G1 - G1 @ G2)
-    return jax.scipy.linalg.expm(om)
-
-
 def step_maps(gen, t0, T, n_steps: int, method: str = "rk4"):
     """The one-step maps of Y' = G(t) Y on n_steps equal steps of [t0, t0 + T].
 
     gen: t (s) -> G(t), (m, m) (1/s). Returns (n_steps, m, m).
     """
-    _check_method(method)
+    one = step_map(method)
     h = T / n_steps
     ts = t0 + h * jnp.arange(n_steps)
-    one = _rk4_map if method == "rk4" else _magnus4_map
     # lax.map, not vmap: batched LAPACK (solves, expm) inside loops can deadlock XLA's
     # 2-thread CPU pool (see discretize.discretize_periodic)
     return jax.lax.map(lambda t: one(gen, t, h), ts)
@@ -126,10 +97,9 @@ def propagate(A_fn, b_fn, omega, t0, T, n_steps: int, method: str = "rk4"):
     Returns (Phi [n_steps+1, n, n], p_part [n_steps+1, n]), complex. The step maps are
     applied in a ``lax.scan`` (sequential in time; batch over bins with vmap).
     """
-    _check_method(method)
+    one = step_map(method)
     gen = _augmented(A_fn, b_fn, omega)
     h = T / n_steps
-    one = _rk4_map if method == "rk4" else _magnus4_map
     m = b_fn(t0).shape[-1] + 1
 
     def body(Y, k):
@@ -140,56 +110,6 @@ def propagate(A_fn, b_fn, omega, t0, T, n_steps: int, method: str = "rk4"):
     _, Ys = jax.lax.scan(body, eye, jnp.arange(n_steps))
     Y = jnp.concatenate([eye[None], Ys], axis=0)
     return Y[:, :-1, :-1], Y[:, :-1, -1]
-
-
-def monodromy(A_fn, T, n_steps: int, method: str = "rk4", t0=0.0):
-    """Monodromy matrix Phi_A(T) of xdot = A(t) x over one period from t0 (real (n, n))."""
-    _check_method(method)
-    h = T / n_steps
-    one = _rk4_map if method == "rk4" else _magnus4_map
-
-    def body(Y, k):
-        return one(A_fn, t0 + k * h, h) @ Y, None
-
-    n = A_fn(t0).shape[-1]
-    Y, _ = jax.lax.scan(body, jnp.eye(n), jnp.arange(n_steps))
-    return Y
-
-
-def floquet_multipliers(Phi):
-    """Eigenvalues of a monodromy matrix, largest modulus first (complex)."""
-    rho = jnp.linalg.eigvals(Phi)
-    return rho[jnp.argsort(-jnp.abs(rho))]
-
-
-def check_stable(multipliers, T, what: str = "the periodic system"):
-    """Raise UnstableSystemError if any Floquet multiplier lies on or outside the unit
-    circle (host side; ``multipliers`` concrete, any shape). Returns the largest |rho|.
-
-    On the circle the steady state is unbounded too (resonance of an undamped mode), so
-    |rho| >= 1 - 1e-12 counts as unstable.
-    """
-    rho = np.asarray(multipliers).ravel()
-    if rho.size == 0:
-        return 0.0
-    if not np.all(np.isfinite(rho)):
-        raise UnstableSystemError(f"{what}: non-finite Floquet multipliers (the integration diverged)",
-                                  multiplier=None, growth_rate=None)
-    if np.all(rho == 0):
-        # a monodromy matrix is invertible (det = exp(int tr A dt) > 0): all-zero
-        # "multipliers" were never computed, and must not pass for stability
-        raise RuntimeError(f"{what}: the Floquet multipliers are all zero, i.e. they were not computed "
-                           "(periodic_steady_state(..., multipliers=False)?); refusing to call it stable")
-    i = int(np.argmax(np.abs(rho)))
-    r = complex(rho[i])
-    T = float(T)
-    rate = math.log(abs(r)) / T if abs(r) > 0 else -math.inf
-    if abs(r) >= 1.0 - 1e-12:
-        raise UnstableSystemError(
-            f"{what} is unstable: Floquet multiplier {r.real:.6g}{r.imag:+.6g}j, |rho| = {abs(r):.6g} "
-            f"(growth rate ln|rho|/T = {rate:.6g} 1/s); no stationary variance exists",
-            multiplier=r, growth_rate=rate)
-    return abs(r)
 
 
 @pytree_dataclass
@@ -224,32 +144,6 @@ def periodic_steady_state(A_fn, b_fn, omega, T, n_steps: int, *, n_out: int | No
     p = jnp.einsum("kij,j->ki", Phi_k, p0) + pp_k
     mult = floquet_multipliers(jnp.exp(1j * omega * T) * Phi[-1]) if multipliers else jnp.zeros(n, complex)
     return PeriodicSteadyState(p=p, multipliers=mult)
-
-
-def harmonic_rk4_cycle(A_fn, b_fn, omega, T, n_steps: int, stride: int = 1, t0=0.0):
-    """One period of classical RK4 (n_steps steps of h = T/n_steps) for the
-    harmonically forced periodic system z' = A(t) z + b(t) e^{i omega t}.
-
-    Returns cycle(z, c) -> (z after cycle c, z at every ``stride``-th step of cycle
-    c, starting at t0 + c T): the building block of the start-from-rest methods
-    (``response_from_rest`` here, ``timefreq.classical_tf_u_eta``)."""
-    h = T / n_steps
-
-    def f(t, z):
-        return A_fn(t) @ z + b_fn(t) * jnp.exp(1j * omega * t)
-
-    def rk4(z, t):
-        k1 = f(t, z)
-        k2 = f(t + 0.5 * h, z + 0.5 * h * k1)
-        k3 = f(t + 0.5 * h, z + 0.5 * h * k2)
-        k4 = f(t + h, z + h * k3)
-        return z + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4), z
-
-    def cycle(z, c):
-        z1, zs = jax.lax.scan(rk4, z, t0 + c * T + h * jnp.arange(n_steps))
-        return z1, zs[::stride]
-
-    return cycle
 
 
 def response_from_rest(A_fn, b_fn, omega, T, n_steps: int, *, n_out: int | None = None, t0=0.0,

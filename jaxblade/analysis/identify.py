@@ -44,11 +44,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .aero import lift as LF
-from .aero.functions import kussner_exact, lag_function, theodorsen, wagner_exact
-from .errors import InputError
-from .params import Onera
-from .units import RHO_AIR
+from ..aero import lift as LF
+from ..aero.functions import kussner_exact, lag_function, theodorsen, wagner_exact
+from ..errors import InputError
+from ..params import Onera
+from ..units import RHO_AIR
 
 __all__ = ["BOUNDS", "TARGETS", "ALLOWED", "Problem", "FitResult", "make_problem", "fit_onera",
            "to_unconstrained", "to_physical", "loss_function", "PAPER_LAMBDAS"]
@@ -174,7 +174,7 @@ def make_problem(target="lift", *, u0=20.0, mu=(0.1,), k_omega=None, normalize=N
             raise InputError("normalize", normalize, "'paper' when a0 is fitted (with 'own' it cancels)")
         if not (math.isfinite(u0) and u0 > 0):
             raise InputError("u0", u0, "a speed > 0 (m/s)")
-        from .validate import numbers
+        from ..checks import numbers
 
         numbers("mu", mu, lo=0.0, hi=1.0, hi_open=True, allowed="pulsation amplitudes in [0, 1)")
         return _lift_problem(u0, np.atleast_1d(mu), np.atleast_1d(k_omega), normalize, n_steps)

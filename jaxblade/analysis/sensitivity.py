@@ -1,6 +1,6 @@
 """Sensitivities of the exact tip variances to every physical parameter.
 
-The exact periodic steady-state variance (:mod:`jaxblade.exact`) is a smooth function
+The exact periodic steady-state variance (:mod:`jaxblade.periodic.exact`) is a smooth function
 of every leaf of the Case (blade: R, b, EI, GJ, m, K_m, K_phi, e, a, g, zeta; flow: u0,
 mu, omega, theta0, rho; onera: a0, lam, delta, s, s_m; gust: alpha_psd,
 u_eta_rms_ratio), so reverse-mode AD gives all the derivatives in one pass. Reported
@@ -20,13 +20,12 @@ a model (ONERA's for classical-exact; theta0 and u_eta at u_eta = 0) get zero.
 
 from __future__ import annotations
 
-import dataclasses
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["METHODS", "variance_summary", "sensitivities", "leaf_names"]
 
@@ -34,7 +33,7 @@ METHODS = ("onera-exact", "classical-exact")
 
 
 def _curves(method):
-    from .exact import classical_variance_curves, onera_variance_curves
+    from ..periodic.exact import classical_variance_curves, onera_variance_curves
 
     if method not in METHODS:
         raise InputError("method", method, f"one of {METHODS}")
@@ -69,7 +68,7 @@ def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     derivatives={summary: {leaf: d/dp}}, elasticities={summary: {leaf: dln/dln p}}).
     Checks stability first (UnstableSystemError if the system has no variance).
     """
-    from .exact import classical_exact_variance, onera_exact_variance
+    from ..periodic.exact import classical_exact_variance, onera_exact_variance
 
     # stability (and bad input) first, host-side
     (onera_exact_variance if method == "onera-exact" else classical_exact_variance)(case, n_azimuth=n_azimuth)

@@ -43,15 +43,17 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .discretize import check_stable, discretize_periodic, lifted_blocks, steps_per_cycle
-from .errors import InputError, UnstableSystemError
-from .integrate import lifted_cycles, periodic_table, rk4_cycles
-from .params import Case, as_dict
-from .results import VarianceResult
+from ..integrate.discretize import check_stable, discretize_periodic, steps_per_cycle
+from ..integrate.lifted import lifted_blocks
+from ..errors import InputError, UnstableSystemError
+from ..integrate.lifted import lifted_cycles, periodic_table
+from ..integrate.rk4 import rk4_cycles
+from ..params import Case, as_dict
+from ..results import VarianceResult
 from .sharding import gather, sharded_chunk_sums
-from .statespace import onera_system, with_mass_resolvent
-from .stats import Accumulator, bin_samples
-from .turbulence.synthesis import STREAM_ALPHA_G, STREAM_U_ETA, realization_phases
+from ..systems.onera import onera_system, with_mass_resolvent
+from .sums import Accumulator, bin_samples
+from ..turbulence.synthesis import STREAM_ALPHA_G, STREAM_U_ETA, realization_phases
 
 __all__ = ["onera_mc_variance", "variance_from_cli", "settle_cycles", "SETTLE_TOL", "DEFAULT_CHUNK"]
 
@@ -249,7 +251,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     devs = _resolve_devices(devices)
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise InputError("duration", duration, "a record length > 0 (s)")
-    from .validate import case_time_grid
+    from ..integrate.timegrid import case_time_grid
 
     case_time_grid(case, dt)  # dt within the Nyquist limits of the gust band and the model
     flow, gust = case.flow, case.gust
@@ -386,7 +388,7 @@ def variance_from_cli(case: Case, args) -> VarianceResult:
     prog = None
     bar = None
     if not getattr(args, "no_progress", False) and sys.stderr.isatty():
-        from .cli.progress import Progress
+        from ..cli.progress import Progress
 
         bar = Progress("onera-mc", total=1 if args.single_record else args.realizations)
         prog = bar.update

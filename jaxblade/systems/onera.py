@@ -44,9 +44,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .aero.onera import onera_circulation_rate, onera_loads
-from .params import Case, Sizes, pytree_dataclass
-from .structure import gauss_legendre, modal_basis, structural_matrices, tip_vectors
+from ..aero.onera import onera_circulation_rate, onera_loads
+from ..params import Case, Sizes, pytree_dataclass
+from ..structure.shapes import gauss_legendre, modal_basis, tip_vectors
+from ..structure.galerkin import structural_matrices
 
 __all__ = ["StateLayout", "OneraSystem", "onera_system", "element_projections", "MassResolvent",
            "mass_resolvent", "with_mass_resolvent", "MAX_EIGVEC_COND"]

@@ -1,10 +1,10 @@
 """The paper's time-frequency method (section III.A, Eqs. 18-29) on the classical
-model (Eq. 16, :mod:`jaxblade.classical_system`).
+model (Eq. 16, :mod:`jaxblade.systems.classical`).
 
 For each gust bin omega_i, H_c and H_s are the tip responses to alpha_G = cos omega_i t
 and sin omega_i t. They are computed together as z = x_c + i x_s, the response to
 e^{i omega_i t}, integrated from rest until the transient has died (the settling is
-judged, see :func:`jaxblade.periodic.response_from_rest`). Then, with the one-sided
+judged, see :func:`jaxblade.periodic.steady.response_from_rest`). Then, with the one-sided
 PSD G(f_i) of alpha_G (rad^2/Hz) and the bin width df (Hz),
 
     sigma_y^2(t)     = sum_i (H_c^2 + H_s^2) G(f_i) df                  (Eq. 27)
@@ -29,8 +29,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._jit import jitted
-from .errors import InputError
+from .._jit import jitted
+from ..errors import InputError
+from .responses import azimuth_grid, bin_weights, check_grid, resolve_steps_per_azimuth, variance_from_responses
 
 __all__ = [
     "variance_from_responses",
@@ -42,37 +43,6 @@ __all__ = [
 ]
 
 
-def azimuth_grid(n_azimuth: int):
-    """Azimuth bin centres psi_k = (k + 1/2) 2 pi / n (rad), k = 0..n-1 (NumPy)."""
-    return (np.arange(n_azimuth) + 0.5) * 2.0 * np.pi / n_azimuth
-
-
-def variance_from_responses(y, weights):
-    """Eqs. 27-29 from the complex tip responses.
-
-    y: (n_bins, n_t, 4) complex, y = H_c + i H_s for the rows (w_tip, phi_tip,
-    w_tip_dot, phi_tip_dot) (units per rad of alpha_G); weights: (n_bins,) G(f_i) df
-    (rad^2). Returns dict of (n_t,) arrays: var_w (m^2), var_phi (rad^2), var_wdot
-    (m^2/s^2), var_phidot (rad^2/s^2), cov_w_wdot (m^2/s), cov_phi_phidot (rad^2/s).
-    """
-    p2 = jnp.einsum("i,itk->tk", weights, jnp.abs(y) ** 2)
-    cw = jnp.einsum("i,it->t", weights, jnp.real(y[..., 0] * jnp.conj(y[..., 2])))
-    cp = jnp.einsum("i,it->t", weights, jnp.real(y[..., 1] * jnp.conj(y[..., 3])))
-    return dict(var_w=p2[:, 0], var_phi=p2[:, 1], var_wdot=p2[:, 2], var_phidot=p2[:, 3],
-                cov_w_wdot=cw, cov_phi_phidot=cp)
-
-
-def _bin_weights(case):
-    g = case.gust
-    return g.alpha_psd * g.bin_width_hz * jnp.ones(g.n_bins)
-
-
-def _check_grid(n_azimuth, steps_per_azimuth):
-    for name, v, lo in (("n_azimuth", n_azimuth, 4), ("steps_per_azimuth", steps_per_azimuth, 1)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= 100_000:
-            raise InputError(name, v, f"an integer in [{lo}, 100000]")
-
-
 def classical_tf_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = None, tol: float = 1e-8,
                            max_cycles: int = 2000, u_eta=None):
     """Per-bin tip responses y = H_c + i H_s (n_bins, n_azimuth, 4) on the last settled
@@ -81,18 +51,17 @@ def classical_tf_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int
     Returns (y, info) with info = dict(cycles (n_bins,), error_estimate (n_bins,),
     settled (n_bins,)). RK4 in real time, n_azimuth * steps_per_azimuth steps a period.
     """
-    from .exact import _spa
 
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
-    _check_grid(n_azimuth, steps_per_azimuth)
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
+    check_grid(n_azimuth, steps_per_azimuth)
     y, cyc, err, ok = jitted(_tf_responses, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
                              max_cycles=max_cycles)(case, u_eta)
     return y, dict(cycles=cyc, error_estimate=err, settled=ok)
 
 
 def _tf_responses(case, u_eta, *, n_azimuth, steps_per_azimuth, tol, max_cycles):
-    from .classical_system import bin_aero, classical_system
-    from .periodic import response_from_rest
+    from ..systems.classical import bin_aero, classical_system
+    from .steady import response_from_rest
 
     sys = classical_system(case)
     ba = bin_aero(case)
@@ -122,9 +91,9 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     UnstableSystemError), then integrates from rest. Returns a VarianceResult
     (method 'classical-tf'); info holds the cycles to settle and the settling estimate.
     """
-    from .exact import _spa, classical_floquet, classical_mean_response
-    from .periodic import check_stable
-    from .results import VarianceResult
+    from .exact import classical_floquet, classical_mean_response
+    from .floquet import check_stable
+    from ..results import VarianceResult
 
     if case.gust.u_eta_rms_ratio != 0:
         return classical_tf_u_eta(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
@@ -134,11 +103,11 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     y, info = classical_tf_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                                      tol=tol, max_cycles=max_cycles)
     if not bool(np.all(np.asarray(info["settled"]))):
-        from .errors import UnstableSystemError
+        from ..errors import UnstableSystemError
 
         raise UnstableSystemError(f"the response from rest did not settle to {tol:g} in {max_cycles} cycles "
                                   f"(largest Floquet multiplier modulus {rho_max:.6g})")
-    v = variance_from_responses(y, _bin_weights(case))
+    v = variance_from_responses(y, bin_weights(case))
     mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth)(case)
     v = {k: np.asarray(x) for k, x in v.items()}
     return VarianceResult(
@@ -147,7 +116,7 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
         stderr_var_phi=np.zeros(n_azimuth), var_wdot=v["var_wdot"], var_phidot=v["var_phidot"],
         cov_w_wdot=v["cov_w_wdot"], mean_w=np.asarray(mw), mean_phi=np.asarray(mp),
         info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
-                  steps_per_period=n_azimuth * _spa(n_azimuth, steps_per_azimuth), integrator="rk4 from rest",
+                  steps_per_period=n_azimuth * resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth), integrator="rk4 from rest",
                   settle_tol=tol, cycles_to_settle_max=int(np.max(np.asarray(info["cycles"]))),
                   settle_error_estimate_max=float(np.max(np.asarray(info["error_estimate"]))),
                   floquet_rho_max=float(rho_max), cov_phi_phidot=v["cov_phi_phidot"].tolist()))
@@ -166,15 +135,15 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
     """
     from dataclasses import replace
 
-    from .classical_system import bin_aero, classical_system, u_eta_components
+    from ..systems.classical import bin_aero, classical_system, u_eta_components
     from .exact import classical_floquet, classical_mean_response
-    from .periodic import check_stable, harmonic_rk4_cycle
-    from .results import VarianceResult
+    from .floquet import check_stable
+    from ..integrate.rk4 import harmonic_rk4_cycle
+    from ..results import VarianceResult
 
-    from .exact import _spa
 
-    steps_per_azimuth = _spa(n_azimuth, steps_per_azimuth)
-    _check_grid(n_azimuth, steps_per_azimuth)
+    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
+    check_grid(n_azimuth, steps_per_azimuth)
     if isinstance(n_realizations, bool) or not isinstance(n_realizations, int) or n_realizations < 2:
         raise InputError("n_realizations", n_realizations, "an integer >= 2 (a standard error needs two)")
     case0 = replace(case, gust=replace(case.gust, u_eta_rms_ratio=0.0))
@@ -189,7 +158,7 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
     n_steps = n_azimuth * steps_per_azimuth
     t0 = 0.5 * T / n_azimuth
     out = sys.outputs
-    w = _bin_weights(case)
+    w = bin_weights(case)
 
     def per_bin(bi, ue):
         cycle = harmonic_rk4_cycle(lambda t: sys.A(t, bi.C, bi.omega, ue), lambda t: sys.b_gust(t, bi, ue),

@@ -7,7 +7,7 @@ by a bracketed search on the largest real part: u0 is scanned on a grid
 refined by Brent's method (``scipy.optimize.brentq``) to ``xtol`` (1e-7 m/s).
 
 ONERA (MODEL.md section 6, the paper's Eq. 17). At mu = 0 the state space
-qdot = A q (``jaxblade.statespace.onera_system(case).AB(u0, 0)``) is constant, so its
+qdot = A q (``jaxblade.systems.onera.onera_system(case).AB(u0, 0)``) is constant, so its
 eigenvalues p (1/s) are the damping (Re p) and frequency (Im p) directly. The
 structural damping is zero in the paper; the lag states Gamma_l carry the
 aerodynamic damping.
@@ -64,8 +64,8 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from .errors import InputError
-from .params import Case, pytree_dataclass
+from ..errors import InputError
+from ..params import Case, pytree_dataclass
 
 __all__ = [
     "MODELS",
@@ -122,7 +122,8 @@ def blade_system(case: Case) -> AeroelasticSystem:
     """The blade's structure and span Gram matrices (MODEL.md sections 3 and 8).
 
     q = [W_1..W_nf, Phi_1..Phi_nt]; w = R psi . W (m), phi = Theta . Phi (rad)."""
-    from .structure import span_projections, structural_matrices
+    from ..structure.shapes import span_projections
+    from ..structure.galerkin import structural_matrices
 
     blade, sizes = case.blade, case.sizes
     st = structural_matrices(blade, sizes)
@@ -156,7 +157,7 @@ def _section_matrices(sys: AeroelasticSystem, u0, C, omega):
     """(A2, A1, A0), 2x2: [L, M_ea] = -A2 [wdd, phidd] - A1 [wd, phid] - A0 [w, phi] at
     mu = 0, from ``aero.classical.classical_loads`` (linear in the kinematics, so its
     Jacobian is exact). u0 (m/s), C = C(k) (complex), omega (rad/s)."""
-    from .aero.classical import classical_loads
+    from ..aero.classical import classical_loads
 
     def loads(v):
         w, phi, wd, phid, wdd, phidd = v  # w enters no load (no plunge stiffness in air)
@@ -171,7 +172,7 @@ def _section_matrices(sys: AeroelasticSystem, u0, C, omega):
 def classical_matrices(sys: AeroelasticSystem, u0, omega):
     """Total generalized (M, C, K) (N, N) at mean speed u0 (m/s) with Theodorsen's C at
     k = omega b / u0 (omega in rad/s, > 0), mu = 0 (Eq. 16)."""
-    from .aero.functions import theodorsen
+    from ..aero.functions import theodorsen
 
     C = theodorsen(omega * sys.b / u0)
     A2, A1, A0 = _section_matrices(sys, u0, C, omega)
@@ -250,13 +251,12 @@ def onera_eigenvalues(case: Case, u0):
     """Eigenvalues (1/s, complex, (n_state,)) and eigenvectors of the ONERA blade
     system (Eq. 17) at mu = 0 and mean speed u0 (m/s): A of qdot = A q with U = u0,
     Udot = 0. Pure and differentiable; u0 may be traced."""
-    from .statespace import onera_system
 
     return jnp.linalg.eig(_onera_A(case, u0))
 
 
 def _onera_A(case: Case, u0):
-    from .statespace import onera_system
+    from ..systems.onera import onera_system
 
     c = replace(case, flow=replace(case.flow, u0=u0, mu=0.0))
     return onera_system(c).AB(u0, 0.0)[0]
@@ -269,7 +269,7 @@ def onera_section_eigenvalues(sys: AeroelasticSystem, onera, u0):
 
 
 def _onera_section_A(sys: AeroelasticSystem, onera, u0):
-    from .aero.onera import onera_circulation_rate, onera_loads
+    from ..aero.onera import onera_circulation_rate, onera_loads
 
     n = sys.n_dof
     # state x = [h, alpha, hd, alphad, Gamma]; the loads are linear in (x, qdd)
@@ -357,7 +357,7 @@ def _energy_shares(Ms, phi_modes, labels, qd):
 
 def _labels(Ms, phi_modes, n_flap):
     """Structural mode names by kinetic energy (flap block vs torsion block)."""
-    from .structure import labels_from_flap_fraction
+    from ..structure.galerkin import labels_from_flap_fraction
 
     v = np.asarray(phi_modes)
     Ms = np.asarray(Ms)
@@ -490,7 +490,7 @@ def flutter_search(model: str, *, case: Case | None = None, system: AeroelasticS
                 if system is not None:  # [q, qd, Gamma]
                     q = v[:N]
                 else:
-                    from .statespace import StateLayout
+                    from ..systems.onera import StateLayout
 
                     lay = StateLayout.of(case.sizes)
                     q = np.concatenate([v[lay.w], v[lay.phi]])

@@ -1,0 +1,92 @@
+"""Checks of the ``jaxblade variance`` options (CLI names, paper units), before any
+model is built or compiled; each raises InputError naming the option."""
+
+from __future__ import annotations
+
+import os
+import zipfile
+
+import numpy as np
+
+from ..checks import bins_on_band, duration, integer, mode_counts, number, seed, time_step
+from ..errors import InputError
+from ..integrate.timegrid import case_time_grid
+from ..params import Gust
+
+
+#: Methods of ``jaxblade variance`` that integrate in time with --dt and --duration.
+TIME_DOMAIN_METHODS = ("onera-mc",)
+
+
+def variance_args(args) -> None:
+    """Every option of ``jaxblade variance`` (cli/cmd_variance.py), in the CLI's names
+    and paper units, checked before any model is built or compiled. The time-step and
+    duration checks against the model need the blade and run only for the
+    time-domain methods (after the cheap checks have passed; see :func:`case_args`)."""
+    g = lambda k, d=None: getattr(args, k, d)  # noqa: E731
+    number("--u0", g("u0"), lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
+    number("--mu", g("mu"), lo=0.0, hi=1.0, hi_open=True, allowed="a number in [0, 1) (no reversed flow)")
+    number("--omega-hz", g("omega_hz"), lo=0.0, lo_open=True, allowed="a finite frequency > 0 (Hz)")
+    number("--theta0-deg", g("theta0_deg"), lo=-45.0, hi=45.0,
+           allowed="an angle in [-45, 45] deg (linear aerodynamics)")
+    number("--lambda", g("lam"), lo=0.0, lo_open=True, allowed="a finite ONERA lag coefficient > 0")
+    number("--psd-deg2-hz", g("psd_deg2_hz"), lo=0.0, allowed="a finite PSD level >= 0 (deg^2/Hz)")
+    f0, f1 = g("band_hz", (0.0, 40.0))
+    bins_on_band(f0, f1, g("bins"), g("bin_width_hz"))
+    number("--u-eta-rms-ratio", g("u_eta_rms_ratio", 0.0), lo=0.0, hi=0.5, allowed="a ratio in [0, 0.5]")
+    mode_counts(g("n_flap", 3), g("n_torsion", 2), g("n_elements", 4))
+    integer("--azimuth-bins", g("azimuth_bins", 100), lo=4, hi=100_000)
+    seed(g("seed", 0))
+    method = g("method")
+    integer("--realizations", g("realizations", 1), lo=1, hi=10_000_000)
+    if g("chunk") is not None:
+        integer("--chunk", g("chunk"), lo=1, hi=10_000_000)
+    number("--dt", g("dt", 1.0 / 800.0), lo=0.0, lo_open=True, allowed="a finite time step > 0 (s)")
+    d = number("--duration", g("duration", 15.0), lo=0.0, lo_open=True, allowed="a finite duration > 0 (s)")
+    if method in TIME_DOMAIN_METHODS:
+        duration(d, dt=g("dt", 1.0 / 800.0), period_s=1.0 / g("omega_hz"))
+        # the band's Nyquist limit now (cheap); the model's in case_args, once the blade is built
+        u_eta_on = (g("u_eta_rms_ratio", 0.0) or 0.0) > 0
+        f_band = max(f1, Gust.u_eta_band_hz) if u_eta_on else f1
+        time_step(g("dt", 1.0 / 800.0), f_band_hi_hz=f_band,
+                  band_name="the u_eta components" if u_eta_on and f_band > f1 else "the alpha_G band")
+    if g("resume", False) and not g("checkpoint"):
+        raise InputError("--resume", True, "--resume together with --checkpoint FILE (the run to continue)")
+    if g("checkpoint"):
+        checkpoint_file(g("checkpoint"), resume=g("resume", False))
+    if g("single_record", False) and method != "onera-mc":
+        raise InputError("--single-record", True, "only with --method onera-mc")
+    if g("checkpoint") and method != "onera-mc":
+        raise InputError("--checkpoint", g("checkpoint"), "only with --method onera-mc")
+    if g("u_eta_rms_ratio", 0.0) > 0 and method == "classical-exact":
+        raise InputError("--u-eta-rms-ratio", g("u_eta_rms_ratio"),
+                         "0 with --method classical-exact (random coefficients are not periodic; use classical-tf)")
+
+
+def checkpoint_file(path, *, resume=False, name="--checkpoint") -> None:
+    """A Monte Carlo checkpoint path: its directory exists (the file is written after
+    every chunk, so a bad path would fail only after the first chunk's work), and with
+    ``resume`` an existing file is a readable checkpoint (a NumPy .npz archive with a
+    run fingerprint; whether it is of the same run is the solver's check)."""
+
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        raise InputError(name, path, "a file in an existing directory")
+    if os.path.isdir(path):
+        raise InputError(name, path, "a file, not a directory")
+    if resume and os.path.exists(path):
+        try:
+            with np.load(path, allow_pickle=False) as st:
+                ok = hasattr(st, "files") and "fingerprint" in st.files
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+            ok = False
+        if not ok:
+            raise InputError(name, path, "a checkpoint written by jaxblade variance --method onera-mc "
+                             "(this file is not one)")
+
+
+def case_args(case, args) -> None:
+    """The checks of ``jaxblade variance`` that need the built case: --dt against the
+    gust band's and the model's Nyquist limits for the time-domain methods."""
+    if getattr(args, "method", None) in TIME_DOMAIN_METHODS:
+        case_time_grid(case, args.dt, args.duration, names=("--dt", "--duration"))

@@ -1,0 +1,26 @@
+"""Fourth-order Magnus expansion with two Gauss-Legendre points: the exponent of one
+step of Y' = G(t) Y (written once) and its step map expm(Omega)."""
+
+from __future__ import annotations
+
+import math
+
+import jax
+
+__all__ = ["magnus4_exponent", "magnus4_map"]
+
+
+#: The two Gauss-Legendre points of a step, as fractions of it.
+GAUSS_POINTS = (0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0)
+
+
+def magnus4_exponent(G1, G2, h):
+    """Omega = h/2 (G1 + G2) + sqrt(3)/12 h^2 [G2, G1] of one step of length h, from
+    G at the step's two Gauss points (``GAUSS_POINTS``)."""
+    return 0.5 * h * (G1 + G2) + (math.sqrt(3.0) / 12.0) * h**2 * (G2 @ G1 - G1 @ G2)
+
+
+def magnus4_map(gen, t, h):
+    """Fourth-order Magnus step map expm(Omega) of Y' = G(t) Y over [t, t + h]."""
+    c1, c2 = GAUSS_POINTS
+    return jax.scipy.linalg.expm(magnus4_exponent(gen(t + c1 * h), gen(t + c2 * h), h))

@@ -1,0 +1,112 @@
+"""Classical fourth-order Runge-Kutta, written once: the step (``rk4_step``), its
+one-step map of a linear system (``rk4_map``), and the ``lax.scan`` loops built on
+it (a deterministic run, the u_eta Monte Carlo's cycles with per-sample sums, one
+period of a harmonically forced periodic system)."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from ..systems.onera import OneraSystem
+
+__all__ = ["RK4_ORDER", "rk4_step", "rk4_map", "integrate_rk4", "rk4_cycles", "harmonic_rk4_cycle"]
+
+
+RK4_ORDER = 4
+
+
+def rk4_step(f, x, t, dt, t_mid=None, t_end=None):
+    """One classical RK4 step (order 4) of xdot = f(x, t) from t over dt.
+
+    t_mid, t_end: where f is evaluated for the middle stages and the last one
+    (default t + dt/2 and t + dt). Callers whose f reads precomputed tables pass
+    table indices instead of times (the u_eta Monte Carlo's half steps, the stage
+    matrices of ``rk4_map``)."""
+    t_mid = t + 0.5 * dt if t_mid is None else t_mid
+    t_end = t + dt if t_end is None else t_end
+    k1 = f(x, t)
+    k2 = f(x + 0.5 * dt * k1, t_mid)
+    k3 = f(x + 0.5 * dt * k2, t_mid)
+    k4 = f(x + dt * k3, t_end)
+    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def integrate_rk4(system: OneraSystem, stream, inp, x0, dt, n_steps: int):
+    """Deterministic RK4 run; returns the states at t_k = k dt, k = 0..n_steps
+    (shape (n_steps + 1, B, n)).
+
+    stream(t) -> (U (B,), Udot (B,)) in m/s, m/s^2; inp(t) -> u (B,) = theta0 +
+    alpha_G (rad); x0 (B, n)."""
+    def f(x, t):
+        U, Ud = stream(t)
+        return system.rhs(x, inp(t), U, Ud)
+
+    def body(x, k):
+        xn = rk4_step(f, x, k * dt, dt)
+        return xn, xn
+
+    _, xs = jax.lax.scan(body, x0, jnp.arange(n_steps, dtype=jnp.float64))
+    return jnp.concatenate([x0[None], xs], axis=0)
+
+
+def rk4_cycles(system: OneraSystem, stream_half, inp_half, x0, dt, P: int, n_cycles: int, c_settle: int):
+    """RK4 over ``n_cycles`` cycles of P steps with per-realization coefficients.
+
+    stream_half(j) -> (U, Udot) (B,) and inp_half(j) -> u (B,) at the half-step
+    index j (time j dt/2); x0 (B, n). Returns (x_end (B, n), S1, S2 (P n_out, B),
+    lognorm_settle (B,)) with S1, S2 as in ``lifted_cycles`` and lognorm_settle the
+    log state norm at the first statistics cycle (for growth detection).
+    """
+    C = system.outputs
+    n_out = C.shape[0]
+    B = x0.shape[0]
+
+    def f_at(x, j):
+        U, Ud = stream_half(j)
+        return system.rhs(x, inp_half(j), U, Ud)
+
+    def step(x, k):
+        j = 2 * k
+        return rk4_step(f_at, x, j, dt, j + 1, j + 2), x @ C.T
+
+    def cycle(carry, c):
+        x, S1, S2, ln0 = carry
+        x, ys = jax.lax.scan(step, x, c * P + jnp.arange(P))  # ys (P, B, n_out)
+        y = jnp.transpose(ys, (0, 2, 1)).reshape(P * n_out, B)
+        w = (c >= c_settle).astype(y.dtype)
+        ln0 = jnp.where(c == c_settle, jnp.log(jnp.linalg.norm(x, axis=1) + 1e-300), ln0)
+        return (x, S1 + w * y, S2 + w * (y * y), ln0), None
+
+    z = jnp.zeros((P * n_out, B))
+    (x, S1, S2, ln0), _ = jax.lax.scan(cycle, (x0, z, z, jnp.zeros(B)), jnp.arange(n_cycles))
+    return x, S1, S2, ln0
+
+
+def rk4_map(gen, t, h):
+    """One RK4 step map M (Y_{k+1} = M Y_k) of Y' = G(t) Y over [t, t + h]."""
+    G = (gen(t), gen(t + 0.5 * h), gen(t + h))  # each stage's matrix once
+    eye = jnp.eye(G[0].shape[-1], dtype=jnp.result_type(*G))
+    return rk4_step(lambda Y, i: G[i] @ Y, eye, 0, h, 1, 2)
+
+
+def harmonic_rk4_cycle(A_fn, b_fn, omega, T, n_steps: int, stride: int = 1, t0=0.0):
+    """One period of classical RK4 (n_steps steps of h = T/n_steps) for the
+    harmonically forced periodic system z' = A(t) z + b(t) e^{i omega t}.
+
+    Returns cycle(z, c) -> (z after cycle c, z at every ``stride``-th step of cycle
+    c, starting at t0 + c T): the building block of the start-from-rest methods
+    (``response_from_rest`` here, ``timefreq.classical_tf_u_eta``)."""
+    h = T / n_steps
+
+    def f(z, t):
+        return A_fn(t) @ z + b_fn(t) * jnp.exp(1j * omega * t)
+
+    def rk4(z, t):
+        return rk4_step(f, z, t, h), z
+
+    def cycle(z, c):
+        z1, zs = jax.lax.scan(rk4, z, t0 + c * T + h * jnp.arange(n_steps))
+        return z1, zs[::stride]
+
+    return cycle

@@ -1,0 +1,54 @@
+"""Checks of a time-domain run's grid against the model: the highest frequency of the
+blade and its ONERA lag, and the Nyquist limits that dt must meet."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import jitted
+from ..checks import duration, number, time_step
+from ..errors import InputError
+from ..structure.galerkin import natural_frequencies
+
+
+def highest_frequency_hz(case):
+    """(f_max in Hz, what it is): the highest frequency in the model of ``case``.
+
+    The largest coupled natural frequency of the Galerkin blade (``case.blade``,
+    ``case.sizes``; in vacuo, gravity included) or the ONERA circulation lag's rate
+    lambda_l U_max / b / (2 pi), U_max = u0 (1 + mu), whichever is higher. Host side:
+    evaluated eagerly on concrete parameters (a few small kernels, no solver compiled).
+    InputError if the blade buckles under its own weight (an imaginary frequency).
+    """
+    f, _ = jitted(natural_frequencies)(case.blade, case.sizes)  # eager, it would compile its loops per call
+    f = np.asarray(f)
+    if not np.all(np.isfinite(f)):
+        raise InputError("blade", "buckled under gravity (imaginary natural frequency)",
+                         "a blade that stands under its own weight (m g R^3 / EI < 7.837)")
+    fl = float(case.onera.lam) * float(case.flow.u0) * (1.0 + float(case.flow.mu)) / float(case.blade.b)
+    fl /= 2.0 * math.pi
+    fs = float(np.max(f))
+    if fl > fs:
+        return fl, "the ONERA lag rate lambda u0 (1 + mu) / b"
+    return fs, f"the highest natural frequency ({case.sizes.n_flap} flap + {case.sizes.n_torsion} torsion modes)"
+
+
+def case_time_grid(case, dt, duration_s=None, *, names=("dt", "duration")):
+    """Python-API check of a time-domain run of ``case``: dt within the Nyquist limits of
+    the gust band (and of u_eta's band when u_eta is on) and of the model's highest
+    frequency; duration_s (if given) at least one step and one cycle. Returns
+    (dt, f_model_hz)."""
+    g = case.gust
+    f_band = float(g.f_hi_hz)
+    band_name = "the alpha_G band"
+    if float(np.asarray(g.u_eta_rms_ratio)) > 0 and g.u_eta_band_hz > f_band:
+        f_band, band_name = float(g.u_eta_band_hz), "the u_eta components"
+    number(names[0], dt, lo=0.0, lo_open=True, allowed="a finite time step > 0 (s)")
+    f_model, what = highest_frequency_hz(case)
+    dt = time_step(dt, f_model_hz=f_model, f_band_hi_hz=f_band, name=names[0], model_what=what,
+                   band_name=band_name)
+    if duration_s is not None:
+        duration(duration_s, dt=dt, period_s=2.0 * math.pi / float(case.flow.omega), name=names[1])
+    return dt, f_model

@@ -1,0 +1,63 @@
+"""Floquet analysis of a T-periodic linear system (MODEL.md section 9): the
+monodromy matrix over one period, its multipliers, and the host-side stability
+verdict that every periodic method checks before it computes a variance."""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import UnstableSystemError
+from ..integrate.maps import step_map
+
+
+def monodromy(A_fn, T, n_steps: int, method: str = "rk4", t0=0.0):
+    """Monodromy matrix Phi_A(T) of xdot = A(t) x over one period from t0 (real (n, n))."""
+    one = step_map(method)
+    h = T / n_steps
+
+    def body(Y, k):
+        return one(A_fn, t0 + k * h, h) @ Y, None
+
+    n = A_fn(t0).shape[-1]
+    Y, _ = jax.lax.scan(body, jnp.eye(n), jnp.arange(n_steps))
+    return Y
+
+
+def floquet_multipliers(Phi):
+    """Eigenvalues of a monodromy matrix, largest modulus first (complex)."""
+    rho = jnp.linalg.eigvals(Phi)
+    return rho[jnp.argsort(-jnp.abs(rho))]
+
+
+def check_stable(multipliers, T, what: str = "the periodic system"):
+    """Raise UnstableSystemError if any Floquet multiplier lies on or outside the unit
+    circle (host side; ``multipliers`` concrete, any shape). Returns the largest |rho|.
+
+    On the circle the steady state is unbounded too (resonance of an undamped mode), so
+    |rho| >= 1 - 1e-12 counts as unstable.
+    """
+    rho = np.asarray(multipliers).ravel()
+    if rho.size == 0:
+        return 0.0
+    if not np.all(np.isfinite(rho)):
+        raise UnstableSystemError(f"{what}: non-finite Floquet multipliers (the integration diverged)",
+                                  multiplier=None, growth_rate=None)
+    if np.all(rho == 0):
+        # a monodromy matrix is invertible (det = exp(int tr A dt) > 0): all-zero
+        # "multipliers" were never computed, and must not pass for stability
+        raise RuntimeError(f"{what}: the Floquet multipliers are all zero, i.e. they were not computed "
+                           "(periodic_steady_state(..., multipliers=False)?); refusing to call it stable")
+    i = int(np.argmax(np.abs(rho)))
+    r = complex(rho[i])
+    T = float(T)
+    rate = math.log(abs(r)) / T if abs(r) > 0 else -math.inf
+    if abs(r) >= 1.0 - 1e-12:
+        raise UnstableSystemError(
+            f"{what} is unstable: Floquet multiplier {r.real:.6g}{r.imag:+.6g}j, |rho| = {abs(r):.6g} "
+            f"(growth rate ln|rho|/T = {rate:.6g} 1/s); no stationary variance exists",
+            multiplier=r, growth_rate=rate)
+    return abs(r)
