@@ -9,7 +9,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade.integrate.discretize import check_stable, discretize_periodic, monodromy, steps_per_cycle
+from jaxblade.integrate.discretize import discretize_periodic, steps_per_cycle
+from jaxblade.periodic.floquet import check_stable, growth_rate, maps_monodromy, multipliers_of_maps
 from jaxblade.integrate.lifted import lifted_blocks
 from jaxblade.errors import InputError
 from jaxblade.aero.stream import pulsating_stream
@@ -92,9 +93,10 @@ def test_monodromy_is_the_product_of_step_maps(pm):
     Mc = np.eye(14)
     for k in range(100):
         Mc = np.asarray(pm.Phi[k]) @ Mc
-    np.testing.assert_allclose(monodromy(pm), Mc, rtol=1e-12, atol=1e-14 * np.abs(Mc).max())
-    mult, rho, rate = check_stable(pm)
-    assert rho < 1 and rate < 0
+    np.testing.assert_allclose(maps_monodromy(pm.Phi), Mc, rtol=1e-12, atol=1e-14 * np.abs(Mc).max())
+    T = 100 * float(pm.dt)
+    rho = check_stable(multipliers_of_maps(pm.Phi), T)
+    assert rho < 1 and growth_rate(rho, T) < 0
 
 
 def test_lifted_blocks_equal_the_step_recursion(system, pm):

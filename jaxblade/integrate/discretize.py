@@ -28,7 +28,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import InputError, UnstableSystemError
+from ..errors import InputError
 from ..aero.stream import pulsating_stream
 from .magnus import GAUSS_POINTS, magnus4_exponent
 from ..params import Flow, pytree_dataclass
@@ -38,10 +38,6 @@ __all__ = [
     "steps_per_cycle",
     "PeriodicMap",
     "discretize_periodic",
-    "monodromy",
-    "floquet",
-    "check_stable",
-    "lifted_blocks",
 ]
 
 MAGNUS_SUBSTEPS = 8
@@ -110,41 +106,5 @@ def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
     # can deadlock (all workers waiting in ParallelBatchMap); unbatched it runs inline
     Phi, G0, G1 = jax.lax.map(one_step, jnp.arange(P, dtype=jnp.float64))
     return PeriodicMap(Phi=Phi, G0=G0, G1=G1, dt=dt)
-
-
-def monodromy(pm: PeriodicMap):
-    """Phi_{P-1} ... Phi_1 Phi_0 (n, n): the state map over one cycle from psi = 0."""
-    def body(Mc, Ph):
-        return Ph @ Mc, None
-
-    Mc, _ = jax.lax.scan(body, jnp.eye(pm.Phi.shape[1]), pm.Phi)
-    return Mc
-
-
-_monodromy_j = jax.jit(monodromy)
-
-
-def floquet(pm: PeriodicMap):
-    """(multipliers sorted by decreasing modulus (complex, NumPy), spectral radius,
-    slowest growth rate ln|rho|/T (1/s; negative when stable)). Host side."""
-    Mc = np.asarray(_monodromy_j(pm))
-    mult = np.linalg.eigvals(Mc)
-    mult = mult[np.argsort(-np.abs(mult))]
-    T = pm.Phi.shape[0] * float(pm.dt)
-    rho = float(np.abs(mult[0]))
-    rate = math.log(rho) / T if rho > 0 else -math.inf
-    return mult, rho, rate
-
-
-def check_stable(pm: PeriodicMap, where: str = "onera-mc"):
-    """Raise UnstableSystemError if a Floquet multiplier lies on or outside the unit
-    circle (no stationary variance); else return (multipliers, rho, growth rate)."""
-    mult, rho, rate = floquet(pm)
-    if not np.isfinite(rho) or rho >= 1.0:
-        raise UnstableSystemError(
-            f"{where}: the periodic ONERA system is unstable: largest Floquet multiplier "
-            f"{mult[0]:.6g} (|rho| = {rho:.6g}), growth rate ln|rho|/T = {rate:.4g} 1/s; "
-            "no stationary variance exists", multiplier=complex(mult[0]), growth_rate=rate)
-    return mult, rho, rate
 
 

@@ -43,8 +43,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..integrate.discretize import check_stable, discretize_periodic, steps_per_cycle
+from ..integrate.discretize import discretize_periodic, steps_per_cycle
 from ..integrate.lifted import lifted_blocks
+from ..periodic.floquet import check_stable, growth_rate, multipliers_of_maps
 from ..errors import InputError, UnstableSystemError
 from ..integrate.lifted import lifted_cycles, periodic_table
 from ..integrate.rk4 import rk4_cycles
@@ -275,7 +276,9 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
 
     system = _system_j(case)
     pm = _disc_j(system, flow, float(dt), P)
-    mult, rho, rate = check_stable(pm)
+    mult = multipliers_of_maps(pm.Phi)
+    rho = check_stable(mult, T, "onera-mc: the periodic ONERA system")
+    rate = growth_rate(rho, T)
     if settle_time is None:
         c_settle = settle_cycles(rate, T)
     else:

@@ -122,7 +122,8 @@ def plan_lifted(case: Case, *, dt: float = 1.0 / 800.0, duration_s: float = 15.0
     With ``check`` the periodic system's Floquet multipliers are checked first
     (UnstableSystemError if one is on or outside the unit circle). Host side.
     """
-    from ..integrate.discretize import check_stable, discretize_periodic, steps_per_cycle
+    from ..integrate.discretize import discretize_periodic, steps_per_cycle
+    from ..periodic.floquet import check_stable, multipliers_of_maps
     from ..integrate.lifted import lifted_blocks
     from ..systems.onera import onera_system
     from ..turbulence.spectra import bins_from_gust
@@ -143,7 +144,7 @@ def plan_lifted(case: Case, *, dt: float = 1.0 / 800.0, duration_s: float = 15.0
     system = onera_system(case)
     pm = jax.jit(discretize_periodic, static_argnums=(2, 3))(system, case.flow, dt, P)
     if check:
-        check_stable(pm, "lifted Monte Carlo")
+        check_stable(multipliers_of_maps(pm.Phi), P * dt, "lifted Monte Carlo: the periodic ONERA system")
     G = jax.jit(lifted_blocks, static_argnums=2)(pm, system.outputs, K)
     alpha, _ = bins_from_gust(case.gust)
     f = np.asarray(alpha.f_hz)

@@ -27,6 +27,33 @@ def monodromy(A_fn, T, n_steps: int, method: str = "rk4", t0=0.0):
     return Y
 
 
+def maps_monodromy(Phi):
+    """Phi_{P-1} ... Phi_1 Phi_0 (n, n): the product of the step maps Phi (P, n, n) of
+    one period, in order (the state map over the period from its first step)."""
+    def body(Mc, Ph):
+        return Ph @ Mc, None
+
+    Mc, _ = jax.lax.scan(body, jnp.eye(Phi.shape[1], dtype=Phi.dtype), Phi)
+    return Mc
+
+
+_maps_monodromy_j = jax.jit(maps_monodromy)
+
+
+def multipliers_of_maps(Phi):
+    """Floquet multipliers (NumPy, complex, largest modulus first) of the period whose
+    step maps are Phi (P, n, n). Host side: the product jitted, the eigenvalues by
+    LAPACK on the host."""
+    mult = np.linalg.eigvals(np.asarray(_maps_monodromy_j(Phi)))
+    return mult[np.argsort(-np.abs(mult))]
+
+
+def growth_rate(rho, T):
+    """ln(rho) / T (1/s) of a multiplier modulus rho over the period T (s); negative
+    when the mode decays, -inf for rho = 0."""
+    return math.log(rho) / float(T) if rho > 0 else -math.inf
+
+
 def floquet_multipliers(Phi):
     """Eigenvalues of a monodromy matrix, largest modulus first (complex)."""
     rho = jnp.linalg.eigvals(Phi)
@@ -54,7 +81,7 @@ def check_stable(multipliers, T, what: str = "the periodic system"):
     i = int(np.argmax(np.abs(rho)))
     r = complex(rho[i])
     T = float(T)
-    rate = math.log(abs(r)) / T if abs(r) > 0 else -math.inf
+    rate = growth_rate(abs(r), T)
     if abs(r) >= 1.0 - 1e-12:
         raise UnstableSystemError(
             f"{what} is unstable: Floquet multiplier {r.real:.6g}{r.imag:+.6g}j, |rho| = {abs(r):.6g} "
