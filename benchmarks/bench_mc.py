@@ -10,7 +10,8 @@ at dt = 1/800 s (120 cycles, 12,000 steps), float64, u_eta = 0. Measured:
    realizations, each in a fresh subprocess (peak RSS from getrusage): the warm
    time, ns per realization-step, realizations per second, the compile time
    (first call minus the warm time of the same work) on its own; and the
-   lifted kernel of ``jaxblade.mc.fastmc`` beside it;
+   superposition method ``jaxblade.mc.superposed.superposed_variance`` (the same
+   estimate from 2M + 1 deterministic runs) beside it;
 3. the baselines of ``benchmarks/baselines.py`` on the same realizations (SciPy
    solve_ivp on a few, NumPy batched RK4, a plain lax.scan RK4, diffrax Tsit5 +
    vmap if installed), their ns per realization-step and ratios to the solver, and
@@ -136,7 +137,7 @@ def ns_per(seconds, realizations, steps):
 
 
 def worker(a) -> dict:
-    """One size in this process: the solver (and the fastmc kernel) timed; peak RSS."""
+    """One size in this process: the solver (and the superposition method) timed; peak RSS."""
     from jaxblade.mc.driver import DEFAULT_CHUNK, onera_mc_variance
 
     case = paper_case(a.n_flap, a.n_torsion, a.n_elements, a.u_eta, a.zeta)
@@ -172,34 +173,25 @@ def worker(a) -> dict:
         out["curves"] = dict(psi_over_pi=r.psi_over_pi.tolist(), var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(),
                              stderr_var_w=None if r.stderr_var_w is None else r.stderr_var_w.tolist())
     del r0
-    if a.fastmc and a.u_eta == 0.0 and a.dt == DT:
-        from jaxblade.mc import fastmc
+    if a.superposed and a.u_eta == 0.0:
+        from jaxblade.mc.superposed import superposed_variance
 
+        skw = dict(kw, settle_time=r.info["settle_time_s"])
         t = time.perf_counter()
-        plan = fastmc.plan_lifted(case, dt=DT, duration_s=a.duration, transient_cycles=r.info["settle_cycles"])
-        plan_s = time.perf_counter() - t
+        superposed_variance(case, realizations=N, seed=a.seed, **skw)  # compiles for this size
+        s_first = time.perf_counter() - t
         t = time.perf_counter()
-        fastmc.fast_variance(case, N, seed=a.seed, plan=plan)  # compiles for this chunk count
-        f_first = time.perf_counter() - t
-        t = time.perf_counter()
-        rf = fastmc.fast_variance(case, N, seed=a.seed, plan=plan)
-        f_warm = time.perf_counter() - t
-        out["fastmc"] = dict(plan_s=plan_s, first_call_s=f_first, warm_s=f_warm,
-                             ns_per_realization_step=ns_per(f_warm, N, steps), block=plan.K, chunk=min(N, 256),
-                             max_rel_diff_var_w_vs_solver=float(np.max(np.abs(rf.var_w - r.var_w)) / np.max(r.var_w)),
-                             max_rel_diff_var_phi_vs_solver=float(np.max(np.abs(rf.var_phi - r.var_phi))
-                                                                  / np.max(r.var_phi)))
-    if a.fastmc and a.u_eta == 0.0 and a.dt == DT:
-        from jaxblade.mc import fastmc
-
-        fastmc.superposed_variance(case, N, seed=a.seed, plan=plan)
-        t = time.perf_counter()
-        rs = fastmc.superposed_variance(case, N, seed=a.seed, plan=plan)
+        rs = superposed_variance(case, realizations=N, seed=a.seed, **skw)
         s_warm = time.perf_counter() - t
-        out["superposed"] = dict(warm_s=s_warm, ns_per_realization_step=ns_per(s_warm, N, steps),
+        out["superposed"] = dict(first_call_s=s_first, warm_s=s_warm, ns_per_realization_step=ns_per(s_warm, N, steps),
                                  groups=rs.info["groups"],
                                  max_rel_diff_var_w_vs_solver=float(np.max(np.abs(rs.var_w - r.var_w))
-                                                                    / np.max(r.var_w)))
+                                                                    / np.max(r.var_w)),
+                                 max_rel_diff_var_phi_vs_solver=float(np.max(np.abs(rs.var_phi - r.var_phi))
+                                                                      / np.max(r.var_phi)),
+                                 median_stderr_ratio_w=(float(np.median(rs.stderr_var_w / r.stderr_var_w))
+                                                        if rs.stderr_var_w is not None and r.stderr_var_w is not None
+                                                        else None))
     ru = resource.getrusage(resource.RUSAGE_SELF)
     out["peak_rss_mib"] = ru.ru_maxrss / 1024.0  # Linux: KiB
     try:
@@ -211,36 +203,30 @@ def worker(a) -> dict:
 
 
 class _KernelClock:
-    """Wall time spent inside the solver's compiled kernel calls during one run:
-    ``montecarlo._sums_by_lane`` (the lane batches on every device, lifted maps for
-    u_eta = 0 or RK4 for u_eta != 0, the gather and the host-side scaling), wrapped
-    for the duration of a ``with`` block. The rest of the call (validation, assembly,
-    step maps, Floquet check, accumulation) is the setup."""
+    """Wall time spent inside the solver's kernel during one run: every
+    ``jaxblade.mc.kernel.step`` the driver calls (the lane batches on every device,
+    lifted maps for u_eta = 0 or RK4 for u_eta != 0, the gather and the host-side
+    sums), wrapped for the duration of a ``with`` block. The rest of the call
+    (validation, assembly, step maps, Floquet check) is the setup."""
 
     def __enter__(self):
-        from jaxblade.mc import driver as mc
+        from jaxblade.mc import driver
 
-        self.mc, self.seconds, self.calls, self.what = mc, 0.0, 0, []
-        self.saved = {}
-        for name in ("_sums_by_lane",):
-            fn = getattr(mc, name)
-            self.saved[name] = fn
+        self.mod, self.seconds, self.calls, self.what = driver, 0.0, 0, ["jaxblade.mc.kernel.step"]
+        self.saved = driver.step
 
-            def timed(*args, _fn=fn, _name=name, **kw):
-                t = time.perf_counter()
-                out = jax.block_until_ready(_fn(*args, **kw))
-                self.seconds += time.perf_counter() - t
-                self.calls += 1
-                if _name not in self.what:
-                    self.what.append(_name)
-                return out
+        def timed(*args, **kw):
+            t = time.perf_counter()
+            out = self.saved(*args, **kw)  # host NumPy sums: ready on return
+            self.seconds += time.perf_counter() - t
+            self.calls += 1
+            return out
 
-            setattr(mc, name, timed)
+        driver.step = timed
         return self
 
     def __exit__(self, *exc):
-        for name, fn in self.saved.items():
-            setattr(self.mc, name, fn)
+        self.mod.step = self.saved
         return False
 
 
@@ -267,25 +253,23 @@ def run_worker(args: list[str], timeout=240, devices=1) -> dict:
 # ------------------------------------------------------------------ sections
 
 
-def solver_sizes(sizes, duration, fastmc=True, devices=(1,)) -> list:
+def solver_sizes(sizes, duration, superposed=True, devices=(1,)) -> list:
     """The solver at each size, in a fresh process per (size, device count)."""
     rows = []
     for N in sizes:
         for nd in devices:
             last = nd == devices[-1]
             d = run_worker(["--realizations", str(N), "--duration", str(duration)]
-                           + (["--fastmc"] if fastmc and nd == 1 else [])
+                           + (["--superposed"] if superposed and nd == 1 else [])
                            + (["--save-curves"] if N == max(sizes) and nd == 1 else []), devices=nd, timeout=420)
             d["devices_asked"] = nd
             rows.append(d)
             if "error" in d:
                 print(f"  N = {N}, {nd} device(s): {d['error']}")
                 continue
-            f = d.get("fastmc", {})
             print(f"  N = {N:>6}, {nd} dev: {d['ns_per_realization_step']:8.2f} ns/rs  {d['realizations_per_s']:10.1f} "
                   f"real/s  compile {d['compile_s']:6.2f} s  peak RSS {d['peak_rss_mib']:7.1f} MiB"
                   + f"  (kernel {d['kernel_ns_per_realization_step']:8.2f}; setup + host {d['setup_s']:.3f} s)"
-                  + (f"   fastmc {f['ns_per_realization_step']:8.2f} ns/rs" if f else "")
                   + (f"   superposed {d['superposed']['ns_per_realization_step']:8.3f} ns/rs" if "superposed" in d
                      else ""), flush=True)
             if last and len(devices) > 1:
@@ -334,17 +318,16 @@ def baselines_section(case, seed, settle, quick, solver_ns, kernel_ns=None, solv
     # the same realizations' variance: the solver's (lifted, FOH input) vs RK4
     # (continuous input at the half-steps), full length, with the solver's transient
     if not quick:
-        from jaxblade.mc import fastmc
+        from jaxblade.mc.driver import onera_mc_variance
 
         Rv = 256
         ph = bl.phases(seed, np.arange(Rv), M)
         n_cycles = int(round(15.0 / (P * DT)))
         s1r, s2r = bl.jax_rk4(pb, ph, n_cycles, settle)()
-        plan = fastmc.plan_lifted(case, dt=DT, duration_s=15.0, transient_cycles=settle)
-        tot = fastmc.chunk_sums(plan, jax.random.PRNGKey(seed), jnp.arange(Rv, dtype=jnp.uint32))
+        rv = onera_mc_variance(case, realizations=Rv, seed=seed, dt=DT, duration=15.0, settle_time=settle * P * DT)
         N = Rv * (n_cycles - settle)
         vr = np.asarray(s2r) / N - (np.asarray(s1r) / N) ** 2
-        vf = np.asarray(tot["s2"]) / N - (np.asarray(tot["s1"]) / N) ** 2
+        vf = np.stack([rv.var_w, rv.var_phi], axis=1)
         out["same_realizations_variance"] = dict(
             realizations=Rv, rk4_vs_lifted_peak_var_w_rel=float(vr[:, 0].max() / vf[:, 0].max() - 1),
             rk4_vs_lifted_max_rel_var_w=float(np.max(np.abs(vr[:, 0] - vf[:, 0])) / vf[:, 0].max()),
@@ -417,23 +400,20 @@ def exact_section(case) -> dict:
 
 def bounds_section(case, settle, N=1024, quick=False) -> dict:
     """Variants of the lifted kernel on the same chunk: what the time goes to."""
-    from jaxblade.mc import fastmc
+    from jaxblade.mc.kernel import gust_table, make_plan, run_grid
 
-    from jaxblade.mc.driver import _block_length
-
-    # the solver's block length (10 steps at P = 100)
-    plan = fastmc.plan_lifted(case, dt=DT, duration_s=15.0 if not quick else 3.75,
-                              transient_cycles=min(settle, 2 if quick else settle), block=_block_length(100))
-    key = jax.random.PRNGKey(0)
-    K, P, n, p = plan.K, plan.P, plan.n, plan.period
+    # the solver's plan: its block length (10 steps at P = 100), its gust table
+    grid = run_grid(case, DT, 15.0 if not quick else 3.75)
+    plan, _ = make_plan(case, grid, seed=0, settle_time=min(settle, 2 if quick else settle) * grid.T)
+    K, P, n, p = plan.K, plan.P, plan.n, plan.n_table
     nb = P // K
-    steps = plan.n_steps
+    steps = grid.n_cycles * P
 
     def make(mode):
         @jax.jit
         def f(plan, r):
             C = r.shape[0]
-            u = fastmc._table(plan, key, r) if mode != "gemm_const_input" else jnp.ones((p + K + 1, C))
+            u = gust_table(plan, r) if mode != "gemm_const_input" else jnp.ones((p + K + 1, C))
 
             def block(carry, jb):
                 zp, a1, a2 = carry
@@ -464,7 +444,7 @@ def bounds_section(case, settle, N=1024, quick=False) -> dict:
         f = make(mode)
         _, best = best_time(lambda: f(plan, r), 2)
         out[mode + "_ns"] = ns_per(best, N, steps)
-    tab = jax.jit(lambda plan, r: fastmc._table(plan, key, r))
+    tab = jax.jit(gust_table)
     _, best = best_time(lambda: tab(plan, r), 3)
     out["table_ns"] = ns_per(best, N, steps)
     f = make("gemm_const_input")
@@ -560,7 +540,7 @@ def main(argv=None):
     ap.add_argument("--u-eta", type=float, default=0.0, help=argparse.SUPPRESS)
     ap.add_argument("--zeta", type=float, default=0.0, help=argparse.SUPPRESS)
     ap.add_argument("--dt", type=float, default=DT, help=argparse.SUPPRESS)
-    ap.add_argument("--fastmc", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--superposed", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--save-curves", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.worker:
@@ -610,11 +590,6 @@ def main(argv=None):
                                solver_whole_call_ratio=fl["lifted"] / ref["ns_per_realization_step"] / gem,
                                solver_kernel_gflops=fl["lifted"] / kn, solver_kernel_ratio=fl["lifted"] / kn / gem,
                                floor_ns_one_matvec=2 * 14 * 14 / gem, floor_ns_lifted=fl["lifted"] / gem)
-        if "fastmc" in ref:
-            f20 = FLOPS(ref["n_state"], K=ref["fastmc"]["block"])["lifted"]
-            res["roofline"].update(fastmc_flops_per_step=f20,
-                                   fastmc_gflops=f20 / ref["fastmc"]["ns_per_realization_step"],
-                                   fastmc_ratio=f20 / ref["fastmc"]["ns_per_realization_step"] / gem)
         for k, v in res.get("baselines", {}).items():
             if isinstance(v, dict) and "ns_per_realization_step" in v:
                 fk = dict(numpy_rk4="rk4", jax_rk4_scan="rk4", scipy_solve_ivp="solve_ivp",
@@ -627,8 +602,7 @@ def main(argv=None):
         rf = res["roofline"]
         print(f"  roofline (GEMM {gem:.1f} GFLOP/s): solver kernel {rf['solver_kernel_gflops']:.2f} GFLOP/s = "
               f"{100 * rf['solver_kernel_ratio']:.1f} %, whole call {100 * rf['solver_whole_call_ratio']:.1f} %"
-              + (f", fastmc {rf['fastmc_gflops']:.2f} GFLOP/s = {100 * rf['fastmc_ratio']:.1f} %" if "fastmc_ratio" in rf
-                 else "") + f"; floor of one 14x14 matvec {rf['floor_ns_one_matvec']:.2f} ns", flush=True)
+              + f"; floor of one 14x14 matvec {rf['floor_ns_one_matvec']:.2f} ns", flush=True)
         print("exact periodic steady state:", flush=True)
         ex = exact_section(case)
         res["exact"] = ex
@@ -658,7 +632,7 @@ def main(argv=None):
                  f"(z = {ex['mc_vs_exact']['at_exact_peak_z']:+.2f}), cycle mean "
                  f"{ex['mc_vs_exact']['cycle_mean_rel']:+.4f}" if "mc_vs_exact" in ex else ""), flush=True)
         print("what bounds the kernel:", flush=True)
-        from jaxblade.mc.driver import LANES
+        from jaxblade.mc.kernel import LANES
 
         res["bounds"] = bounds_section(case, settle, LANES, a.quick)  # one lane batch, as the solver runs it
     if not a.quick:

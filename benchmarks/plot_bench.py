@@ -33,11 +33,9 @@ def scaling(res, path):
         a.loglog(Nd, [r["kernel_ns_per_realization_step"] for r in rr], "s--", label=f"solver, kernel, {nd} device(s)")
     rows = [r for r in allrows if r.get("devices", 1) == 1]
     N = [r["realizations"] for r in rows]
-    if all("fastmc" in r for r in rows):
-        a.loglog(N, [r["fastmc"]["ns_per_realization_step"] for r in rows], "^-", label="fastmc.fast_variance (lifted K=20, 1 device)")
     if all("superposed" in r for r in rows):
         a.loglog(N, [r["superposed"]["ns_per_realization_step"] for r in rows], "v-",
-                 label="fastmc superposition (same estimate)")
+                 label="onera-superposed (superposed_variance, same estimate)")
     for k, v in res.get("baselines", {}).items():
         if isinstance(v, dict) and "ns_per_realization_step" in v:
             a.axhline(v["ns_per_realization_step"], ls=":", lw=1, color="gray")

@@ -1,8 +1,22 @@
 """jaxblade: random gust response of a flexible nonrotating rotor blade in JAX.
 
-The pipeline (Tang & Dowell 1995; see docs in MODEL.md):
-params/units -> structure -> aero -> turbulence -> statespace -> integrate -> stats
--> timefreq / exact -> identify; cli, plots and report sit on top.
+The package reads as the pipeline it computes (Tang & Dowell 1995; docs/model.md):
+
+    params, units, checks      the Case pytree (SI), Table 1, the one family of input checks
+    structure/                 mode shapes, Galerkin matrices, frequencies, the calibrated blade
+    aero/                      Theodorsen/Sears (functions), classical loads, the ONERA element,
+                               U(t) (stream), the lift comparison
+    turbulence/                spectra, Shinozuka synthesis, sweeps
+    systems/                   classical (Eq. 16 per gust bin), onera (Eq. 17 state space):
+                               each model assembled once
+    integrate/                 RK4, Magnus-4, exact per-step maps, lifted blocks, time grids
+    periodic/                  Floquet stability, periodic steady state, Eqs. 27-29,
+                               the exact and time-frequency variances
+    mc/                        the Monte Carlo driver, superposition, sums, lane batches
+    analysis/                  flutter, sensitivities, identification of ONERA
+    api                        default_case, variance(case, method=...), modes, flutter, lift,
+                               fit_onera, sensitivity: the public API, re-exported here
+    cli/, report/, plots/      the faces: they call the API; the core never imports them
 
 Float64 is switched on at import: the physics needs it. The CPU backend's async
 dispatch is switched off: with it, a host read of a result (np.asarray) can wait forever
@@ -16,14 +30,18 @@ _jax.config.update("jax_enable_x64", True)
 _jax.config.update("jax_cpu_enable_async_dispatch", False)
 
 from . import units  # noqa: E402
+from .api import METHODS, default_case, fit_onera, flutter, lift, modes, sensitivity, variance  # noqa: E402
 from .errors import InputError, UnstableSystemError  # noqa: E402
 from .params import Blade, Case, Flow, Gust, Onera, Sizes, raw_blade  # noqa: E402
-from .structure.calibrate import calibrated_blade, default_blade
+from .results import LiftCycle, Modes, VarianceResult  # noqa: E402
+from .structure.calibrate import calibrated_blade, default_blade  # noqa: E402
 from .structure.galerkin import natural_frequencies  # noqa: E402
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Blade", "Case", "Flow", "Gust", "Onera", "Sizes", "InputError", "UnstableSystemError",
-    "raw_blade", "calibrated_blade", "default_blade", "natural_frequencies", "units",
+    "default_case", "variance", "METHODS", "modes", "flutter", "lift", "fit_onera", "sensitivity",
+    "Blade", "Case", "Flow", "Gust", "Onera", "Sizes", "VarianceResult", "Modes", "LiftCycle",
+    "InputError", "UnstableSystemError", "raw_blade", "calibrated_blade", "default_blade",
+    "natural_frequencies", "units",
 ]

@@ -14,21 +14,27 @@ A case file has these tables (all optional but ``[figure]``):
 
 Values are in the paper's units (m/s, Hz, deg, deg^2/Hz). Reading is strict: an
 unknown table or key, a wrong type or a value out of range raises CaseFileError
-naming the key and the file.
+naming the key and the file. :func:`to_case` turns a read case into the
+:class:`jaxblade.Case` (SI) and :func:`variance_options` its [run] table into the
+options of :func:`jaxblade.variance`.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 
+from .api import default_case
 from .errors import InputError
+from .params import Case
+from .units import deg2_per_hz_to_rad2_per_hz
 
 KINDS = ("lift-history", "lift-sweep", "step-response", "gust-psd", "variance", "u-eta-spectrum")
-METHODS = ("classical-tf", "classical-exact", "onera-exact", "onera-mc", "onera-mc-single")
+#: the variance methods of jaxblade.variance, and "onera-mc-single" (onera-mc with one record)
+METHODS = ("classical-tf", "classical-exact", "onera-exact", "onera-mc", "onera-mc-single", "onera-superposed")
 SWEEP_PARAMETERS = ("mu", "theta0_deg", "u_eta_rms_ratio", "lambda", "k_omega")
 
 
@@ -246,3 +252,54 @@ def paper_case_paths() -> list[Path]:
     """The packaged case files, one per figure of the paper, in figure order."""
     root = resources.files("jaxblade") / "cases"
     return sorted(Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+#: where each sweep parameter lives in a case file
+_SWEEP_TABLE = {"mu": "flow", "theta0_deg": "flow", "k_omega": "flow", "u_eta_rms_ratio": "gust",
+                "lambda": "onera"}
+
+
+def to_case(case: dict, sweep_value=None) -> Case:
+    """The :class:`jaxblade.Case` (SI) of a read case file (:func:`load_case`), on the
+    calibrated (or ``raw``) blade; with ``sweep_value``, at that value of the case's
+    sweep parameter. flow.k_omega, if given, sets Omega = k_omega u0 / b."""
+    tables = {k: dict(case[k]) for k in ("flow", "blade", "onera", "gust")}
+    if sweep_value is not None:
+        name = case["sweep"]["parameter"]
+        tables[_SWEEP_TABLE[name]][name] = sweep_value
+    flow, blade, onera, gust = (tables[k] for k in ("flow", "blade", "onera", "gust"))
+    f0, f1 = gust["band_hz"]
+    c = default_case(raw=blade["raw"], centroid=blade["centroid"], n_flap=blade["n_flap"],
+                     n_torsion=blade["n_torsion"], n_elements=blade["n_elements"],
+                     u0=flow["u0_m_s"], mu=flow["mu"], omega=2 * math.pi * flow["omega_hz"],
+                     theta0=math.radians(flow["theta0_deg"]),
+                     lam=onera["lambda"], a0=onera["a0"], delta=onera["delta"], s=onera["s"],
+                     alpha_psd=deg2_per_hz_to_rad2_per_hz(gust["psd_deg2_hz"]),
+                     u_eta_rms_ratio=gust["u_eta_rms_ratio"], f_lo_hz=f0, f_hi_hz=f1, n_bins=gust["bins"])
+    if "k_omega" in flow:
+        c = replace(c, flow=replace(c.flow, omega=flow["k_omega"] * flow["u0_m_s"] / float(c.blade.b)))
+    return c
+
+
+#: classical-tf with u_eta: realizations of u_eta, at least 2 (a standard error) and at most 64
+TF_REALIZATIONS = (2, 64)
+
+
+def variance_options(method: str, run: dict, *, u_eta: bool) -> tuple[str, dict]:
+    """(method, options) of :func:`jaxblade.variance` for ``method`` in :data:`METHODS`
+    and a [run] table (realizations, seed, dt_s, duration_s, azimuth_bins); ``u_eta``:
+    whether the case has longitudinal turbulence (classical-tf then averages over
+    min(realizations, 64), at least 2, realizations of it)."""
+    if method in ("classical-exact", "onera-exact"):
+        return method, dict(n_azimuth=run["azimuth_bins"])
+    if method == "classical-tf":
+        opts = dict(n_azimuth=run["azimuth_bins"])
+        if u_eta:
+            lo, hi = TF_REALIZATIONS
+            opts.update(n_realizations=max(lo, min(run["realizations"], hi)), seed=run["seed"])
+        return method, opts
+    opts = dict(realizations=run["realizations"], seed=run["seed"], dt=run["dt_s"], duration=run["duration_s"],
+                azimuth_bins=run["azimuth_bins"])
+    if method == "onera-mc-single":
+        return "onera-mc", dict(opts, single_record=True)
+    return method, opts

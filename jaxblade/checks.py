@@ -1,12 +1,19 @@
-"""Entry-point checks shared by the CLI and the Python API (issue 10).
+"""The one family of input checks, shared by the parameter pytrees, the core's entry
+points, the Python API and the CLI (issue 10).
 
 Every function here runs on the host, on concrete values, before anything is traced
 or compiled, and raises :class:`jaxblade.errors.InputError` naming the parameter, the
-value and what is allowed. The CLI prints that as one line and exits 2.
+value and what is allowed. The CLI prints that as one line and exits 2. Traced values
+(inside ``jit``/``vmap``/``grad``) pass unchecked where a function says so: they were
+checked where they were made, or cannot be.
 
 What is checked and why:
 
-- numbers: finite (no NaN, no infinity) and in range (:func:`number`, :func:`integer`);
+- numbers: finite (no NaN, no infinity) and in range (:func:`number`, :func:`integer`,
+  :func:`numbers`; options: :func:`optional_integer`, :func:`choice`, :func:`flag`);
+- the leaves of the parameter pytrees (:func:`leaf`, :func:`count`; used by
+  :mod:`jaxblade.params` at construction): a concrete scalar or array, finite and in
+  range; a tracer passes; :func:`scalar` is a leaf that must be a scalar;
 - mode counts: 1..20 flap and torsion modes (the clamped-free roots and the Galerkin
   quadrature are accurate there), 1..200 ONERA elements (:func:`mode_counts`);
 - PSD levels and tables: finite and >= 0 everywhere (:func:`psd`);
@@ -27,13 +34,19 @@ What is checked and why:
 - record lengths: at least one cycle 2 pi / Omega and at least one step
   (:func:`duration`);
 - seeds: integers in [0, 2^31 - 1] (jax.random.PRNGKey wraps negatives silently);
-- the ``jaxblade variance`` options all at once (:func:`variance_args`).
+- Monte Carlo checkpoint files (:func:`checkpoint_file`).
+
+The CLI's own checks (option names such as ``--dt``, combinations of options) are in
+:mod:`jaxblade.cli.checks`, built from these.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import zipfile
 
+import jax
 import numpy as np
 
 from .errors import InputError
@@ -42,6 +55,15 @@ __all__ = [
     "number",
     "numbers",
     "integer",
+    "optional_integer",
+    "choice",
+    "flag",
+    "traced",
+    "concrete",
+    "shown",
+    "leaf",
+    "scalar",
+    "count",
     "lift_inputs",
     "stream_inputs",
     "lift_cycle_inputs",
@@ -50,12 +72,8 @@ __all__ = [
     "psd",
     "band",
     "bins_on_band",
-    "highest_frequency_hz",
     "time_step",
     "duration",
-    "case_time_grid",
-    "variance_args",
-    "case_args",
     "checkpoint_file",
     "SEED_MAX",
 ]
@@ -95,19 +113,20 @@ def number(name, value, *, lo=None, hi=None, lo_open=False, hi_open=False, allow
     return v
 
 
-def _traced(v) -> bool:
-    import jax
-
-    return any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(v))
+def traced(tree) -> bool:
+    """Whether any leaf of ``tree`` is a JAX tracer (inside jit, vmap, grad, ...)."""
+    return any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(tree))
 
 
 def numbers(name, values, *, lo=None, hi=None, lo_open=False, hi_open=False, allowed=None):
     """A scalar or array of real numbers, every one finite and in the range (see
     :func:`number`); returned as a float NumPy array. Traced values pass unchecked
     (they were checked where they were made, or cannot be here)."""
-    if _traced(values):
+    if traced(values):
         return values
     text = allowed or _range_text("finite numbers", lo, hi, lo_open, hi_open)
+    if isinstance(values, (bool, np.bool_)) or np.asarray(values).dtype.kind == "b":
+        raise InputError(name, values, text)  # True is not a number here
     try:
         a = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
@@ -161,7 +180,7 @@ def stream_inputs(*, u0=None, mu=None, omega=None, theta0=None, b=None, rho=None
 def lift_cycle_inputs(*, u0, mu, omega, theta0, b, rho) -> None:
     """:func:`stream_inputs`, and theta0 != 0: L/L0 divides by L0 = rho b a0 theta0 u0^2."""
     stream_inputs(u0=u0, mu=mu, omega=omega, theta0=theta0, b=b, rho=rho)
-    if not _traced(theta0) and np.any(np.asarray(theta0, dtype=float) == 0):
+    if not traced(theta0) and np.any(np.asarray(theta0, dtype=float) == 0):
         raise InputError("theta0", theta0, "a nonzero root pitch (rad): L/L0 divides by L0 = rho b a0 theta0 u0^2")
 
 
@@ -174,6 +193,89 @@ def integer(name, value, *, lo=None, hi=None, allowed=None) -> int:
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         raise InputError(name, value, text)
     return v
+
+
+def optional_integer(name, value, *, lo=None, hi=None, allowed=None):
+    """None, or an integer as :func:`integer`."""
+    return None if value is None else integer(name, value, lo=lo, hi=hi, allowed=allowed)
+
+
+def choice(name, value, choices):
+    """``value`` if it is one of ``choices`` (strings compared exactly)."""
+    if not isinstance(value, str) or value not in choices:
+        raise InputError(name, value, "one of " + ", ".join(repr(c) for c in choices))
+    return value
+
+
+def flag(name, value) -> bool:
+    """A bool (True or False; not 0/1 or a string)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InputError(name, value, "True or False")
+    return bool(value)
+
+
+# ------------------------------------------------------------ the parameter pytrees' leaves
+
+
+def concrete(v):
+    """``v`` as a float NumPy array if it is a concrete real number or array, else None
+    (a tracer, a bool, anything not numeric)."""
+    if isinstance(v, jax.core.Tracer) or isinstance(v, (bool, np.bool_)):
+        return None
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return np.asarray(v, dtype=float)
+    if isinstance(v, (np.ndarray, jax.Array)):
+        try:
+            a = np.asarray(v)
+        except Exception:  # noqa: BLE001 - not materializable (a deleted buffer, ...): not concrete
+            return None
+        if a.dtype.kind in "fiu":
+            return a.astype(float)
+    return None
+
+
+def shown(v):
+    """A value as an error message shows it: a Python scalar or a nested list."""
+    try:
+        a = np.asarray(v)
+    except Exception:  # noqa: BLE001 - not array-like: show it as it is
+        return v
+    if a.dtype.kind not in "biufc":
+        return v
+    return a.item() if a.ndim == 0 else a.tolist()
+
+
+def leaf(name, value, *, lo=None, hi=None, lo_open=False, hi_open=False, allowed=None) -> None:
+    """A physical leaf of a parameter pytree (a scalar or an array): real, finite and
+    within [lo, hi] (open ends with lo_open/hi_open) everywhere. ``name`` is as the
+    user wrote it (``"Blade.e"``). A tracer passes (it is checked where it was made);
+    a bool, a string, None or a complex value is refused."""
+    if isinstance(value, jax.core.Tracer):
+        return
+    a = concrete(value)
+    text = allowed or _range_text("a finite number", lo, hi, lo_open, hi_open)
+    if a is None or not np.all(np.isfinite(a)):
+        raise InputError(name, shown(value), text)
+    bad = np.zeros(a.shape, bool)
+    if lo is not None:
+        bad |= (a <= lo) if lo_open else (a < lo)
+    if hi is not None:
+        bad |= (a >= hi) if hi_open else (a > hi)
+    if np.any(bad):
+        raise InputError(name, shown(value), text)
+
+
+def scalar(name, value, **kw) -> None:
+    """:func:`leaf` (real, finite, in range; keywords as there; a tracer passes) for a
+    value that must be a scalar (a PSD level, an rms): an array is refused."""
+    leaf(name, value, **kw)
+    if not traced(value) and np.ndim(value) != 0:
+        raise InputError(name, shown(value), "a scalar: " + kw.get("allowed", "a number"))
+
+
+def count(name, value, lo, hi) -> int:
+    """A size of a parameter pytree (a static field): an integer in [lo, hi]."""
+    return integer(name, value, lo=lo, hi=hi, allowed=f"an integer in [{lo}, {hi}]")
 
 
 def seed(value, name="--seed") -> int:
@@ -271,3 +373,24 @@ def duration(value, *, dt=None, period_s=None, name="--duration") -> float:
     return d
 
 
+def checkpoint_file(path, *, resume=False, name="checkpoint") -> str:
+    """A Monte Carlo checkpoint path: its directory exists (the file is written after
+    every chunk, so a bad path would fail only after the first chunk's work), and with
+    ``resume`` an existing file is a readable checkpoint (a NumPy .npz archive with a
+    run fingerprint; whether it is of the same run is the solver's check)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(name, path, "a file path (str or os.PathLike)")
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        raise InputError(name, path, "a file in an existing directory")
+    if os.path.isdir(path):
+        raise InputError(name, path, "a file, not a directory")
+    if resume and os.path.exists(path):
+        try:
+            with np.load(path, allow_pickle=False) as st:
+                ok = hasattr(st, "files") and "fingerprint" in st.files
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+            ok = False
+        if not ok:
+            raise InputError(name, path, "a checkpoint written by the onera-mc method (this file is not one)")
+    return str(path)

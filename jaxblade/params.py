@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, fields, replace
 import jax
 import numpy as np
 
-from . import units
+from . import checks, units
 from .errors import InputError
 
 __all__ = [
@@ -27,9 +27,9 @@ __all__ = [
     "Sizes",
     "Case",
     "raw_blade",
-    "default_flow",
-    "default_onera",
-    "default_gust",
+    "pytree_dataclass",
+    "static_field",
+    "as_dict",
     "replace",
 ]
 
@@ -69,57 +69,15 @@ def _is_static(cls, name):
     return bool(cls.__dataclass_fields__[name].metadata.get("static", False))
 
 
-def _static(default):
+def static_field(default):
+    """A dataclass field that is treedef metadata (a size), not a leaf."""
     return field(default=default, metadata=dict(static=True))
-
-
-def _concrete_float(v):
-    """The value as a float array if it is concrete, else None (tracer, placeholder)."""
-    if isinstance(v, jax.core.Tracer):
-        return None
-    if isinstance(v, (bool, np.bool_)):
-        return None
-    if isinstance(v, (int, float, np.integer, np.floating)):
-        return np.asarray(v, dtype=float)
-    if isinstance(v, (np.ndarray, jax.Array)):
-        try:
-            a = np.asarray(v)
-        except Exception:  # noqa: BLE001 - anything not materializable is not checked
-            return None
-        if a.dtype.kind in "fiu":
-            return a.astype(float)
-    return None
-
-
-def check_real(cls_name, name, v, *, lo=None, hi=None, lo_open=False, hi_open=False, allowed=None):
-    """Validate a concrete scalar (or array) leaf: finite and within [lo, hi]."""
-    a = _concrete_float(v)
-    if a is None:
-        return
-    if not np.all(np.isfinite(a)):
-        raise InputError(f"{cls_name}.{name}", _show(v), allowed or "a finite number")
-    bad = np.zeros(a.shape, bool)
-    if lo is not None:
-        bad |= (a <= lo) if lo_open else (a < lo)
-    if hi is not None:
-        bad |= (a >= hi) if hi_open else (a > hi)
-    if np.any(bad):
-        if allowed is None:
-            lo_s = "" if lo is None else (f"> {lo}" if lo_open else f">= {lo}")
-            hi_s = "" if hi is None else (f"< {hi}" if hi_open else f"<= {hi}")
-            allowed = "a finite number " + " and ".join(s for s in (lo_s, hi_s) if s)
-        raise InputError(f"{cls_name}.{name}", _show(v), allowed)
-
-
-def _show(v):
-    a = np.asarray(v)
-    return a.item() if a.ndim == 0 else a.tolist()
 
 
 def _positive(obj, *names):
     for n in names:
-        check_real(type(obj).__name__, n, getattr(obj, n), lo=0.0, lo_open=True,
-                   allowed="a finite number > 0")
+        checks.leaf(f"{type(obj).__name__}.{n}", getattr(obj, n), lo=0.0, lo_open=True,
+                    allowed="a finite number > 0")
 
 
 @pytree_dataclass
@@ -150,15 +108,15 @@ class Blade:
     def __post_init__(self):
         _positive(self, "R", "b", "EI", "GJ", "m", "K_m", "K_phi")
         n = type(self).__name__
-        check_real(n, "e", self.e)
-        check_real(n, "a", self.a, lo=-1.0, hi=1.0, lo_open=True, hi_open=True,
-                   allowed="a number in (-1, 1) (semichords aft of midchord)")
-        check_real(n, "g", self.g, lo=0.0, allowed="a finite number >= 0 (m/s^2)")
-        check_real(n, "zeta", self.zeta, lo=0.0, hi=1.0, hi_open=True,
-                   allowed="a damping ratio in [0, 1)")
-        be, ee = _concrete_float(self.b), _concrete_float(self.e)
+        checks.leaf(f"{n}.e", self.e)
+        checks.leaf(f"{n}.a", self.a, lo=-1.0, hi=1.0, lo_open=True, hi_open=True,
+                    allowed="a number in (-1, 1) (semichords aft of midchord)")
+        checks.leaf(f"{n}.g", self.g, lo=0.0, allowed="a finite number >= 0 (m/s^2)")
+        checks.leaf(f"{n}.zeta", self.zeta, lo=0.0, hi=1.0, hi_open=True,
+                    allowed="a damping ratio in [0, 1)")
+        be, ee = checks.concrete(self.b), checks.concrete(self.e)
         if be is not None and ee is not None and np.any(np.abs(ee) >= 2 * be):
-            raise InputError("Blade.e", _show(self.e), "|e| < chord 2b (the centroid lies on the section)")
+            raise InputError("Blade.e", checks.shown(self.e), "|e| < chord 2b (the centroid lies on the section)")
 
 
 @pytree_dataclass
@@ -179,10 +137,10 @@ class Flow:
     def __post_init__(self):
         n = type(self).__name__
         _positive(self, "u0", "omega", "rho")
-        check_real(n, "mu", self.mu, lo=0.0, hi=1.0, hi_open=True,
-                   allowed="a number in [0, 1) (no reversed flow)")
-        check_real(n, "theta0", self.theta0, lo=-math.pi / 4, hi=math.pi / 4,
-                   allowed="an angle in [-45, 45] deg (linear aerodynamics)")
+        checks.leaf(f"{n}.mu", self.mu, lo=0.0, hi=1.0, hi_open=True,
+                    allowed="a number in [0, 1) (no reversed flow)")
+        checks.leaf(f"{n}.theta0", self.theta0, lo=-math.pi / 4, hi=math.pi / 4,
+                    allowed="an angle in [-45, 45] deg (linear aerodynamics)")
 
 
 @pytree_dataclass
@@ -202,9 +160,9 @@ class Onera:
     def __post_init__(self):
         n = type(self).__name__
         _positive(self, "a0", "lam")
-        check_real(n, "delta", self.delta)
-        check_real(n, "s", self.s)
-        check_real(n, "s_m", self.s_m)
+        checks.leaf(f"{n}.delta", self.delta)
+        checks.leaf(f"{n}.s", self.s)
+        checks.leaf(f"{n}.s_m", self.s_m)
 
 
 @pytree_dataclass
@@ -220,25 +178,26 @@ class Gust:
 
     alpha_psd: float = units.deg2_per_hz_to_rad2_per_hz(0.0027)
     u_eta_rms_ratio: float = 0.0
-    f_lo_hz: float = _static(0.0)
-    f_hi_hz: float = _static(40.0)
-    n_bins: int = _static(40)
-    u_eta_f_hi_hz: float = _static(40.0)
-    u_eta_band_hz: float = _static(80.0)
-    u_eta_bins: int = _static(100)
+    f_lo_hz: float = static_field(0.0)
+    f_hi_hz: float = static_field(40.0)
+    n_bins: int = static_field(40)
+    u_eta_f_hi_hz: float = static_field(40.0)
+    u_eta_band_hz: float = static_field(80.0)
+    u_eta_bins: int = static_field(100)
 
     def __post_init__(self):
         n = type(self).__name__
-        check_real(n, "alpha_psd", self.alpha_psd, lo=0.0, allowed="a PSD level >= 0 (rad^2/Hz)")
-        check_real(n, "u_eta_rms_ratio", self.u_eta_rms_ratio, lo=0.0, hi=0.5,
-                   allowed="a ratio in [0, 0.5]")
-        check_real(n, "f_lo_hz", self.f_lo_hz, lo=0.0)
-        check_real(n, "f_hi_hz", self.f_hi_hz, lo=0.0, lo_open=True)
+        checks.leaf(f"{n}.alpha_psd", self.alpha_psd, lo=0.0, allowed="a PSD level >= 0 (rad^2/Hz)")
+        checks.leaf(f"{n}.u_eta_rms_ratio", self.u_eta_rms_ratio, lo=0.0, hi=0.5,
+                    allowed="a ratio in [0, 0.5]")
+        checks.leaf(f"{n}.f_lo_hz", self.f_lo_hz, lo=0.0)
+        checks.leaf(f"{n}.f_hi_hz", self.f_hi_hz, lo=0.0, lo_open=True)
         if not self.f_hi_hz > self.f_lo_hz:
             raise InputError("Gust.f_hi_hz", self.f_hi_hz, f"a band edge above f_lo_hz = {self.f_lo_hz}")
-        _check_count(n, "n_bins", self.n_bins, 1, 100_000)
-        _check_count(n, "u_eta_bins", self.u_eta_bins, 1, 100_000)
-        check_real(n, "u_eta_f_hi_hz", self.u_eta_f_hi_hz, lo=0.0, lo_open=True)
+        checks.count(f"{n}.n_bins", self.n_bins, 1, 100_000)
+        checks.count(f"{n}.u_eta_bins", self.u_eta_bins, 1, 100_000)
+        checks.leaf(f"{n}.u_eta_f_hi_hz", self.u_eta_f_hi_hz, lo=0.0, lo_open=True)
+        checks.leaf(f"{n}.u_eta_band_hz", self.u_eta_band_hz, lo=0.0, lo_open=True)
         if not self.u_eta_band_hz >= self.u_eta_f_hi_hz:
             raise InputError("Gust.u_eta_band_hz", self.u_eta_band_hz,
                              f"a band >= u_eta_f_hi_hz = {self.u_eta_f_hi_hz}")
@@ -253,27 +212,22 @@ class Gust:
         return self.f_lo_hz + (np.arange(self.n_bins) + 0.5) * df
 
 
-def _check_count(cls_name, name, v, lo, hi):
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
-        raise InputError(f"{cls_name}.{name}", v, f"an integer in [{lo}, {hi}]")
-
-
 @pytree_dataclass
 class Sizes:
     """Discretization, all static: Galerkin mode counts, ONERA spanwise elements,
     spanwise quadrature points."""
 
-    n_flap: int = _static(3)
-    n_torsion: int = _static(2)
-    n_elements: int = _static(4)
-    n_quad: int = _static(96)
+    n_flap: int = static_field(3)
+    n_torsion: int = static_field(2)
+    n_elements: int = static_field(4)
+    n_quad: int = static_field(96)
 
     def __post_init__(self):
         n = type(self).__name__
-        _check_count(n, "n_flap", self.n_flap, 1, 20)
-        _check_count(n, "n_torsion", self.n_torsion, 1, 20)
-        _check_count(n, "n_elements", self.n_elements, 1, 200)
-        _check_count(n, "n_quad", self.n_quad, 8, 1000)
+        checks.count(f"{n}.n_flap", self.n_flap, 1, 20)
+        checks.count(f"{n}.n_torsion", self.n_torsion, 1, 20)
+        checks.count(f"{n}.n_elements", self.n_elements, 1, 200)
+        checks.count(f"{n}.n_quad", self.n_quad, 8, 1000)
 
     @property
     def n_dof(self) -> int:
@@ -287,13 +241,28 @@ class Sizes:
 
 @pytree_dataclass
 class Case:
-    """Everything that defines one run: a pytree of the parameter pytrees."""
+    """Everything that defines one run: a pytree of the parameter pytrees.
+
+    The blade has no default here (the calibrated one is computed, in
+    :mod:`jaxblade.structure`): :func:`jaxblade.default_case` builds the paper's case
+    on it, with overrides by field name."""
 
     blade: Blade
     flow: Flow = field(default_factory=Flow)
     onera: Onera = field(default_factory=Onera)
     gust: Gust = field(default_factory=Gust)
     sizes: Sizes = field(default_factory=Sizes)
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not isinstance(v, _PARTS[f.name]):
+                raise InputError(f"Case.{f.name}", type(v).__name__,
+                                 f"a jaxblade.{_PARTS[f.name].__name__} (jaxblade.default_case() builds "
+                                 "the paper's case on the calibrated blade)")
+
+
+_PARTS = dict(blade=Blade, flow=Flow, onera=Onera, gust=Gust, sizes=Sizes)
 
 
 def raw_blade(**overrides) -> Blade:
@@ -308,20 +277,6 @@ def raw_blade(**overrides) -> Blade:
     return Blade(**vals)
 
 
-def default_flow(**overrides) -> Flow:
-    """The paper's variance case: u0 = 23 m/s, mu = 0.1, Omega = 8 Hz, theta0 = 0."""
-    return Flow(**overrides)
-
-
-def default_onera(**overrides) -> Onera:
-    return Onera(**overrides)
-
-
-def default_gust(**overrides) -> Gust:
-    """0.0027 deg^2/Hz on 0-40 Hz, 40 bins of 1 Hz; u_eta off."""
-    return Gust(**overrides)
-
-
 def as_dict(p) -> dict:
     """Field name -> value (floats for concrete leaves); for reports and JSON."""
     out = {}
@@ -330,6 +285,6 @@ def as_dict(p) -> dict:
         if dataclasses.is_dataclass(v):
             out[f.name] = as_dict(v)
         else:
-            a = _concrete_float(v)
-            out[f.name] = v if a is None else _show(a)
+            a = checks.concrete(v)
+            out[f.name] = v if a is None else checks.shown(a)
     return out

@@ -1,12 +1,22 @@
-"""Result containers shared by the solution methods (NumPy, host side)."""
+"""Result containers shared by the solution methods.
+
+:class:`VarianceResult` is a pytree: its arrays are the leaves (NumPy arrays from a
+host-side call, JAX arrays or tracers from a traced one, see :func:`jaxblade.variance`),
+its ``method`` and ``info`` the static metadata, so that ``jax.grad`` and
+``jax.jacfwd`` pass through it.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
+import jax
 import numpy as np
 
-from .units import INCH, DEG
+from .units import DEG, INCH
+
+__all__ = ["VarianceResult", "Modes", "LiftCycle", "frozen"]
 
 
 @dataclass(frozen=True)
@@ -17,9 +27,10 @@ class VarianceResult:
     var_w: variance of w_tip (m^2); var_phi: of phi_tip (rad^2), per azimuth bin.
     stderr_var_w / stderr_var_phi: standard errors of those variances (m^2, rad^2);
     zero for exact methods, None where not estimated.
-    var_wdot / var_phidot (m^2/s^2, rad^2/s^2) and cov_w_wdot (m^2/s) where the
-    method gives them. mean_w (m) / mean_phi (rad): the periodic mean response (theta0).
-    method: the method's name; info: anything method-specific (JSON-able).
+    var_wdot / var_phidot (m^2/s^2, rad^2/s^2), cov_w_wdot (m^2/s) and cov_phi_phidot
+    (rad^2/s) where the method gives them. mean_w (m) / mean_phi (rad): the periodic
+    mean response (theta0). method: the method's name; info: anything method-specific
+    (JSON-able).
     """
 
     method: str
@@ -34,6 +45,7 @@ class VarianceResult:
     mean_w: np.ndarray | None = None
     mean_phi: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    cov_phi_phidot: np.ndarray | None = None
 
     @property
     def sigma_w_in(self):
@@ -78,3 +90,98 @@ class VarianceResult:
 
 def _list(x):
     return None if x is None else np.asarray(x).tolist()
+
+
+# ------------------------------------------------------------ VarianceResult as a pytree
+
+_ARRAYS = tuple(f.name for f in dataclasses.fields(VarianceResult) if f.name not in ("method", "info"))
+
+
+def frozen(x):
+    """A hashable image of a JSON-like value (dicts, lists, NumPy values): dicts become
+    sorted tuples of items, sequences and arrays tuples, NumPy scalars Python ones."""
+    if isinstance(x, dict):
+        return ("dict", tuple(sorted((str(k), frozen(v)) for k, v in x.items())))
+    if isinstance(x, (list, tuple)):
+        return ("seq", tuple(frozen(v) for v in x))
+    if isinstance(x, np.ndarray):
+        return ("seq", tuple(frozen(v) for v in x.tolist()))
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+class _Info:
+    """The ``info`` dict as static pytree metadata: hashed and compared through
+    :func:`frozen`, handed back unchanged."""
+
+    __slots__ = ("value", "_key")
+
+    def __init__(self, value: dict):
+        self.value = value
+        self._key = frozen(value)
+
+    def __hash__(self):
+        return hash(self._key)
+
+    def __eq__(self, other):
+        return isinstance(other, _Info) and self._key == other._key
+
+
+def _flatten_with_keys(r):
+    children = tuple((jax.tree_util.GetAttrKey(n), getattr(r, n)) for n in _ARRAYS)
+    return children, (r.method, _Info(r.info))
+
+
+def _flatten(r):
+    return tuple(getattr(r, n) for n in _ARRAYS), (r.method, _Info(r.info))
+
+
+def _unflatten(aux, children):
+    method, info = aux
+    return VarianceResult(method=method, info=info.value, **dict(zip(_ARRAYS, children)))
+
+
+jax.tree_util.register_pytree_with_keys(VarianceResult, _flatten_with_keys, _unflatten, _flatten)
+
+
+# ------------------------------------------------------------ modes
+
+
+@dataclass(frozen=True)
+class Modes:
+    """The blade's coupled natural modes in vacuo (gravity included), host side.
+
+    frequencies_hz: (N,) ascending (Hz); labels: 'flap k' / 'torsion k' for each, by
+    where its kinetic energy lies; vectors: (N, N) M-orthonormal mode vectors, columns
+    over the Galerkin coordinates q = [W (n_flap), Phi (n_torsion)]; EI (N m^2) and
+    K_phi (N m/rad): the blade's bending stiffness and root spring.
+    """
+
+    frequencies_hz: np.ndarray
+    labels: list
+    vectors: np.ndarray
+    EI: float
+    K_phi: float
+
+
+# ------------------------------------------------------------ lift
+
+
+@dataclass(frozen=True)
+class LiftCycle:
+    """L/L0 over one settled cycle of the pulsating stream (:func:`jaxblade.lift`).
+
+    model: "classical" or "onera"; t: (n,) sample times over the cycle (s); ratio: (n,)
+    L/L0 (-); k_omega = Omega b / u0 (-); omega: Omega (rad/s); stats: mean, rms (about
+    the mean), amplitude (half peak-to-peak), rms_total (of L/L0 itself); settle: how the
+    ONERA transient was judged settled (None for the classical closed form).
+    """
+
+    model: str
+    t: np.ndarray
+    ratio: np.ndarray
+    k_omega: float
+    omega: float
+    stats: dict
+    settle: dict | None = None

@@ -40,26 +40,6 @@ def inch_to_m(x):
     return x * INCH
 
 
-def m_to_inch(x):
-    return x / INCH
-
-
-def deg_to_rad(x):
-    return x * DEG
-
-
-def rad_to_deg(x):
-    return x / DEG
-
-
-def hz_to_rad_s(f):
-    return 2.0 * math.pi * f
-
-
-def rad_s_to_hz(w):
-    return w / (2.0 * math.pi)
-
-
 def deg2_per_hz_to_rad2_per_hz(g):
     """One-sided PSD of an angle: deg^2/Hz -> rad^2/Hz."""
     return g * DEG**2

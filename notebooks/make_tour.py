@@ -9,7 +9,8 @@ cells = [
 
 Tang & Dowell (1995), Part I: a flexible nonrotating rotor blade in a pulsating stream
 U = u0 (1 + mu sin Omega t), excited by a lateral gust alpha_G. This notebook goes
-parameters -> modes -> lift comparison -> variance by the three methods -> identification.
+parameters -> modes -> lift comparison -> variance by the three methods (and its gradient)
+-> identification, through the public API (`jaxblade.default_case`, `jaxblade.variance`, ...).
 
 `QUICK = True` keeps every step small (the tests run it that way); set it to `False` for the
 paper's sizes."""),
@@ -18,18 +19,16 @@ QUICK = os.environ.get("JAXBLADE_TOUR_QUICK", "1") == "1"
 
 import numpy as np
 import jaxblade
-from jaxblade import Case, Flow, Gust, Onera, Sizes, units
-from jaxblade.structure import default_blade, natural_frequencies, mode_labels"""),
+from jaxblade import Onera, units"""),
     ("md", """## 1. Parameters and modes
 
-Table 1 is converted to SI once (`jaxblade.units`). The default blade calibrates EI and
-K_phi so that the coupled first flap and torsion frequencies are 10.0 and 17.8 Hz."""),
-    ("code", """sizes = Sizes()
-for raw in (True, False):
-    blade = default_blade(raw=raw)
-    f, _ = natural_frequencies(blade, sizes)
-    print("raw" if raw else "calibrated", dict(zip(mode_labels(blade, sizes), np.round(np.asarray(f), 3))))
-blade = default_blade()"""),
+Table 1 is converted to SI once (`jaxblade.units`). `jaxblade.default_case()` is the paper's
+case (u0 = 23 m/s, mu = 0.1, Omega = 8 Hz, 0.0027 deg^2/Hz on 0-40 Hz) on the default blade,
+whose EI and K_phi are calibrated so that the coupled first flap and torsion frequencies are
+10.0 and 17.8 Hz; `raw=True` takes Table 1 as printed. Any field is overridden by name (SI)."""),
+    ("code", """for raw in (True, False):
+    m = jaxblade.modes(jaxblade.default_case(raw=raw))
+    print("raw" if raw else "calibrated", dict(zip(m.labels, np.round(m.frequencies_hz, 3))))"""),
     ("md", """## 2. Lift comparison (Figs. 4-5)
 
 The cycle mean and the rms (about the mean) of L/L0 against k_Omega, for the classical model and
@@ -48,19 +47,10 @@ Three methods: the exact periodic steady state (classical and ONERA), the paper'
 method (classical), and the direct time-domain Monte Carlo (ONERA). The exact ONERA variance is
 what the Monte Carlo converges to: their difference is sampling error, and the classical-ONERA
 difference is model error."""),
-    ("code", """gust = Gust(n_bins=10) if QUICK else Gust()
-case = Case(blade=blade, flow=Flow(), gust=gust, sizes=sizes)
-
-from jaxblade.periodic.exact import classical_exact_variance, onera_exact_variance
-from jaxblade.periodic.timefreq import classical_tf_variance
-from jaxblade.mc.driver import onera_mc_variance
-
-results = {
-    "classical-exact": classical_exact_variance(case),
-    "classical-tf": classical_tf_variance(case),
-    "onera-exact": onera_exact_variance(case),
-    "onera-mc": onera_mc_variance(case, realizations=32 if QUICK else 1024, duration=4.0 if QUICK else 15.0),
-}
+    ("code", """case = jaxblade.default_case(n_bins=10) if QUICK else jaxblade.default_case()
+mc = dict(realizations=32, duration=4.0) if QUICK else dict(realizations=1024, duration=15.0)
+results = {method: jaxblade.variance(case, method, **(mc if method == "onera-mc" else {}))
+           for method in ("classical-exact", "classical-tf", "onera-exact", "onera-mc")}
 for name, r in results.items():
     j = r.to_json()
     print(f"{name:>16s}: peak sigma_w = {j['peak_sigma_w_in']:.4f} in at psi = {j['peak_psi_over_pi']:.2f} pi, "
@@ -71,14 +61,17 @@ from jaxblade.plots.variance import plot_variance_panels
 curves = [dict(label=n, method=n, psi_over_pi=r.psi_over_pi, var_w_in2=np.asarray(r.var_w) / units.INCH**2,
                var_phi_deg2=np.asarray(r.var_phi) / units.DEG**2) for n, r in results.items()]
 fig = plot_variance_panels(curves, "Tip variance against azimuth")"""),
+    ("md", """The exact variances are differentiable: `jax.grad` passes through `jaxblade.variance`
+(here the derivative of the peak flap variance with respect to the mean speed, m^2 per m/s)."""),
+    ("code", """import jax
+peak = lambda u0: jaxblade.variance(jaxblade.default_case(u0=u0, n_bins=case.gust.n_bins), "onera-exact").var_w.max()
+print("d(peak var_w)/d(u0) =", float(jax.grad(peak)(23.0)), "m^2 per m/s")"""),
     ("md", """## 4. Identification of lambda_l
 
 Fit the ONERA lag coefficient to the classical lift curves by L-BFGS (optax), differentiating
 through the `lax.scan` of the circulation equation."""),
-    ("code", """from jaxblade.analysis.identify import make_problem, fit_onera
-problem = make_problem("lift", k_omega=np.linspace(0.02, 0.3, 4 if QUICK else 12))
-fit = fit_onera(problem, fit=("lam",))
-print(fit)"""),
+    ("code", """fit = jaxblade.fit_onera("lift", fit=("lam",), k_omega=np.linspace(0.02, 0.3, 4 if QUICK else 12))
+print(f"lambda_l = {fit.values['lam']:.4f} (loss {fit.loss:.3g} after {fit.iterations} iterations)")"""),
 ]
 
 nb = nbf.v4.new_notebook()

@@ -1,5 +1,5 @@
 """Aerodynamics: Theodorsen/Sears accuracy and limits, indicial functions, the ONERA
-element and the classical section loads (MODEL.md sections 5-7)."""
+element and the classical section loads (docs/model.md sections 5-7)."""
 
 import math
 

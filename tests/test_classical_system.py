@@ -3,14 +3,27 @@
 import math
 from dataclasses import replace
 
-import jax.numpy as jnp
+import jax
 import numpy as np
 import pytest
 
-from jaxblade.systems.classical import bin_aero, classical_system, section_coefficients
+from jaxblade.aero.classical import classical_loads
+from jaxblade.aero.functions import theodorsen
+from jaxblade.systems.classical import (
+    assemble_classical,
+    bin_aero,
+    classical_system,
+    first_order,
+    section_jacobian,
+    section_matrices,
+    u_eta_components,
+)
+from jaxblade.systems.strip import typical_section
 from jaxblade.params import Case, Flow, Gust, Sizes
 from jaxblade.structure.calibrate import default_blade
 from jaxblade.structure.galerkin import structural_matrices
+from jaxblade.structure.shapes import gauss_legendre, modal_basis
+from jaxblade.turbulence.spectra import bins_from_gust
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 
@@ -25,7 +38,7 @@ def test_section_loads_reduce_to_theodorsen_for_a_steady_stream():
     Halfman Eq. 5-308/309 with h = -w), C acting as F x + (G/omega) xdot."""
     rho, b, a, u0, om = 1.225, 0.04, -0.4, 23.0, 30.0
     C = 0.8 - 0.15j
-    A2, A1, A0 = (np.asarray(x) for x in section_coefficients(rho, b, a, u0, u0, 0.0, 0.0, C, om))
+    A2, A1, A0 = (np.asarray(x) for x in section_matrices(b, a, rho, u0, u0, 0.0, 0.0, C, om))
     F, Gw = C.real, C.imag / om
     q = 2 * math.pi * rho * b * u0
     # steady lift on a pitch angle: L = 2 pi rho b u0^2 F phi, moment b(1/2 + a) L
@@ -59,8 +72,6 @@ def test_modal_projection_of_uniform_loads(case):
     Q_Phi_j = R int Theta_j dxb (the Gram vectors s); a rigid unit flap/pitch has
     int dx = R (S entries)."""
     sys = classical_system(case)
-    from jaxblade.structure.shapes import gauss_legendre, modal_basis
-
     x, w = gauss_legendre(64)
     basis = modal_basis(case.blade, SIZES)
     R = case.blade.R
@@ -78,3 +89,44 @@ def test_gust_forcing_is_linear_in_sears_and_vanishes_at_zero_stream(case):
     b2 = np.asarray(sys.b_gust(0.01, type(ba)(omega=bi.omega, C=bi.C, S=2j * bi.S)))
     np.testing.assert_allclose(b2, 2j * b1, rtol=1e-12)
     assert np.all(b1[:3] == 0)  # forces act on the rates only
+
+
+def test_section_jacobian_reproduces_the_loads():
+    """The loads are linear in the kinematics, theta0 and alpha_G: the Jacobian times
+    any input vector is classical_loads itself (a pulsating stream, a gust bin)."""
+    b, a, rho, u0, U, Ud, ur1, ur2, om, om_g = 0.04, -0.4, 1.225, 23.0, 25.1, 130.0, 0.7, -0.3, 30.0, 60.0
+    C, S = 0.8 - 0.15j, 0.6 - 0.3j
+    J = np.asarray(section_jacobian(b, a, rho, u0, U, Ud, ur1, ur2, C, om, S, om_g))
+    v = np.random.default_rng(0).normal(size=9)
+    L, M = classical_loads(b, a, rho, u0, U, Ud, v[6], ur1, ur2, v[1], v[3], v[5], v[2], v[4], C, om, v[7], v[8],
+                           S, om_g)
+    np.testing.assert_allclose(J @ v, [float(L), float(M)], rtol=1e-13)
+    assert np.all(J[:, 0] == 0)  # no load on the plunge displacement
+
+
+def test_typical_section_is_the_section_itself():
+    """A unit-span typical section (one station, unit shapes) has span Gram matrices
+    S_ab = e_a e_b^T: its generalized matrices are the structure plus the 2x2 section
+    matrices, and its first-order form is the same function's."""
+    sec = typical_section(a=-0.2, x_theta=0.1, mu_mass=20.0, r2=0.24, sigma=0.4)
+    u0, om = 1.3, 0.6
+    sys = assemble_classical(sec, Flow(u0=u0, mu=0.0, rho=sec.rho))
+    C = theodorsen(om * sec.b / u0)
+    M, Cm, K = (np.asarray(x) for x in sys.matrices(0.0, C, om))
+    A2, A1, A0 = (np.asarray(x) for x in section_matrices(sec.b, sec.a, sec.rho, u0, u0, 0.0, 0.0, C, om))
+    np.testing.assert_allclose(M, np.asarray(sec.M) + A2, rtol=1e-14)
+    np.testing.assert_allclose(Cm, A1, rtol=1e-14)
+    np.testing.assert_allclose(K, np.asarray(sec.K) + A0, rtol=1e-14, atol=1e-15)
+    np.testing.assert_array_equal(np.asarray(sys.A(0.0, C, om)), np.asarray(first_order(*sys.matrices(0.0, C, om))))
+
+
+def test_u_eta_components_take_the_amplitudes_of_the_gust_bins(case):
+    """u_eta's Shinozuka amplitudes are those of turbulence.spectra.bins_from_gust (the
+    Monte Carlo's), on the bins with a part in the band."""
+    c = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
+    ue = u_eta_components(c, jax.random.PRNGKey(0), 3)
+    _, bins = bins_from_gust(c.gust, c.flow.u0)
+    n_on = int(round(c.gust.u_eta_f_hi_hz / bins.df_hz))
+    np.testing.assert_array_equal(np.asarray(ue.amp), np.asarray(bins.amplitudes())[:n_on])
+    np.testing.assert_array_equal(np.asarray(ue.nu), 2 * np.pi * bins.f_hz[:n_on])
+    assert np.all(np.asarray(bins.psd)[n_on:] == 0)

@@ -76,6 +76,11 @@ ROWS = [
     ("single-record-wrong-method", V + ["--method", "classical-exact", "--single-record"], "--single-record", "True"),
     ("u-eta-exact", V + ["--method", "classical-exact", "--u-eta-rms-ratio", "0.02"], "--u-eta-rms-ratio", "0.02"),
     ("u-eta-ratio-range", V + ["--u-eta-rms-ratio", "0.9"], "--u-eta-rms-ratio", "0.9"),
+    ("u-eta-superposed", V + ["--method", "onera-superposed", "--u-eta-rms-ratio", "0.02"], "--u-eta-rms-ratio",
+     "0.02"),
+    ("superposed-dt-nyquist", V + ["--method", "onera-superposed", "--dt", "0.02"], "--dt", "0.02"),
+    ("chunk-wrong-method", V + ["--method", "classical-exact", "--chunk", "128"], "--chunk", "128"),
+    ("discrete-wrong-method", MC + ["--discrete"], "--discrete", "True"),
     # gust band and PSD
     ("bins-0", V + ["--bins", "0"], "--bins", "0"),
     ("bins-negative", V + ["--bins", "-4"], "--bins", "-4"),

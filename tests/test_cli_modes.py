@@ -31,3 +31,13 @@ def test_bad_mode_count_is_one_line_exit_2():
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0
     assert "n_flap" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_version_prints_the_package_version(capsys):
+    import jaxblade
+    from jaxblade.cli.main import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"jaxblade {jaxblade.__version__}"

@@ -4,10 +4,11 @@ continuous- vs discrete-time difference, the Monte Carlo cross-check, instabilit
 from dataclasses import replace
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade.errors import UnstableSystemError
+from jaxblade.errors import InputError, UnstableSystemError
 from jaxblade.periodic.exact import (
     classical_exact_variance,
     classical_variance_curves,
@@ -88,3 +89,40 @@ def test_classical_and_onera_exact_are_close_at_the_paper_case(case):
     o = onera_exact_variance(case, n_azimuth=20)
     r = float(np.max(o.var_w) / np.max(c.var_w))
     assert 0.5 < r < 2.0
+
+
+def _peak_var_w(curves, case, leaf, **kw):
+    """p -> peak over azimuth of var_w with blade.<leaf> = p (the arg-max held, envelope)."""
+    def f(p):
+        c = replace(case, blade=replace(case.blade, **{leaf: p}))
+        return jnp.max(curves(c, **kw)["var_w"])
+
+    return f
+
+
+@pytest.mark.parametrize("curves,leaf", [(classical_variance_curves, "e"), (onera_variance_curves, "EI")])
+def test_exact_curves_differentiate_in_both_modes_like_central_differences(case, curves, leaf):
+    small = replace(case, gust=Gust(n_bins=3))
+    f = _peak_var_w(curves, small, leaf, n_azimuth=8)
+    p = float(getattr(small.blade, leaf))
+    h = 1e-5 * abs(p)
+    fj = jax.jit(f)
+    fd = (float(fj(p + h)) - float(fj(p - h))) / (2 * h)
+    # central difference error ~ h^2 f''' / 6, ~1e-10 relative (measured 5e-10 to 2e-9)
+    assert float(jax.jit(jax.grad(f))(p)) == pytest.approx(fd, rel=1e-7)
+    assert float(jax.jit(jax.jacfwd(f))(p)) == pytest.approx(fd, rel=1e-7)
+
+
+def test_bad_input_is_refused_before_any_work(case):
+    for kw in (dict(n_azimuth=2), dict(n_azimuth=20.0), dict(n_azimuth=20, steps_per_azimuth=0),
+               dict(n_azimuth=True)):
+        with pytest.raises(InputError, match="n_azimuth|steps_per_azimuth"):
+            classical_exact_variance(case, **kw)
+        with pytest.raises(InputError, match="n_azimuth|steps_per_azimuth"):
+            onera_exact_variance(case, **kw)
+    with pytest.raises(InputError, match="dt"):
+        onera_exact_variance(case, discrete_dt=1.0 / 799.5)
+    with pytest.raises(InputError, match="method"):
+        classical_exact_variance(case, n_azimuth=20, method="euler")
+    with pytest.raises(InputError, match="u_eta_rms_ratio"):
+        onera_exact_variance(replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02)))

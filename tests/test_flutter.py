@@ -10,6 +10,7 @@ import json
 import math
 from dataclasses import replace
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from jaxblade.analysis.flutter import (
     classical_matrices,
     flutter_search,
     flutter_speed,
+    flutter_speed_value,
     onera_eigenvalues,
     onera_section_eigenvalues,
     pk_branch,
@@ -150,7 +152,7 @@ def blade_results():
 
 
 def test_aft_centroid_calibrated_blade_flutters_below_23(blade_results):
-    """MODEL.md section 1: the aft reading puts the calibrated blade past flutter at
+    """docs/model.md section 1: the aft reading puts the calibrated blade past flutter at
     the paper's u0 = 23 m/s, in both models (observed 20.07 m/s classical, 19.48 m/s
     ONERA), a coupled oscillation between the first flap and torsion frequencies."""
     for model in ("classical", "onera"):
@@ -251,9 +253,6 @@ def test_flutter_speed_gradient_matches_finite_differences(model):
         return flutter_search(model, system=typical_section(**{**HP, "x_theta": xt}), **kw)
 
     r = search(HP["x_theta"])
-    from jaxblade.analysis.flutter import flutter_speed_value
-    import jax
-
     f = lambda xt: flutter_speed_value(r, system=typical_section(**{**HP, "x_theta": xt}), onera=on)  # noqa: E731
     assert float(f(HP["x_theta"])) == pytest.approx(r.flutter_speed_m_s, abs=1e-9)
     g = float(jax.grad(f)(HP["x_theta"]))
@@ -261,3 +260,21 @@ def test_flutter_speed_gradient_matches_finite_differences(model):
     fd = (search(HP["x_theta"] + h).flutter_speed_m_s - search(HP["x_theta"] - h).flutter_speed_m_s) / (2 * h)
     assert g == pytest.approx(fd, rel=1e-5)
     assert g < 0  # moving the centroid aft lowers the flutter speed
+
+
+_COMPILES = []
+jax.monitoring.register_event_duration_secs_listener(
+    lambda event, _s, **kw: _COMPILES.append(event) if event == "/jax/core/compile/backend_compile_duration" else None)
+
+
+@pytest.mark.parametrize("model", ["classical", "onera"])
+def test_a_second_search_with_new_values_compiles_nothing(model):
+    # the strip and the coefficients are arguments of module-level jitted functions
+    def run(xt):
+        return flutter_search(model, system=typical_section(**{**HP, "x_theta": xt}), onera=Onera(lam=xt),
+                              u_min=0.05, u_max=4.0, n_grid=8)
+
+    first = run(0.1)
+    n = len(_COMPILES)
+    second = run(0.12)
+    assert len(_COMPILES) == n and first.flutter_speed_m_s != second.flutter_speed_m_s

@@ -1,5 +1,6 @@
 """Identification of the ONERA coefficients (jaxblade.analysis.identify, ``jaxblade fit-onera``)."""
 
+import contextlib
 import dataclasses
 import json
 
@@ -12,6 +13,23 @@ from jaxblade.analysis import identify as I
 from jaxblade.cli.main import main
 from jaxblade.errors import InputError
 from jaxblade.params import Onera
+
+
+@contextlib.contextmanager
+def compiles():
+    """The XLA backend compilations inside the block, as a list of events."""
+    seen = []
+
+    def listener(event, _secs, **kw):
+        if event == "/jax/core/compile/backend_compile_duration":
+            seen.append(event)
+
+    jax.monitoring.register_event_duration_secs_listener(listener)
+    try:
+        yield seen
+    finally:
+        jax.monitoring.unregister_event_duration_listener(listener)
+
 
 SMALL_LIFT = dict(k_omega=[0.1, 0.4, 1.0], mu=[0.1, 0.3], n_steps=64)
 
@@ -97,6 +115,44 @@ def test_bad_input():
         I.make_problem("drag")
     with pytest.raises(InputError, match="normalize"):
         I.make_problem("lift", fit=("a0",), normalize="own")
+    for kw, name in ((dict(u0=-1.0), "u0"), (dict(mu=[0.1, 1.0]), "mu"), (dict(k_omega=[0.0, 0.5]), "k_omega"),
+                     (dict(n_steps=4), "n_steps")):
+        with pytest.raises(InputError, match=name):
+            I.make_problem("lift", **kw)
+    with pytest.raises(InputError, match="tau_max"):
+        I.make_problem("wagner", tau_max=0.0)
+    with pytest.raises(InputError, match="n_tau"):
+        I.make_problem("kussner", n_tau=0)
+    for band in ((1.0, 0.5), (0.0, 1.0), (0.1,)):
+        with pytest.raises(InputError, match="k_band"):
+            I.make_problem("theodorsen", k_band=band)
+    with pytest.raises(InputError, match="max_iter"):
+        I.fit_onera(p, ("lam",), max_iter=0)
+
+
+@pytest.mark.parametrize("call,name,value", [
+    (lambda p: I.fit_onera(p, None), "fit", None),
+    (lambda p: I.fit_onera(p, 3), "fit", 3),
+    (lambda p: I.fit_onera(p, ("lam",), start=3), "start", 3),
+    (lambda p: I.fit_onera("theodorsen", ("lam",)), "problem", "theodorsen"),
+    (lambda p: I.make_problem("theodorsen", k_omega=True), "k_omega", True),
+    (lambda p: I.make_problem("wagner", mu=True), "mu", True),
+    (lambda p: I.make_problem("lift", fit=None), "fit", None),
+])
+def test_bad_input_is_an_input_error_naming_it(call, name, value):
+    with pytest.raises(InputError) as e:
+        call(I.make_problem("theodorsen", n_k=8))
+    assert e.value.name == name and e.value.value == value and e.value.allowed
+
+
+def test_a_new_problem_of_the_same_sizes_compiles_nothing():
+    """The step is compiled once per (curve, sizes, names): new axis values (so new
+    target values) and a new start reuse it."""
+    I.fit_onera(I.make_problem("theodorsen", k_band=(0.05, 1.0), n_k=8), ("lam",), max_iter=5)
+    with compiles() as seen:
+        r = I.fit_onera(I.make_problem("theodorsen", k_band=(0.1, 1.2), n_k=8), ("lam",), Onera(lam=0.3), max_iter=5)
+    assert not seen, f"{len(seen)} compilation(s) on the second fit"
+    assert r.fitted_curve.shape == (8,) and r.iterations <= 5
 
 
 def test_cli_fit_onera(tmp_path, capsys):

@@ -11,7 +11,7 @@ import pytest
 
 from jaxblade.integrate.discretize import discretize_periodic, steps_per_cycle
 from jaxblade.periodic.floquet import check_stable, growth_rate, maps_monodromy, multipliers_of_maps
-from jaxblade.integrate.lifted import lifted_blocks
+from jaxblade.integrate.lifted import lifted_blocks, lifted_cycles, lifted_outputs, periodic_table
 from jaxblade.errors import InputError
 from jaxblade.aero.stream import pulsating_stream
 from jaxblade.integrate.rk4 import RK4_ORDER, integrate_rk4
@@ -116,6 +116,21 @@ def test_lifted_blocks_equal_the_step_recursion(system, pm):
         xb = z[40:]
     np.testing.assert_allclose(np.concatenate(yb), np.array(ys), rtol=1e-10, atol=1e-12 * np.abs(ys).max())
     np.testing.assert_allclose(xb, x, rtol=1e-10, atol=1e-12 * np.abs(x).max())
+
+
+def test_lifted_outputs_sum_to_the_lifted_cycle_sums(system, pm):
+    """The per-step outputs of ``lifted_outputs`` (zero before c_settle) summed over
+    the cycles are the sums ``lifted_cycles`` carries (same scan, same products)."""
+    G = jax.jit(lifted_blocks, static_argnums=(2,))(pm, system.outputs, 10)
+    rng = np.random.default_rng(1)
+    tab = periodic_table(jnp.asarray(rng.normal(size=(160, 3)) * 0.01), 160 + 11)
+    x0 = jnp.zeros((14, 3))
+    xa, S1, S2 = lifted_cycles(G, tab, x0, 4, 1, 4)
+    xb, Y = lifted_outputs(G, tab, x0, 4, 1, 4)
+    assert Y.shape == (4, 400, 3) and np.all(np.asarray(Y[0]) == 0) and np.any(np.asarray(Y[1]) != 0)
+    np.testing.assert_array_equal(xa, xb)
+    np.testing.assert_allclose(Y.sum(0), S1, rtol=1e-13, atol=1e-15 * float(jnp.max(jnp.abs(S1))))
+    np.testing.assert_allclose((Y * Y).sum(0), S2, rtol=1e-13, atol=1e-15 * float(jnp.max(jnp.abs(S2))))
 
 
 def test_energy_is_conserved_without_air(case):

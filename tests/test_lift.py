@@ -1,4 +1,4 @@
-"""The lift comparison (MODEL.md section 7; the paper's Figs. 2-6) and ``jaxblade lift``."""
+"""The lift comparison (docs/model.md section 7; the paper's Figs. 2-6) and ``jaxblade lift``."""
 
 import json
 import math
@@ -107,6 +107,35 @@ def test_unresolved_step_is_refused():
     om = LF.omega_from_k(1e-3, B, U0)
     with pytest.raises(InputError, match="n_steps"):
         LF.onera_lift_cycle(Onera(), B, RHO, U0, 0.1, om, TH, 256)
+
+
+@pytest.mark.parametrize("lam", ["fast", None, float("nan"), 0.0, -0.1, [0.1, float("inf")]])
+def test_step_and_cycle_counts_name_a_bad_lag(lam):
+    for fn in (LF.required_steps, LF.cycles_to_settle):
+        with pytest.raises(InputError) as e:
+            fn(lam, 0.3)
+        assert e.value.name == "lam"
+    with pytest.raises(InputError) as e:
+        LF.cycles_to_settle(0.15, float("nan"))
+    assert e.value.name == "k_omega"
+
+
+_COMPILES = []
+jax.monitoring.register_event_duration_secs_listener(
+    lambda event, _s, **kw: _COMPILES.append(event) if event == "/jax/core/compile/backend_compile_duration" else None)
+
+
+def test_second_calls_with_new_values_compile_nothing():
+    om = LF.omega_from_k(0.3, B, U0)
+    runs = (lambda x: LF.onera_lift_cycle(Onera(lam=x), B, RHO, U0, 0.1, om, TH, 64)["ratio"],
+            lambda x: LF.onera_lift_cycle(Onera(), B, RHO, U0, x, om, TH, 64, n_cycles=3)["ratio"],
+            lambda x: LF.onera_step_response(10.0 * x, Onera(lam=x), "plunge", n=50)[1],
+            lambda x: LF.lift_sweep(np.array([0.2, 0.3]), onera=Onera(lam=x), n_steps=64)["ratio"])
+    for run in runs:
+        first = np.asarray(run(0.2))
+        n = len(_COMPILES)
+        second = np.asarray(run(0.25))
+        assert len(_COMPILES) == n and not np.array_equal(first, second)
 
 
 def test_cycle_stats_of_a_sinusoid():

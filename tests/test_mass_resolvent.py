@@ -1,4 +1,4 @@
-"""The closed-form dof-mass inverse of the ONERA system (``statespace.MassResolvent``):
+"""The closed-form dof-mass inverse of the ONERA system (``systems.resolvent.MassResolvent``):
 the fast right-hand side against the per-realization solve, the fallback, and the
 u_eta != 0 Monte Carlo unchanged by it."""
 
@@ -9,9 +9,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jaxblade.errors import InputError
 from jaxblade.mc import driver as montecarlo
+from jaxblade.mc import kernel as mc_kernel
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.systems.onera import MAX_EIGVEC_COND, mass_resolvent, onera_system, with_mass_resolvent
+from jaxblade.systems.onera import onera_system
+from jaxblade.systems.resolvent import MAX_EIGVEC_COND, mass_resolvent, with_mass_resolvent
 from jaxblade.structure.calibrate import default_blade
 
 U0 = 23.0
@@ -115,7 +118,7 @@ def test_fallback_switch(system):
 
 
 def test_needs_concrete_arrays(system):
-    with pytest.raises(ValueError, match="concrete"):
+    with pytest.raises(InputError, match="concrete"):
         jax.jit(lambda s: mass_resolvent(s).W)(system)
 
 
@@ -127,7 +130,7 @@ def test_u_eta_monte_carlo_unchanged():
     fast = montecarlo.onera_mc_variance(case, **kw)
     mp = pytest.MonkeyPatch()
     try:
-        mp.setattr(montecarlo, "with_mass_resolvent", lambda s, *a, **k: s)
+        mp.setattr(mc_kernel, "with_mass_resolvent", lambda s, *a, **k: s)
         slow = montecarlo.onera_mc_variance(case, **kw)
     finally:
         mp.undo()

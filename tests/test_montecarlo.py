@@ -1,4 +1,5 @@
-"""The Monte Carlo driver: limit cases, cross-checks, determinism, checkpoints, CLI."""
+"""The Monte Carlo kernel and driver: the lifted kernel against the step recursion,
+limit cases, cross-checks, determinism, checkpoints, CLI."""
 
 import json
 import math
@@ -12,8 +13,10 @@ import pytest
 from jaxblade.errors import InputError, UnstableSystemError
 from jaxblade.aero.stream import pulsating_stream
 from jaxblade.integrate.rk4 import integrate_rk4
+from jaxblade.integrate.discretize import discretize_periodic
 from jaxblade.mc.driver import onera_mc_variance
-from jaxblade.params import Case, Gust
+from jaxblade.mc.kernel import LANES, N_OUT, gust_table, init, make_plan, run_grid, step
+from jaxblade.params import Case, Gust, Sizes
 from jaxblade.systems.onera import onera_system
 from jaxblade.structure.calibrate import default_blade
 
@@ -25,6 +28,55 @@ SHORT = dict(duration=1.5, settle_time=0.5)
 @pytest.fixture(scope="module")
 def case():
     return Case(blade=default_blade())
+
+
+def test_lifted_kernel_equals_the_step_recursion():
+    """The kernel's sums (blocks of K steps, the gust table by inverse FFT) are those
+    of x_{k+1} = Phi_k x_k + G0_k u_k + G1_k u_{k+1}, y_k = C x_k on the same table,
+    to rounding (the lifted map is a re-association of the same products). An
+    8-state blade."""
+    sizes = Sizes(n_flap=2, n_torsion=1, n_elements=2)
+    case = Case(blade=default_blade(sizes=sizes), sizes=sizes)
+    grid = run_grid(case, DT, 1.0)
+    plan, run = make_plan(case, grid, seed=5, settle_time=2 * grid.T)
+    R = 6
+    got = step(plan, init(plan), 0, R)
+    assert got.count == R and run.c_settle == 2
+    system = onera_system(case)
+    pm = jax.jit(discretize_periodic, static_argnums=(2, 3))(system, case.flow, DT, grid.P)
+    u = gust_table(plan, jnp.arange(R, dtype=jnp.uint32))  # (n_table + K + 1, R)
+    P, p = grid.P, plan.n_table
+
+    def rec(carry, k):
+        x, s1, s2 = carry
+        kc = k % P
+        y = system.outputs @ x
+        on = (k >= run.c_settle * P).astype(x.dtype)
+        s1 = s1.at[kc].add(on * y.sum(-1))
+        s2 = s2.at[kc].add(on * (y * y).sum(-1))
+        x = pm.Phi[kc] @ x + pm.G0[kc][:, None] * u[k % p] + pm.G1[kc][:, None] * u[(k + 1) % p]
+        return (x, s1, s2), None
+
+    z = jnp.zeros((P, N_OUT))
+    (_, s1, s2), _ = jax.lax.scan(rec, (jnp.zeros((plan.n, R)), z, z), jnp.arange(grid.n_cycles * P))
+    for key, ref in (("m", s1), ("z", s2)):
+        a, b = got.sums[key] * run.n_stat, np.asarray(ref)
+        scale = np.max(np.abs(b), axis=0)
+        assert np.all(scale > 0)
+        assert np.max(np.abs(a - b) / scale) < 1e-11, key
+
+
+def test_step_adds_lane_batches_in_order(case):
+    grid = run_grid(case, DT, 1.0)
+    plan, _ = make_plan(case, grid, seed=5, settle_time=2 * grid.T)
+    s = init(plan)
+    with pytest.raises(InputError, match="start"):
+        step(plan, s, LANES, 4)  # not the next realization
+    a = step(plan, step(plan, s, 0, LANES), LANES, 2)
+    b = step(plan, s, 0, LANES + 2)
+    assert a.count == b.count == LANES + 2
+    for k in a.sums:
+        assert np.array_equal(a.sums[k], b.sums[k]), k
 
 
 def test_no_gust_no_pitch_gives_zero(case):
@@ -110,7 +162,7 @@ def test_seeds_differ_and_stderr_is_honest(case, base):
 
 def test_unstable_case_is_refused(case):
     """Centroid aft of the elastic axis: past bending-torsion flutter at 23 m/s
-    (MODEL.md section 1): no variance, the multiplier and growth rate instead."""
+    (docs/model.md section 1): no variance, the multiplier and growth rate instead."""
     c = replace(case, blade=replace(case.blade, e=-case.blade.e))
     with pytest.raises(UnstableSystemError) as ei:
         onera_mc_variance(c, realizations=2, **SHORT)
@@ -120,7 +172,10 @@ def test_unstable_case_is_refused(case):
 def test_bad_inputs_before_compiling(case):
     for kw, name in ((dict(dt=1 / 777), "dt"), (dict(realizations=0), "realizations"),
                      (dict(duration=0.1), "duration"), (dict(azimuth_bins=7), "azimuth_bins"),
-                     (dict(duration=1.0), "duration"), (dict(resume=True), "resume")):
+                     (dict(duration=1.0), "duration"), (dict(resume=True), "resume"),
+                     (dict(seed=2**31), "seed"), (dict(seed=1.5), "seed"), (dict(chunk=0), "chunk"),
+                     (dict(devices="some"), "devices"), (dict(settle_time=-1.0), "settle_time"),
+                     (dict(checkpoint="/no/such/dir/ck.npz"), "checkpoint")):
         with pytest.raises(InputError, match=name):
             onera_mc_variance(case, **kw)
 

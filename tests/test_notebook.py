@@ -1,6 +1,5 @@
 """The tour notebook runs (quick sizes) and is kept without outputs in the repository."""
 
-import os
 from pathlib import Path
 
 import nbformat

@@ -10,7 +10,7 @@ import pytest
 
 from jaxblade import units
 from jaxblade.errors import InputError
-from jaxblade.params import Blade, Case, Flow, Gust, Onera, Sizes, raw_blade
+from jaxblade.params import Case, Flow, Gust, Onera, Sizes, raw_blade
 
 
 def test_table1_conversion():

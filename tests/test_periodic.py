@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade.errors import UnstableSystemError
+from jaxblade.errors import InputError, UnstableSystemError
 from jaxblade.periodic.floquet import check_stable, monodromy
 from jaxblade.periodic.steady import periodic_steady_state, response_from_rest
 
@@ -91,3 +91,10 @@ def test_unstable_system_is_refused_with_its_multiplier():
     assert ei.value.growth_rate == pytest.approx(math.log(abs(ei.value.multiplier)) / T)
     # the growth rate of negative damping zeta W0 (Mathieu modulation aside)
     assert ei.value.growth_rate == pytest.approx(0.01 * W0, rel=0.3)
+
+
+def test_multipliers_never_computed_are_refused():
+    # a monodromy matrix is invertible: all-zero multipliers were not computed
+    with pytest.raises(InputError) as ei:
+        check_stable(np.zeros(4, complex), T, "test")
+    assert ei.value.name == "multipliers" and ei.value.where == "test"

@@ -21,7 +21,6 @@ import math
 from dataclasses import replace
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, given, settings
@@ -169,7 +168,6 @@ R_MC = 300
 
 @pytest.fixture(scope="module")
 def mc_reference(mc_case):
-    pytest.importorskip("jaxblade.mc.driver")
     return _mc(mc_case, realizations=R_MC, seed=12345)  # one chunk
 
 
@@ -204,7 +202,7 @@ def test_a_record_does_not_depend_on_its_batch(idx, split):
 
 
 def test_cli_paper_units_equal_the_api_si(mc_case, capsys):
-    """``jaxblade variance`` in m/s, Hz, deg, deg^2/Hz against onera_mc_variance in SI."""
+    """``jaxblade variance`` in m/s, Hz, deg, deg^2/Hz against jaxblade.variance in SI."""
     import json
 
     from jaxblade.cli.main import main
@@ -219,9 +217,9 @@ def test_cli_paper_units_equal_the_api_si(mc_case, capsys):
     d = json.loads(cap.out)
     si = replace(mc_case, flow=Flow(u0=u0, omega=2 * np.pi * f_hz, theta0=th_deg * np.pi / 180),
                  gust=replace(mc_case.gust, alpha_psd=level * (np.pi / 180) ** 2))
-    from jaxblade.mc.driver import onera_mc_variance
+    import jaxblade
 
-    r = onera_mc_variance(si, realizations=3, seed=11, dt=DT, duration=5.0, azimuth_bins=100)
+    r = jaxblade.variance(si, "onera-mc", realizations=3, seed=11, dt=DT, duration=5.0, azimuth_bins=100)
     # the two differ only by how the degrees were converted (an ulp or two)
     np.testing.assert_allclose(d["sigma_w_tip_in"], np.sqrt(r.var_w) / 0.0254, rtol=1e-9)
     np.testing.assert_allclose(d["sigma_phi_tip_deg"], np.sqrt(r.var_phi) * 180 / np.pi, rtol=1e-9)

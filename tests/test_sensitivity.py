@@ -1,14 +1,33 @@
 """Sensitivities of the exact variances (jaxblade.analysis.sensitivity), against finite differences."""
 
+import contextlib
 from dataclasses import replace
 
 import jax
 import numpy as np
 import pytest
 
+from jaxblade.errors import InputError
 from jaxblade.params import Case, Gust, Sizes
 from jaxblade.analysis.sensitivity import sensitivities, variance_summary
 from jaxblade.structure.calibrate import default_blade
+
+
+@contextlib.contextmanager
+def compiles():
+    """The XLA backend compilations inside the block, as a list of events."""
+    seen = []
+
+    def listener(event, _secs, **kw):
+        if event == "/jax/core/compile/backend_compile_duration":
+            seen.append(event)
+
+    jax.monitoring.register_event_duration_secs_listener(listener)
+    try:
+        yield seen
+    finally:
+        jax.monitoring.unregister_event_duration_listener(listener)
+
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 
@@ -41,3 +60,18 @@ def test_gradients_match_central_differences(case, method):
     assert s["derivatives"]["peak_var_w"]["flow.theta0"] == 0.0
     if method == "classical-exact":
         assert s["derivatives"]["peak_var_w"]["onera.a0"] == 0.0
+
+
+def test_bad_input_is_refused(case):
+    with pytest.raises(InputError, match="method"):
+        sensitivities(case, "classical-tf", n_azimuth=20)
+    with pytest.raises(InputError, match="n_azimuth"):
+        sensitivities(case, "classical-exact", n_azimuth=2)
+
+
+def test_a_second_case_of_the_same_sizes_compiles_nothing(case):
+    sensitivities(case, "classical-exact", n_azimuth=20)
+    with compiles() as seen:
+        s = sensitivities(replace(case, flow=replace(case.flow, u0=21.0)), "classical-exact", n_azimuth=20)
+    assert not seen, f"{len(seen)} compilation(s) on the second call"
+    assert s["parameters"]["flow.u0"] == 21.0

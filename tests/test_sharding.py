@@ -1,8 +1,8 @@
 """Realizations sharded over devices (jaxblade.mc.sharding): identical bits to one device.
 
 The multi-device runs need XLA's forced host devices, which must be set before JAX
-starts, so they run in subprocesses (small sizes: an 8-state blade, 1 s, 22
-realizations in chunks of 4 for fastmc, 300 for the solver).
+starts, so they run in subprocesses (small sizes: an 8-state blade, 1 s, 300
+realizations = 3 lane batches for onera-mc, 22 in 11 groups for onera-superposed).
 """
 
 import json
@@ -11,11 +11,12 @@ import subprocess
 import sys
 import textwrap
 
+import jax
 import numpy as np
 import pytest
 
 from jaxblade.errors import InputError
-from jaxblade.mc.sharding import chunk_layout, realization_mesh
+from jaxblade.mc.sharding import chunk_layout, realization_mesh, resolve_devices
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -26,22 +27,23 @@ SCRIPT = textwrap.dedent("""
     import jaxblade
     from jaxblade.params import Case, Sizes
     from jaxblade.structure import default_blade
-    from jaxblade.mc import fastmc
+    from jaxblade.mc.driver import onera_mc_variance
+    from jaxblade.mc.superposed import superposed_variance
 
     sizes = Sizes(n_flap=2, n_torsion=1, n_elements=2)
     case = Case(blade=default_blade(sizes=sizes), sizes=sizes)
-    plan = fastmc.plan_lifted(case, duration_s=1.0, transient_cycles=2)
     out = dict(n_devices=len(jax.devices()))
-    for name, devs in (("one", None), ("all", "all")):
-        r = fastmc.fast_variance(case, 22, seed=3, chunk=4, devices=devs, plan=plan)
-        out[name] = dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),
-                         var_wdot=r.var_wdot.tolist(), mean_w=r.mean_w.tolist())
-    # the solver: 300 realizations = 3 lane batches (padded to 4 on 4 devices)
-    from jaxblade.mc.driver import onera_mc_variance
+
+    def fields(r):
+        return dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),
+                    var_wdot=r.var_wdot.tolist(), mean_w=r.mean_w.tolist())
+
+    # onera-mc: 300 realizations = 3 lane batches (padded to 4 on 4 devices)
     for name, devs in (("mc_first", "first"), ("mc_all", None)):
-        r = onera_mc_variance(case, realizations=300, seed=3, duration=1.0, settle_time=0.25, devices=devs)
-        out[name] = dict(var_w=r.var_w.tolist(), var_phi=r.var_phi.tolist(), se_w=r.stderr_var_w.tolist(),
-                         var_wdot=r.var_wdot.tolist(), mean_w=r.mean_w.tolist())
+        out[name] = fields(onera_mc_variance(case, realizations=300, seed=3, duration=1.0, settle_time=0.25,
+                                             devices=devs))
+    out["superposed"] = fields(superposed_variance(case, realizations=22, seed=3, duration=1.0, settle_time=0.25,
+                                                   groups=11))
     json.dump(out, sys.stdout)
 """)
 
@@ -74,9 +76,10 @@ def test_four_devices_are_used(runs):
     assert one["n_devices"] == 1
 
 
-# (reference, the same in that process with 4 devices, the same with 1): fastmc with
-# devices None / "all"; the solver (onera_mc_variance) with "first" / every local device
-RUNS = {"fastmc": ("one", "all", "one"), "solver": ("mc_all", "mc_all", "mc_first")}
+# (reference: one device, the same in a process with 4 devices spread over all of
+# them, the same there on its first device only); onera-superposed runs on the default
+# device whatever the count
+RUNS = {"onera-mc": ("mc_first", "mc_all", "mc_first"), "onera-superposed": ("superposed",) * 3}
 
 
 @pytest.mark.parametrize("kind", sorted(RUNS))
@@ -89,8 +92,7 @@ def test_bit_identical_across_device_counts(runs, kind, field):
     # 4 devices vs 1 device in the same process, and vs a process with one device
     assert np.array_equal(np.asarray(four[all_key][field]), ref)
     assert np.array_equal(np.asarray(four[first_key][field]), ref)
-    other = "all" if kind == "fastmc" else "mc_first"
-    assert np.array_equal(np.asarray(one[other][field]), ref)
+    assert np.array_equal(np.asarray(one[all_key][field]), ref)
 
 
 def test_chunk_layout_pads_to_whole_devices():
@@ -110,4 +112,8 @@ def test_bad_input():
         realization_mesh("some")
     with pytest.raises(InputError):
         realization_mesh([])
-    assert realization_mesh().size == 1
+    with pytest.raises(InputError, match="realizations"):
+        chunk_layout(True, 4, 1)
+    assert realization_mesh().size == len(jax.local_devices())
+    assert resolve_devices("first") == jax.local_devices()[:1]
+    assert resolve_devices() == jax.local_devices()

@@ -1,4 +1,4 @@
-"""The ONERA state space (MODEL.md sections 6 and 8; the paper's Eq. 17)."""
+"""The ONERA state space (docs/model.md sections 6 and 8; the paper's Eq. 17)."""
 
 from dataclasses import replace
 
@@ -7,10 +7,13 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jaxblade.aero.onera import onera_circulation_rate, onera_loads
 from jaxblade.params import Case, Onera, Sizes
-from jaxblade.systems.onera import StateLayout, _load_jacobian, element_projections, onera_system
+from jaxblade.systems.onera import StateLayout, assemble_onera, load_jacobian, onera_system
+from jaxblade.systems.strip import blade_strip, element_projections, typical_section
 from jaxblade.structure.calibrate import default_blade
 from jaxblade.structure.galerkin import natural_frequencies
+from jaxblade.structure.shapes import flap_roots
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +38,7 @@ def test_monomial_decomposition_is_exact(case, system):
     any (U, Udot): the loads are linear in these monomials."""
     rng = np.random.default_rng(1)
     for U, Ud in rng.uniform([5.0, -300.0], [40.0, 300.0], size=(3, 2)):
-        direct = _load_jacobian(case, U, Ud)
+        direct = load_jacobian(blade_strip(case), case.onera, case.flow.u0, U, Ud)
         np.testing.assert_allclose(system.jacobian(U, Ud), direct, rtol=1e-12,
                                    atol=1e-12 * float(jnp.max(jnp.abs(direct))))
 
@@ -72,14 +75,14 @@ def test_steady_circulation(system, case):
 
 def test_apparent_mass_reduces_to_classical(case):
     """With s = pi and U = u0 the flap-acceleration terms are the classical
-    -pi rho b^2 wddot (lift) and -pi rho b^3 a wddot (moment) (MODEL.md section 6)."""
+    -pi rho b^2 wddot (lift) and -pi rho b^3 a wddot (moment) (docs/model.md section 6)."""
     c = replace(case, onera=Onera(s=np.pi))
     sysm = onera_system(c)
     lay, nf = sysm.layout, c.sizes.n_flap
     n, nd = lay.n, c.sizes.n_dof
     u0 = c.flow.u0
     Ja = np.asarray(sysm.jacobian(u0, 0.0))[:nd, n:n + nf]
-    psi_m, th_m, P_psi, P_th = (np.asarray(v) for v in element_projections(c))
+    psi_m, th_m, P_psi, P_th = (np.asarray(v) for v in element_projections(c.blade, c.sizes))
     R, b, a, rho = c.blade.R, c.blade.b, c.blade.a, c.flow.rho
     ref_w = -np.pi * rho * b**2 * R**3 * P_psi.T @ psi_m
     ref_p = -np.pi * rho * b**3 * a * R**2 * P_th.T @ psi_m
@@ -90,9 +93,7 @@ def test_apparent_mass_reduces_to_classical(case):
 def test_element_projection_converges_to_exact_integral(case):
     """Summed over the elements, the projections are int_0^1 psi_j (exact:
     2 sigma_j / lambda_j for the clamped-free beam) to quadrature accuracy."""
-    from jaxblade.structure.shapes import flap_roots
-
-    _, _, P_psi, _ = element_projections(case)
+    _, _, P_psi, _ = element_projections(case.blade, case.sizes)
     lam = flap_roots(3)
     sig = (np.sinh(lam) - np.sin(lam)) / (np.cosh(lam) + np.cos(lam))
     np.testing.assert_allclose(np.asarray(P_psi).sum(axis=0), 2 * sig / lam, rtol=1e-12)
@@ -123,3 +124,33 @@ def test_differentiable_in_physical_parameters(case):
     np.testing.assert_allclose(g[0], fd_e, rtol=1e-5)
     np.testing.assert_allclose(g[1], fd_l, rtol=1e-5)
     assert StateLayout.of(case.sizes).n == 14
+
+
+def test_typical_section_is_one_element_of_the_same_assembly():
+    """The typical section (unit span, one element, unit shapes) through the blade's
+    assembly equals the descriptor form written out by hand for a 2-DOF section with
+    one ONERA element: (Ms - Ja) qdd = Jx x - Cs qd - Ks q, Gammadot from Peters'
+    equation with alpha = alpha_p - hdot/u0 (docs/model.md section 6)."""
+    sec = typical_section(a=-0.2, x_theta=0.1, mu_mass=20.0, r2=0.24, sigma=0.4)
+    on, u0 = Onera(), 1.7
+    A = np.asarray(assemble_onera(sec, on, u0).AB(u0, 0.0)[0])
+
+    def loads(v):  # x = [h, alpha, hd, alphad, Gamma], then [hdd, alphadd]
+        _, al, hd, ald, gam, hdd, _ = v
+        alpha, alpha_dot = al - hd / u0, ald - hdd / u0
+        L, M = onera_loads(on, sec.b, sec.a, sec.rho, u0, u0, 0.0, alpha, alpha_dot, gam)
+        return jnp.stack([L, M, onera_circulation_rate(on, sec.b, u0, u0, alpha, ald, gam)])
+
+    J = np.asarray(jax.jacfwd(loads)(jnp.zeros(7)))
+    Ms, Ks = np.asarray(sec.M), np.asarray(sec.K)
+    Mhat = np.eye(5)
+    Mhat[2:4, 2:4] = Ms - J[:2, 5:]
+    Khat = np.zeros((5, 5))
+    Khat[:2, 2:4] = np.eye(2)
+    Khat[2:4] = J[:2, :5]
+    Khat[2:4, :2] -= Ks
+    Khat[4] = J[2, :5]
+    ref = np.linalg.solve(Mhat, Khat)
+    # the assembly's state order [hd, h, alphad, alpha, Gamma]
+    perm = [2, 0, 3, 1, 4]
+    np.testing.assert_allclose(A, ref[np.ix_(perm, perm)], rtol=1e-12, atol=1e-12 * np.abs(ref).max())

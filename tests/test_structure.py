@@ -9,7 +9,7 @@ import pytest
 
 from jaxblade import units
 from jaxblade.errors import InputError
-from jaxblade.params import Blade, Sizes, raw_blade
+from jaxblade.params import Sizes, raw_blade
 from jaxblade.structure.calibrate import calibrate, calibrated_blade
 from jaxblade.structure.shapes import (
     flap_roots,
@@ -115,7 +115,7 @@ def test_torsion_frequencies_match_closed_form():
     z = np.asarray(torsion_roots(b.K_phi * b.R / b.GJ, 3))
     closed = z / b.R * np.sqrt(b.GJ / (b.m * b.K_m**2)) / (2 * np.pi)
     np.testing.assert_allclose(ft, closed, rtol=1e-10)
-    assert ft[0] == pytest.approx(19.2, abs=0.05)  # MODEL.md section 2
+    assert ft[0] == pytest.approx(19.2, abs=0.05)  # docs/model.md section 2
 
 
 def test_zero_offset_decouples_flap_and_torsion():
@@ -189,6 +189,13 @@ def test_calibration_hits_its_targets():
 def test_calibration_reports_unreachable_target():
     with pytest.raises(InputError, match="f_torsion_hz"):
         calibrate(raw_blade(), Sizes(), 10.0, 300.0)  # above the clamped shaft's ~80 Hz
+
+
+@pytest.mark.parametrize("f_flap,f_torsion,name", [(0.0, 17.8, "f_flap_hz"), (10.0, float("nan"), "f_torsion_hz"),
+                                                   ("10", 17.8, "f_flap_hz"), (10.0, True, "f_torsion_hz")])
+def test_calibration_refuses_bad_targets(f_flap, f_torsion, name):
+    with pytest.raises(InputError, match=name):
+        calibrate(raw_blade(), Sizes(), f_flap, f_torsion)
 
 
 def test_first_frequencies_converge_as_modes_are_added():

@@ -4,13 +4,16 @@ steady state, convergence in bin width, random parametric excitation, the CLI.""
 import json
 from dataclasses import replace
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jaxblade.errors import InputError
 from jaxblade.periodic.exact import classical_exact_variance, classical_variance_curves
 from jaxblade.params import Case, Gust, Sizes
 from jaxblade.structure.calibrate import default_blade
-from jaxblade.periodic.timefreq import classical_tf_u_eta, classical_tf_variance
+from jaxblade.periodic.timefreq import classical_tf_curves, classical_tf_u_eta, classical_tf_variance
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 
@@ -69,3 +72,56 @@ def test_cli_variance_json(capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["method"] == "classical-exact" and len(d["sigma_w_tip_in"]) == 20
     assert 0 < d["peak_sigma_w_in"] < 1 and 0 <= d["peak_psi_over_pi"] < 2
+
+
+def test_tf_curves_differentiate_forward_like_central_differences_and_refuse_reverse(case):
+    """classical_tf_curves is pure; its settling loop (lax.while_loop) has forward-mode
+    derivatives only. Settled to 1e-12, the stopping cycle's jump between p +- h is
+    below the central difference's error."""
+    small = replace(case, gust=Gust(n_bins=3))
+    kw = dict(n_azimuth=10, steps_per_azimuth=20, tol=1e-12, max_cycles=2000)
+
+    def f(p):
+        c = replace(small, blade=replace(small.blade, e=p))
+        return jnp.max(classical_tf_curves(c, **kw)["var_w"])
+
+    p = float(small.blade.e)
+    h = 1e-5 * abs(p)
+    fj = jax.jit(f)
+    fd = (float(fj(p + h)) - float(fj(p - h))) / (2 * h)
+    assert float(jax.jit(jax.jacfwd(f))(p)) == pytest.approx(fd, rel=1e-7)  # measured 5e-10
+    with pytest.raises(ValueError, match="Reverse-mode differentiation does not work for lax.while_loop"):
+        jax.grad(f)(p)
+
+
+def test_tf_curves_hold_the_checks_results(case):
+    v = classical_tf_curves(case, n_azimuth=8, tol=1e-9)
+    assert v["multipliers"].shape == (8, 2 * SIZES.n_dof) and v["settled"].shape == (8,)
+    assert bool(np.all(np.asarray(v["settled"])))
+    assert float(np.max(np.abs(np.asarray(v["multipliers"])))) < 1
+    ex = classical_variance_curves(case, n_azimuth=8)
+    np.testing.assert_allclose(v["var_w"], ex["var_w"], rtol=0, atol=1e-6 * float(np.max(ex["var_w"])))
+
+
+def test_bad_input_is_refused_before_any_work(case):
+    ueta = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
+    for kw, name in ((dict(n_realizations=1), "n_realizations"), (dict(n_realizations=65), "n_realizations"),
+                     (dict(n_realizations=4.0), "n_realizations"), (dict(seed=-1), "seed"),
+                     (dict(n_azimuth=3), "n_azimuth"), (dict(tol=0.0), "tol"), (dict(max_cycles=0), "max_cycles")):
+        with pytest.raises(InputError, match=name):
+            classical_tf_variance(ueta, **kw)
+    with pytest.raises(InputError, match="tol"):
+        classical_tf_variance(case, tol=float("nan"))
+    with pytest.raises(InputError, match="record_cycles"):
+        classical_tf_u_eta(ueta, record_cycles=0)
+
+
+@pytest.mark.slow
+def test_tf_variance_is_the_one_entry_for_u_eta(case):
+    c = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
+    kw = dict(n_realizations=2, seed=5, n_azimuth=8, tol=1e-6)
+    a = classical_tf_variance(c, **kw)
+    b = classical_tf_u_eta(c, record_cycles=20, **kw)
+    assert a.info["u_eta"] and a.info["seed"] == 5 and a.info["n_realizations"] == 2
+    np.testing.assert_array_equal(a.var_w, b.var_w)
+    np.testing.assert_array_equal(a.stderr_var_phi, b.stderr_var_phi)

@@ -18,10 +18,10 @@ from jaxblade.turbulence import spectra, sweep
 from jaxblade.turbulence.fft import fft_period, shinozuka_fft
 from jaxblade.turbulence.spectra import PsdBins
 from jaxblade.turbulence.synthesis import (
-    STREAM_ALPHA_G,
     STREAM_U_ETA,
     TimeGrid,
     bin_centres_hz,
+    choose_method,
     realization_phases,
     shinozuka_amplitudes,
     shinozuka_sum,
@@ -174,6 +174,21 @@ def test_bad_psd_inputs():
         spectra.gust_spectrum_bins("kaimal", 1, 1, 1, f_hi_hz=1, n_bins=1)
 
 
+@pytest.mark.parametrize("fn, args, name", [
+    (spectra.flat_band, (jnp.array([1.0, 2.0]), (0, 40)), "level"),
+    (spectra.paper_u_eta, (float("nan"), 23.0), "rms_ratio"),
+    (spectra.paper_u_eta, (0.02, "fast"), "u0"),
+    (sweep.sweep_amplitude, (None, (0, 40)), "level"),
+    (sweep.linear_sweep, (np.zeros(3), 0.0, 40.0, 15.0, np.ones(2)), "variance")])
+def test_scalar_inputs_are_checked_by_the_one_check(fn, args, name):
+    # checks.scalar: a leaf (finite, in range; a tracer passes) that is a scalar
+    kw = dict(n_bins=40) if fn is spectra.flat_band else {}
+    with pytest.raises(InputError) as e:
+        fn(*args, **kw)
+    assert e.value.name == name
+    assert float(jax.jit(lambda v: sweep.sweep_amplitude(v, (0.0, 40.0)))(0.5)) == pytest.approx(math.sqrt(40.0))
+
+
 # --- the time grid and the batch helper: validation before tracing --------------------
 
 @pytest.mark.parametrize("dur, dt, name", [(0.0, 0.01, "duration"), (-1.0, 0.01, "duration"),
@@ -200,8 +215,6 @@ def test_batch_helper_validates():
 
 
 def test_auto_method_follows_the_cost_model():
-    from jaxblade.turbulence.synthesis import choose_method
-
     assert choose_method(spectra.paper_alpha_g(), PAPER_GRID) == "fft"  # p = 800
     # df = 1 mHz: p = 800,000; 40 bins are cheaper summed directly, 4000 by FFT
     assert choose_method(spectra.flat_band(1.0, (0, 0.04), n_bins=40), PAPER_GRID) == "direct"

@@ -1,67 +1,52 @@
 """Unstable systems (issue 10): the centroid-aft blade at u0 = 23 m/s is past
-bending-torsion flutter (MODEL.md section 1). Every variance method must stop with
+bending-torsion flutter (docs/model.md section 1). Every variance method must stop with
 UnstableSystemError carrying the largest Floquet multiplier (|rho| > 1) or the growth
 rate; the CLI exits 3 with one line on stderr and prints no result; a case file run
 writes no CSV or figure; a NaN never reaches a JSON or CSV output.
 
 Small sizes (4 gust bins, 8 azimuth bins) keep each method's compile short; each
-method is run once, through the CLI, with a spy on its adapter that keeps the
-exception the CLI turns into exit 3.
+method is run once, through the CLI, with a spy on jaxblade.api.variance that keeps
+the exception the CLI turns into exit 3.
 """
 
-import importlib
 import json
 import math
 
 import numpy as np
 import pytest
 
-from jaxblade.cli import cmd_variance
+from jaxblade import api
+from jaxblade.cli.checks import TIME_DOMAIN_METHODS
 from jaxblade.cli.main import main
 from jaxblade.errors import InputError, UnstableSystemError
 
 SMALL = ["--bins", "4", "--azimuth-bins", "8", "--u0", "23", "--omega-hz", "8"]
-# onera-mc: the shortest record its transient allows; it raises at the Floquet check
+# the time-domain methods: the shortest record their transient allows; they raise at the Floquet check
 MC_OPTS = ["--realizations", "2", "--duration", "5", "--azimuth-bins", "100"]
-
-
-def _adapter_available(method):
-    mod, fn = cmd_variance.METHODS[method].split(":")
-    try:
-        m = importlib.import_module(mod)
-    except ImportError:
-        return False
-    if method == "onera-exact" and not hasattr(m, "onera_exact_variance"):
-        return False  # the placeholder adapter of exact.py (raises InputError)
-    return hasattr(m, fn)
 
 
 def _method_argv(method):
     argv = ["variance", "--method", method, "--centroid", "aft", *SMALL, "--json", "--no-progress"]
-    if method == "onera-mc":
+    if method in TIME_DOMAIN_METHODS:
         argv += MC_OPTS
     return argv
 
 
-@pytest.mark.parametrize("method", sorted(cmd_variance.METHODS))
+@pytest.mark.parametrize("method", sorted(api.METHODS))
 def test_every_method_stops_with_the_multiplier(method, capsys, monkeypatch):
-    if not _adapter_available(method):
-        pytest.skip(f"{method}: its module has not landed")
-    mod_name, fn = cmd_variance.METHODS[method].split(":")
-    mod = importlib.import_module(mod_name)
-    orig = getattr(mod, fn)
+    orig = api.variance
     caught = {}
 
-    def spy(case, args):
-        assert float(case.blade.e) < 0  # centroid aft
+    def spy(case, name, **opts):
+        assert name == method and float(case.blade.e) < 0  # centroid aft
         try:
-            return orig(case, args)
+            return orig(case, name, **opts)
         except UnstableSystemError as exc:
             caught["exc"] = exc
             caught["T"] = 2 * math.pi / float(case.flow.omega)
             raise
 
-    monkeypatch.setattr(mod, fn, spy)
+    monkeypatch.setattr(api, "variance", spy)
     rc = main(_method_argv(method))
     cap = capsys.readouterr()
     assert rc == 3, cap.err
@@ -88,11 +73,8 @@ def test_the_default_centroid_is_stable_at_the_same_speed():
     """The same check passes with the centroid ahead (the default): the instability
     above is the flutter of the aft reading, not an artefact of the check."""
     from jaxblade.periodic.exact import classical_floquet
-    from jaxblade.params import Case, Gust
-    from jaxblade.structure.calibrate import default_blade
 
-    case = Case(blade=default_blade(), gust=Gust(n_bins=4))
-    mult, T = classical_floquet(case)
+    mult, T = classical_floquet(api.default_case(n_bins=4))
     assert np.max(np.abs(np.asarray(mult))) < 1.0
 
 
@@ -173,6 +155,7 @@ def test_csv_writer_refuses_nan_and_leaves_no_file(tmp_path):
 STABLE = {
     "classical-exact": SMALL,
     "onera-mc": SMALL[:2] + ["--n-flap", "2", "--n-torsion", "1", "--n-elements", "2", *MC_OPTS],
+    "onera-superposed": SMALL[:2] + ["--n-flap", "2", "--n-torsion", "1", "--n-elements", "2", *MC_OPTS],
 }
 
 

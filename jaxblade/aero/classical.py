@@ -1,6 +1,6 @@
 """Classical section loads in a pulsating stream: Greenberg's extension of Theodorsen,
-with Sears' gust function (MODEL.md section 5; the paper's Eqs. 8-9, repaired as
-listed in MODEL.md section 11).
+with Sears' gust function (docs/model.md section 5; the paper's Eqs. 8-9, repaired as
+listed in docs/model.md section 11).
 
 One spanwise station per call, per unit span, w positive up (in the lift direction),
 phi nose-up about the elastic axis, SI throughout. All arguments broadcast, so the
@@ -10,7 +10,7 @@ S(k) are passed in as complex numbers (from :func:`jaxblade.aero.theodorsen` and
 :func:`jaxblade.aero.sears`, evaluated once per frequency), so nothing here calls
 back to the host.
 
-The frequency-domain functions act in real time as in MODEL.md section 5: a complex
+The frequency-domain functions act in real time as in docs/model.md section 5: a complex
 H = F + iG applied to a signal x(t) oscillating at angular frequency omega is
 F x + (G/omega) xdot (:func:`jaxblade.aero.apply_transfer`). For the time-frequency
 method (one gust bin at omega_i at a time) that is exact for the bin's response.
@@ -44,7 +44,7 @@ __all__ = [
 
 def apparent_mass_loads(b, a, rho, U, Udot, alpha, w_ddot, phi_dot, phi_ddot):
     """Noncirculatory (apparent-mass) lift (N/m) and nose-up elastic-axis moment (N) of a
-    section in a pulsating stream (Greenberg; MODEL.md section 5, the paper's Eqs. 8-9).
+    section in a pulsating stream (Greenberg; docs/model.md section 5, the paper's Eqs. 8-9).
 
     b: semichord (m); a: elastic axis aft of midchord (semichords); rho (kg/m^3);
     U (m/s), Udot (m/s^2): stream speed and its rate; alpha = theta0 + phi (rad);
@@ -59,7 +59,7 @@ def apparent_mass_loads(b, a, rho, U, Udot, alpha, w_ddot, phi_dot, phi_ddot):
 
 def pulsation_through_c(u0, mu, omega_p, t, c_omega):
     """u_r = u_s sin(Omega t) passed through Theodorsen's function at k_Omega:
-    u_s (F sin(Omega t) + G cos(Omega t)) (m/s), u_s = mu u0 (MODEL.md section 5).
+    u_s (F sin(Omega t) + G cos(Omega t)) (m/s), u_s = mu u0 (docs/model.md section 5).
 
     u0 (m/s); mu (-); omega_p: the pulsation Omega (rad/s); t (s, array);
     c_omega = C(k_Omega), k_Omega = Omega b/u0 (complex). The paper's u_r1 (and,
@@ -70,7 +70,7 @@ def pulsation_through_c(u0, mu, omega_p, t, c_omega):
 
 def circulatory_velocity(b, a, u0, theta0, u_r1, u_r2, phi, phi_dot, phi_ddot, w_dot, w_ddot,
                          c, omega, alpha_g=0.0, alpha_g_dot=0.0, s=1.0, omega_g=0.0):
-    """The effective three-quarter-chord normal velocity q (m/s) of MODEL.md section 5:
+    """The effective three-quarter-chord normal velocity q (m/s) of docs/model.md section 5:
 
         q = (u0 + u_r1) theta0 + C[u0 phi - wdot + b (1/2 - a) phidot] + u_r2 phi
             + u0 S[alpha_G].
@@ -91,7 +91,7 @@ def circulatory_velocity(b, a, u0, theta0, u_r1, u_r2, phi, phi_dot, phi_ddot, w
 def circulatory_loads(b, a, rho, U, q):
     """Circulatory (and gust) lift 2 pi rho b U q (N/m) and its nose-up moment about the
     elastic axis b (1/2 + a) times that (N), for the velocity q (m/s) of
-    :func:`circulatory_velocity` (MODEL.md section 5). Returns (L_c, M_c)."""
+    :func:`circulatory_velocity` (docs/model.md section 5). Returns (L_c, M_c)."""
     lift = 2.0 * math.pi * rho * b * U * q
     return lift, b * (0.5 + a) * lift
 
@@ -99,7 +99,7 @@ def circulatory_loads(b, a, rho, U, q):
 def classical_loads(b, a, rho, u0, U, Udot, theta0, u_r1, u_r2, phi, phi_dot, phi_ddot,
                     w_dot, w_ddot, c, omega, alpha_g=0.0, alpha_g_dot=0.0, s=1.0, omega_g=0.0):
     """Total classical section lift (N/m) and nose-up elastic-axis moment (N), per unit
-    span, w up (MODEL.md section 5; the paper's Eqs. 8-9 repaired).
+    span, w up (docs/model.md section 5; the paper's Eqs. 8-9 repaired).
 
     Arguments as in :func:`apparent_mass_loads` and :func:`circulatory_velocity`:
     b (m), a (semichords), rho (kg/m^3), u0 (m/s), U (m/s), Udot (m/s^2),

@@ -12,7 +12,7 @@ an accelerator inside jit. Derivatives come from the Bessel identities
 d/dk H0 = -H1, d/dk H1 = H0 - H1/k in a ``custom_jvp`` (exact, any order), not from
 differentiating the branches.
 
-Wagner and Kussner (MODEL.md section 7, Fig. 6): R.T. Jones' and Sears-Sparks'
+Wagner and Kussner (docs/model.md section 7, Fig. 6): R.T. Jones' and Sears-Sparks'
 exponential approximations (jnp) and the exact indicial functions from the Fourier
 integral (2/pi) int_0^inf Re(H(k)) sin(k s)/k dk with H = C (Wagner) or H = S e^(-ik),
 Sears' function referred to the leading edge (Kussner) (NumPy/SciPy, host-side; for
@@ -27,7 +27,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import InputError
+from ..checks import numbers
 
 __all__ = [
     "bessel01",
@@ -55,17 +55,8 @@ _K_TINY = 1e-300
 
 
 def _check_k(k, name="k"):
-    """Refuse concrete k <= 0 or non-finite k before anything is traced."""
-    if isinstance(k, jax.core.Tracer):
-        return
-    try:
-        a = np.asarray(k, dtype=float)
-    except (TypeError, ValueError):
-        return
-    if not np.all(np.isfinite(a)) or np.any(a <= 0):
-        bad = a[~(np.isfinite(a) & (a > 0))]
-        raise InputError(name, bad.tolist() if bad.size > 1 else float(bad.ravel()[0]),
-                         "a finite reduced frequency > 0")
+    """Refuse concrete k <= 0 or non-finite k before anything is traced (a tracer passes)."""
+    numbers(name, k, lo=0.0, lo_open=True, allowed="a finite reduced frequency > 0")
 
 
 # --- J0, J1, Y0, Y1 for real x > 0 in pure jnp ------------------------------------------
@@ -211,7 +202,7 @@ def theodorsen(k):
     """Theodorsen's function C(k) = F + iG = H1^(2)(k) / (H1^(2)(k) + i H0^(2)(k)).
 
     k = omega b / u0 (-), real array > 0. Returns complex C(k), same shape.
-    C -> 1 as k -> 0 and C -> 1/2 as k -> inf; G < 0 (a lag). (MODEL.md section 5,
+    C -> 1 as k -> 0 and C -> 1/2 as k -> inf; G < 0 (a lag). (docs/model.md section 5,
     the paper's Eq. 8; Bisplinghoff-Ashley-Halfman Eq. 5-328.)
     """
     _check_k(k)
@@ -225,7 +216,7 @@ def sears(k):
 
     k = omega b / u0 (-), real array > 0. Returns complex S(k), same shape; equal to
     2 / (pi k (H0^(2) - i H1^(2))). S -> 1 as k -> 0, |S| -> 0 as k -> inf. Referred
-    to the leading edge it is S e^(-ik). (MODEL.md section 5, the paper's Eq. 8.)
+    to the leading edge it is S e^(-ik). (docs/model.md section 5, the paper's Eq. 8.)
     """
     _check_k(k)
     h0, h1 = hankel2_01(k)
@@ -238,7 +229,7 @@ def lag_function(k, lam):
     """Frequency response of ONERA's circulation lag, C1(k) = lam / (lam + i k).
 
     k = omega b / u0 (-), lam = lambda_l (-). Complex, a lag (negative imaginary part);
-    -> 1 as k -> 0 and -> 0 as k -> inf. (MODEL.md section 6; the OCR prints +i.)
+    -> 1 as k -> 0 and -> 0 as k -> inf. (docs/model.md section 6; the OCR prints +i.)
     """
     return lam / (lam + 1j * k)
 
@@ -250,7 +241,7 @@ def apply_transfer(h, x, x_dot, omega):
     Exact for x = Re(X e^(i omega t)) (then h x is Re(h X e^(i omega t))). x and x_dot
     in any unit u and u/s give the result in u. At omega = 0 it returns Re(h) x (the
     G/omega term of a lag with G(0) = 0 is dropped). Broadcasts over arrays.
-    (MODEL.md section 5.)
+    (docs/model.md section 5.)
     """
     omega = jnp.asarray(omega, dtype=jnp.float64)
     zero = omega == 0.0
@@ -266,14 +257,14 @@ def _two_exp(s, coeffs):
 
 def wagner_jones(s, coeffs=WAGNER_JONES):
     """Wagner's indicial lift, R.T. Jones' approximation 1 - 0.165 e^(-0.0455 s)
-    - 0.335 e^(-0.3 s); s = u0 t / b (semichords travelled, -). (MODEL.md section 7;
+    - 0.335 e^(-0.3 s); s = u0 t / b (semichords travelled, -). (docs/model.md section 7;
     the OCR's first exponent 0.462 is a misprint.)"""
     return _two_exp(s, coeffs)
 
 
 def kussner_sears_sparks(s, coeffs=KUSSNER_SEARS_SPARKS):
     """Kussner's sharp-edged-gust lift, Sears-Sparks' approximation 1 - 0.5 e^(-0.13 s)
-    - 0.5 e^(-s); s = u0 t / b (-). (MODEL.md section 7.)"""
+    - 0.5 e^(-s); s = u0 t / b (-). (docs/model.md section 7.)"""
     return _two_exp(s, coeffs)
 
 
@@ -287,9 +278,8 @@ def _indicial_exact(s, transfer, n_per_unit=400, k_max=None):
     """
     from scipy.special import hankel2, jv
 
-    s = np.atleast_1d(np.asarray(s, dtype=float))
-    if not np.all(np.isfinite(s)) or np.any(s < 0) or np.any(s > 100):
-        raise InputError("s", s.tolist(), "semichords in [0, 100] (the quadrature resolves sin(ks) there)")
+    s = np.atleast_1d(numbers("s", s, lo=0.0, hi=100.0,
+                              allowed="semichords in [0, 100] (the quadrature resolves sin(ks) there)"))
 
     def re_h(k):
         h0, h1 = hankel2(0, k), hankel2(1, k)

@@ -1,4 +1,4 @@
-"""The linear modified ONERA element in Peters' circulation form (MODEL.md section 6;
+"""The linear modified ONERA element in Peters' circulation form (docs/model.md section 6;
 the paper's Eqs. 10-14).
 
 One spanwise element (station) per call, per unit span, w positive up (in the lift
@@ -20,7 +20,7 @@ __all__ = ["onera_loads", "onera_circulation_rate", "onera_lift_parts", "onera_a
 
 
 def onera_alpha(theta0, phi, alpha_g, w_dot, w_ddot, phi_dot, u0):
-    """The element's angle of attack and its rate (MODEL.md section 6).
+    """The element's angle of attack and its rate (docs/model.md section 6).
 
     alpha = theta0 + phi + alpha_G - wdot/u0 (rad), alpha_dot = phidot - wddot/u0
     (rad/s; the rate of alpha_G is dropped, as in the paper). Angles in rad, w_dot in
@@ -33,7 +33,7 @@ def onera_lift_parts(onera, b, rho, u0, U, Udot, alpha, alpha_dot, gamma):
     """(L_nc, L_c, M_qc): apparent-mass lift rho b s t_T U Udot_z (N/m), circulatory
     lift rho b U Gamma (N/m), and the quarter-chord moment 2 rho b^2 t_T s_m U Udot_z
     (N, nose-up), with Udot_z = Udot alpha + U alpha_dot (the paper's Eqs. 10, 11 and
-    its M_0; the OCR's pi in Eq. 11 is an artefact, MODEL.md section 11)."""
+    its M_0; the OCR's pi in Eq. 11 is an artefact, docs/model.md section 11)."""
     t_T = b / u0
     udot_z = Udot * alpha + U * alpha_dot
     l_nc = rho * b * onera.s * t_T * U * udot_z
@@ -44,7 +44,7 @@ def onera_lift_parts(onera, b, rho, u0, U, Udot, alpha, alpha_dot, gamma):
 
 def onera_loads(onera, b, a, rho, u0, U, Udot, alpha, alpha_dot, gamma):
     """Lift and nose-up moment about the elastic axis of one ONERA element, per unit
-    span (MODEL.md section 6; the paper's Eqs. 10-14).
+    span (docs/model.md section 6; the paper's Eqs. 10-14).
 
     onera: :class:`jaxblade.params.Onera` (a0, lam, delta, s, s_m); b: semichord (m);
     a: elastic axis aft of midchord (semichords, -); rho: air density (kg/m^3);
@@ -66,7 +66,7 @@ def onera_loads(onera, b, a, rho, u0, U, Udot, alpha, alpha_dot, gamma):
 
 def onera_circulation_rate(onera, b, u0, U, alpha, phi_dot, gamma):
     """dGamma/dt (m/s^2) of one element from Peters' circulation equation (the paper's
-    Eq. 12, MODEL.md section 6):
+    Eq. 12, docs/model.md section 6):
 
         t_T Gammadot + lam Gamma = lam a0 U alpha + t_T delta U phidot,  t_T = b/u0.
 

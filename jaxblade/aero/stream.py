@@ -1,4 +1,4 @@
-"""The oncoming flow and the gust inputs as functions of time (MODEL.md section 4).
+"""The oncoming flow and the gust inputs as functions of time (docs/model.md section 4).
 
 U(t) = u0 (1 + mu sin(Omega t)) + u_eta(t), in m/s; azimuth psi = Omega t mod 2 pi.
 """

@@ -1,28 +1,33 @@
-"""Flutter speed at mu = 0 (owned by the flutter developer; reassigned by the lead from issue 6).
+"""Flutter speed at mu = 0 (docs/model.md section 9).
 
 The flutter speed is the lowest mean speed u0 at which the steady-stream (mu = 0)
-blade has an eigenvalue with a positive real part (MODEL.md section 9). It is found
+blade has an eigenvalue with a positive real part (docs/model.md section 9). It is found
 by a bracketed search on the largest real part: u0 is scanned on a grid
 [u_min, u_max] to bracket the first sign change of max Re(p), and the bracket is
 refined by Brent's method (``scipy.optimize.brentq``) to ``xtol`` (1e-7 m/s).
 
-ONERA (MODEL.md section 6, the paper's Eq. 17). At mu = 0 the state space
-qdot = A q (``jaxblade.systems.onera.onera_system(case).AB(u0, 0)``) is constant, so its
-eigenvalues p (1/s) are the damping (Re p) and frequency (Im p) directly. The
+Both models are assembled by ``jaxblade.systems`` from one
+:class:`jaxblade.systems.strip.Strip`: the blade's (``blade_strip(case)``) or a 2-DOF
+typical section's (:func:`typical_section`, re-exported here).
+
+ONERA (docs/model.md section 6, the paper's Eq. 17). At mu = 0 the state space
+qdot = A q (``systems.onera.assemble_onera(strip, onera, u0).AB(u0, 0)``) is constant,
+so its eigenvalues p (1/s) are the damping (Re p) and frequency (Im p) directly. The
 structural damping is zero in the paper; the lag states Gamma_l carry the
 aerodynamic damping.
 
-Classical (Theodorsen, MODEL.md section 5, the paper's Eq. 16 at mu = 0). C(k)
+Classical (Theodorsen, docs/model.md section 5, the paper's Eq. 16 at mu = 0). C(k)
 depends on the oscillation frequency, so the system has no eigenvalues of its own:
 the p-k method (Hassig 1971) is used. For each structural mode j the frequency is
 iterated, omega <- Im(p) with p the eigenvalue of
 
     (M_s + M_a(k)) qdd + (C_s + C_a(k)) qd + (K_s + K_a(k)) q = 0,   k = omega b / u0,
 
-nearest to the previous one, C acting as F x + (G/omega) xdot exactly as in the
-classical time-frequency system (``jaxblade.aero.classical.classical_loads`` with
-U = u0, Udot = 0, u_r = 0, theta0 = 0), until |Delta p| < 1e-12 |p|. The branches
-are followed in u0 by continuation (each speed starts from the previous one's p).
+nearest to the previous one, C acting as F x + (G/omega) xdot: the matrices of the
+classical time-frequency system itself (``systems.classical.ClassicalSystem.matrices``
+in a steady stream, mu = 0: U = u0, Udot = 0, u_r = 0), until |Delta p| < 1e-12 |p|.
+The branches are followed in u0 by continuation (each speed starts from the previous
+one's p).
 Re(p) of a converged branch is its damping; at Re p = 0 the p-k solution satisfies
 the exact harmonic flutter determinant, so the flutter point itself is exact (the
 k-method's) and only the damping away from it is approximate.
@@ -30,12 +35,12 @@ k-method's) and only the damping away from it is approximate.
 The generalized aerodynamic matrices come from the section loads by Galerkin over
 the span: with P(xb) = [[R psi(xb), 0], [0, Theta(xb)]] mapping q = [W, Phi] to the
 section's (w, phi), M_a = sum_ab A2_ab S_ab, S_ab = R int P_a^T P_b dxb (Gauss-
-Legendre, ``sizes.n_quad`` points), and likewise C_a, K_a.
+Legendre, ``sizes.n_quad`` points; ``systems.strip.span_gram``), and likewise C_a, K_a.
 
-A 2-DOF typical section (plunge h up, pitch alpha nose-up; Hodges & Pierce's
-nondimensional parameters) is built on the same machinery
-(:func:`typical_section`), so that the p-k search is checked against a published
-flutter speed and the ONERA element against the same section.
+The typical section (plunge h up, pitch alpha nose-up; Hodges & Pierce's
+nondimensional parameters) is the same assembly with one station, one ONERA element
+and unit shapes, so that the p-k search is checked against a published flutter speed
+and the ONERA element against the same section.
 
 Which crossing counts: the flutter speed is the lowest speed at which a damped
 branch becomes undamped (each structural mode's branch, followed in u0, and max Re p
@@ -50,13 +55,14 @@ critical eigenvector's modal coordinates eta = Phi^T M_s q (the kinetic energy
 shares of an oscillation; for a divergence the same shares of the static shape).
 
 Host side: the searches run outside ``jit`` (a grid, then brentq); every function of
-u0 they call (eigenvalues, one p-k branch) is jitted once per system and vmapped.
+u0 they call (eigenvalues, one p-k branch, the blade's strip) is jitted once at module
+level with the strip and the coefficients as arguments, so that a second search with
+new values of the same sizes compiles nothing.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import jax
 import jax.numpy as jnp
@@ -64,15 +70,21 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from .._jit import jitted
+from ..aero.functions import theodorsen
+from ..checks import choice, integer, number
 from ..errors import InputError
-from ..params import Case, pytree_dataclass
+from ..params import Case, Flow
+from ..structure.galerkin import labels_from_flap_fraction
+from ..systems.classical import ClassicalSystem, assemble_classical, first_order
+from ..systems.onera import StateLayout, assemble_onera
+from ..systems.strip import Strip, blade_strip, typical_section
 
 __all__ = [
     "MODELS",
-    "AeroelasticSystem",
     "FlutterResult",
-    "blade_system",
     "typical_section",
+    "steady_classical_system",
     "classical_matrices",
     "pk_branch",
     "onera_eigenvalues",
@@ -89,120 +101,43 @@ PK_RTOL = 1e-12
 PK_MAX_ITER = 200
 
 
-@pytree_dataclass
-class AeroelasticSystem:
-    """The structure and the section-to-modal maps of a strip-theory wing (SI).
-
-    Ms, Cs, Ks: structural mass (kg m^2), damping (N m s), stiffness (N m), (N, N)
-    over q; S: (2, 2, N, N) span Gram matrices R int P_a^T P_b dxb of the section
-    maps P = [[w per q], [phi per q]] (units of w^2 per q^2 times m: m^3, m^2, m for
-    the blade; for a section of unit span, P = identity and S_ab = e_a e_b^T 1 m);
-    P_tip: (2, N) section displacement at the reference station (the blade's tip)
-    per q; b (m) semichord; a (-) elastic axis aft of midchord in semichords;
-    rho (kg/m^3); labels: a name per structural mode (static).
-    The ONERA model of the blade uses ``case`` via ``statespace``; this container
-    is the classical model's and the typical section's.
-    """
-
-    Ms: jax.Array
-    Cs: jax.Array
-    Ks: jax.Array
-    S: jax.Array
-    b: jax.Array
-    a: jax.Array
-    rho: jax.Array
-    n_flap: int = field(default=1, metadata=dict(static=True))
-
-    @property
-    def n_dof(self) -> int:
-        return self.Ms.shape[0]
-
-
-def blade_system(case: Case) -> AeroelasticSystem:
-    """The blade's structure and span Gram matrices (MODEL.md sections 3 and 8).
-
-    q = [W_1..W_nf, Phi_1..Phi_nt]; w = R psi . W (m), phi = Theta . Phi (rad)."""
-    from ..structure.shapes import span_projections
-    from ..structure.galerkin import structural_matrices
-
-    blade, sizes = case.blade, case.sizes
-    st = structural_matrices(blade, sizes)
-    nf = sizes.n_flap
-    P, wq = span_projections(blade, sizes)  # (nq, 2, N)
-    S = blade.R * jnp.einsum("q,qai,qbj->abij", wq, P, P)
-    return AeroelasticSystem(Ms=st.M, Cs=st.C, Ks=st.K, S=S, b=jnp.asarray(blade.b),
-                             a=jnp.asarray(blade.a), rho=jnp.asarray(case.flow.rho), n_flap=nf)
-
-
-def typical_section(*, a, x_theta, mu_mass, r2, sigma, b=1.0, omega_theta=1.0, rho=1.0):
-    """A 2-DOF typical section per unit span in the nondimensional parameters of
-    Hodges & Pierce (Introduction to Structural Dynamics and Aeroelasticity, ch. 5):
-
-    a: elastic axis aft of midchord (semichords); x_theta: mass centroid AFT of the
-    elastic axis (semichords; this package's e = -x_theta b); mu_mass = m/(pi rho b^2);
-    r2 = I_ea/(m b^2); sigma = omega_h/omega_theta. b (m), omega_theta (rad/s),
-    rho (kg/m^3) set the scales. q = [h (m, up), alpha (rad, nose-up)].
-    """
-    m = mu_mass * math.pi * rho * b**2
-    Ms = m * jnp.array([[1.0, -x_theta * b], [-x_theta * b, r2 * b**2]])
-    Ks = m * jnp.diag(jnp.array([(sigma * omega_theta) ** 2, r2 * b**2 * omega_theta**2]))
-    S = jnp.einsum("ai,bj->abij", jnp.eye(2), jnp.eye(2))  # P = I, unit span (1 m)
-    return AeroelasticSystem(Ms=Ms, Cs=jnp.zeros((2, 2)), Ks=Ks, S=S, b=jnp.asarray(b),
-                             a=jnp.asarray(a), rho=jnp.asarray(rho), n_flap=1)
-
-
 # --- classical (Theodorsen) ------------------------------------------------------------
 
-def _section_matrices(sys: AeroelasticSystem, u0, C, omega):
-    """(A2, A1, A0), 2x2: [L, M_ea] = -A2 [wdd, phidd] - A1 [wd, phid] - A0 [w, phi] at
-    mu = 0, from ``aero.classical.classical_loads`` (linear in the kinematics, so its
-    Jacobian is exact). u0 (m/s), C = C(k) (complex), omega (rad/s)."""
-    from ..aero.classical import classical_loads
-
-    def loads(v):
-        w, phi, wd, phid, wdd, phidd = v  # w enters no load (no plunge stiffness in air)
-        L, M = classical_loads(sys.b, sys.a, sys.rho, u0, u0, 0.0, 0.0, 0.0, 0.0, phi, phid, phidd,
-                               wd, wdd, C, omega)
-        return jnp.stack([L, M + 0.0 * w])
-
-    J = jax.jacfwd(loads)(jnp.zeros(6))
-    return -J[:, 4:6], -J[:, 2:4], -J[:, 0:2]
+def steady_classical_system(strip: Strip, u0) -> ClassicalSystem:
+    """The classical system (Eq. 16) of ``strip`` in the steady stream u0 (m/s), mu = 0,
+    theta0 = 0 (``systems.classical.assemble_classical``)."""
+    return assemble_classical(strip, Flow(u0=u0, mu=0.0, rho=strip.rho))
 
 
-def classical_matrices(sys: AeroelasticSystem, u0, omega):
+def _pk_matrices(sys: ClassicalSystem, omega):
+    # Theodorsen's C at k = omega b / u0 on the motion; U = u0 at mu = 0 for every t
+    return sys.matrices(0.0, theodorsen(omega * sys.b / sys.u0), omega)
+
+
+def classical_matrices(strip: Strip, u0, omega):
     """Total generalized (M, C, K) (N, N) at mean speed u0 (m/s) with Theodorsen's C at
     k = omega b / u0 (omega in rad/s, > 0), mu = 0 (Eq. 16)."""
-    from ..aero.functions import theodorsen
-
-    C = theodorsen(omega * sys.b / u0)
-    A2, A1, A0 = _section_matrices(sys, u0, C, omega)
-    gen = lambda A: jnp.einsum("ab,abij->ij", A, sys.S)  # noqa: E731
-    return sys.Ms + gen(A2), sys.Cs + gen(A1), sys.Ks + gen(A0)
+    return _pk_matrices(steady_classical_system(strip, u0), omega)
 
 
-def _first_order(M, C, K):
-    n = M.shape[0]
-    MiKC = jnp.linalg.solve(M, jnp.concatenate([K, C], axis=1))
-    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
-    return jnp.concatenate([top, -MiKC], axis=0)
-
-
-def _omega_floor(sys):
+def _omega_floor(strip: Strip):
     # keeps k > 0 when a branch's frequency falls towards zero (divergence)
-    return 1e-6 * jnp.sqrt(jnp.min(jnp.diag(sys.Ks) / jnp.diag(sys.Ms)))
+    return 1e-6 * jnp.sqrt(jnp.min(jnp.diag(strip.K) / jnp.diag(strip.M)))
 
 
-def pk_branch(sys: AeroelasticSystem, u0, p_start):
-    """One p-k branch at u0 (m/s), started from p_start (1/s, complex, Im > 0).
+def pk_branch(strip: Strip, u0, p_start):
+    """One p-k branch of ``strip`` at u0 (m/s), started from p_start (1/s, complex,
+    Im > 0).
 
     Fixed point p = eig nearest to p of A(k = Im(p) b/u0). Returns (p, q_vec, n_iter,
     step): the converged eigenvalue, its eigenvector over [q, qd] (2N, complex), the
     iterations used and the last |Delta p| (1/s)."""
-    floor = _omega_floor(sys)
+    floor = _omega_floor(strip)
+    sys = steady_classical_system(strip, u0)
 
     def eig_at(p):
         om = jnp.maximum(jnp.abs(jnp.imag(p)), floor)
-        A = _first_order(*classical_matrices(sys, u0, om))
+        A = first_order(*_pk_matrices(sys, om))
         lam, vec = jnp.linalg.eig(A)
         i = jnp.argmin(jnp.abs(lam - p))
         return lam[i], vec[:, i]
@@ -216,80 +151,64 @@ def pk_branch(sys: AeroelasticSystem, u0, p_start):
         pn, v = eig_at(p)
         return pn, v, it + 1, jnp.abs(pn - p)
 
-    n2 = 2 * sys.n_dof
+    n2 = 2 * strip.n_dof
     p0 = jnp.asarray(p_start, jnp.complex128)
     init = (p0, jnp.zeros(n2, jnp.complex128), jnp.asarray(0), jnp.asarray(jnp.inf))
     p, v, it, step = jax.lax.while_loop(cond, body, init)
     return p, v, it, step
 
 
-def _structural_p(sys: AeroelasticSystem):
+def _structural_p(strip: Strip):
     """i omega_j of the structure alone (1/s), ascending, and its M-normalised modes."""
-    M, K = np.asarray(sys.Ms), np.asarray(sys.Ks)
+    M, K = np.asarray(strip.M), np.asarray(strip.K)
     w2, v = scipy.linalg.eigh(K, M)
     return 1j * np.sqrt(w2), v
 
 
-def _classical_scan_fn(sys: AeroelasticSystem):
-    """jit(u_grid, p0 (N,)) -> p (n_u, N), vec (n_u, N, 2N), iters, steps: every branch
-    followed in u0 by continuation."""
+@jax.jit
+def _classical_scan(strip: Strip, us, p0):
+    """(strip, u_grid (n_u,), p0 (N,)) -> p (n_u, N), vec (n_u, N, 2N), iters, steps:
+    every branch followed in u0 by continuation (one compile per strip structure)."""
 
-    def scan(us, p0):
-        def step(p, u):
-            out = jax.vmap(lambda ps: pk_branch(sys, u, ps))(p)
-            return out[0], out
+    def step(p, u):
+        out = jax.vmap(lambda ps: pk_branch(strip, u, ps))(p)
+        return out[0], out
 
-        _, outs = jax.lax.scan(step, p0, us)
-        return outs
+    _, outs = jax.lax.scan(step, p0, us)
+    return outs
 
-    return jax.jit(scan)
+
+#: :func:`pk_branch` compiled once per strip structure (the brentq refinement's).
+_pk_branch = jax.jit(pk_branch)
 
 
 # --- ONERA -----------------------------------------------------------------------------
+
+def _onera_A(strip: Strip, onera, u0):
+    """A of qdot = A q (n_state, n_state) of the ONERA system of ``strip`` at mu = 0:
+    U = u0, Udot = 0 (``systems.onera.assemble_onera``, ``OneraSystem.AB``)."""
+    return assemble_onera(strip, onera, u0).AB(u0, 0.0)[0]
+
+
+def onera_section_eigenvalues(strip: Strip, onera, u0):
+    """Eigenvalues (1/s) and eigenvectors of the ONERA system of ``strip`` (a typical
+    section: one element) with the coefficients ``onera`` at mu = 0 and mean speed u0
+    (m/s); state [Wdot, W, Phidot, Phi, Gamma] (``StateLayout``), docs/model.md section 6."""
+    return jnp.linalg.eig(_onera_A(strip, onera, u0))
+
+
+@jax.jit
+def _onera_eigenvalues_on(strip: Strip, onera, us):
+    """:func:`onera_section_eigenvalues` vmapped over the speeds us (n_u,): (n_u, n) and
+    (n_u, n, n); one compile per (strip structure, n_u) whatever the values."""
+    return jax.vmap(lambda u: onera_section_eigenvalues(strip, onera, u))(us)
+
 
 def onera_eigenvalues(case: Case, u0):
     """Eigenvalues (1/s, complex, (n_state,)) and eigenvectors of the ONERA blade
     system (Eq. 17) at mu = 0 and mean speed u0 (m/s): A of qdot = A q with U = u0,
     Udot = 0. Pure and differentiable; u0 may be traced."""
-
-    return jnp.linalg.eig(_onera_A(case, u0))
-
-
-def _onera_A(case: Case, u0):
-    from ..systems.onera import onera_system
-
-    c = replace(case, flow=replace(case.flow, u0=u0, mu=0.0))
-    return onera_system(c).AB(u0, 0.0)[0]
-
-
-def onera_section_eigenvalues(sys: AeroelasticSystem, onera, u0):
-    """Eigenvalues (1/s) and eigenvectors of a typical section (unit span, one ONERA
-    element) at u0 (m/s): state [q, qd, Gamma] (2N + 1), MODEL.md section 6."""
-    return jnp.linalg.eig(_onera_section_A(sys, onera, u0))
-
-
-def _onera_section_A(sys: AeroelasticSystem, onera, u0):
-    from ..aero.onera import onera_circulation_rate, onera_loads
-
-    n = sys.n_dof
-    # state x = [h, alpha, hd, alphad, Gamma]; the loads are linear in (x, qdd)
-    def loads(v):
-        h, al, hd, ald, gam, hdd, aldd = v
-        alpha, alpha_dot = al - hd / u0, ald - hdd / u0
-        L, M = onera_loads(onera, sys.b, sys.a, sys.rho, u0, u0, 0.0, alpha, alpha_dot, gam)
-        gd = onera_circulation_rate(onera, sys.b, u0, u0, alpha, ald, gam)
-        return jnp.stack([L + 0.0 * h, M, gd])
-
-    J = jax.jacfwd(loads)(jnp.zeros(2 * n + 3))
-    Jx, Ja = J[:, : 2 * n + 1], J[:, 2 * n + 1:]
-    ns = 2 * n + 1
-    # (Ms - Ja) qdd = Jx_q x - Cs qd - Ks q ;  Gammadot = Jx_g x + Ja_g qdd
-    Mhat = jnp.eye(ns).at[n:2 * n, n:2 * n].set(sys.Ms - Ja[:n])
-    Mhat = Mhat.at[2 * n, n:2 * n].set(-Ja[n])
-    Khat = jnp.zeros((ns, ns)).at[:n, n:2 * n].set(jnp.eye(n))
-    Khat = Khat.at[n:2 * n].set(Jx[:n].at[:, :n].add(-sys.Ks).at[:, n:2 * n].add(-sys.Cs))
-    Khat = Khat.at[2 * n].set(Jx[n])
-    return jnp.linalg.solve(Mhat, Khat)
+    return onera_section_eigenvalues(blade_strip(case), case.onera, u0)
 
 
 # --- the search --------------------------------------------------------------------------
@@ -357,8 +276,6 @@ def _energy_shares(Ms, phi_modes, labels, qd):
 
 def _labels(Ms, phi_modes, n_flap):
     """Structural mode names by kinetic energy (flap block vs torsion block)."""
-    from ..structure.galerkin import labels_from_flap_fraction
-
     v = np.asarray(phi_modes)
     Ms = np.asarray(Ms)
     tw = np.einsum("im,ij,jm->m", v[:n_flap], Ms[:n_flap, :n_flap], v[:n_flap])
@@ -367,21 +284,16 @@ def _labels(Ms, phi_modes, n_flap):
 
 
 def _check_search_args(model, u_min, u_max, n_grid, xtol):
-    if model not in MODELS:
-        raise InputError("model", model, f"one of {', '.join(MODELS)}")
-    for name, v in (("u_min", u_min), ("u_max", u_max)):
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not (
-                math.isfinite(v) and v > 0):
-            raise InputError(name, v, "a finite speed > 0 (m/s)")
+    choice("model", model, MODELS)
+    u_min = number("u_min", u_min, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
+    u_max = number("u_max", u_max, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
     if not u_max > u_min:
         raise InputError("u_max", u_max, f"a speed above u_min = {u_min} m/s")
-    if isinstance(n_grid, bool) or not isinstance(n_grid, (int, np.integer)) or not 4 <= n_grid <= 100_000:
-        raise InputError("n_grid", n_grid, "an integer in [4, 100000]")
-    if not (isinstance(xtol, (int, float)) and math.isfinite(xtol) and xtol > 0):
-        raise InputError("xtol", xtol, "a tolerance > 0 (m/s)")
+    integer("n_grid", n_grid, lo=4, hi=100_000)
+    number("xtol", xtol, lo=0.0, lo_open=True, allowed="a tolerance > 0 (m/s)")
 
 
-def flutter_search(model: str, *, case: Case | None = None, system: AeroelasticSystem | None = None,
+def flutter_search(model: str, *, case: Case | None = None, system: Strip | None = None,
                    onera=None, u_min: float = 0.5, u_max: float = 100.0, n_grid: int = 200,
                    xtol: float = 1e-7) -> FlutterResult:
     """Lowest u0 in [u_min, u_max] (m/s) at which max Re(p) crosses zero, for ``model``
@@ -399,16 +311,18 @@ def flutter_search(model: str, *, case: Case | None = None, system: AeroelasticS
                          "exactly one of case (the blade) or system (a typical section)")
     if system is not None and model == "onera" and onera is None:
         raise InputError("onera", None, "ONERA coefficients (params.Onera) for a typical section")
-    sys = system if system is not None else blade_system(case)
-    Ms, Ks = np.asarray(sys.Ms), np.asarray(sys.Ks)
-    p_struct, phi_modes = _structural_p(sys)
-    labels = _labels(Ms, phi_modes, sys.n_flap)
+    # the blade's strip compiled once per sizes (the mode-shape roots are eager scans otherwise)
+    strip = system if system is not None else jitted(blade_strip)(case)
+    Ms = np.asarray(strip.M)
+    p_struct, phi_modes = _structural_p(strip)
+    labels = _labels(Ms, phi_modes, strip.n_flap)
+    lay = StateLayout.of_strip(strip)
     us = np.linspace(u_min, u_max, n_grid)
-    N = sys.n_dof
+    N = strip.n_dof
 
     if model == "classical":
-        scan = _classical_scan_fn(sys)
-        p, vec, its, steps = (np.asarray(a) for a in scan(jnp.asarray(us), jnp.asarray(p_struct)))
+        outs = _classical_scan(strip, jnp.asarray(us), jnp.asarray(p_struct))
+        p, vec, its, steps = (np.asarray(a) for a in outs)
         if np.any(steps > 1e-6 * np.abs(p)):
             bad = np.argwhere(steps > 1e-6 * np.abs(p))[0]
             raise InputError("u_grid", float(us[bad[0]]),
@@ -416,13 +330,10 @@ def flutter_search(model: str, *, case: Case | None = None, system: AeroelasticS
                              f"(|dp| = {steps[tuple(bad)]:.3g} 1/s after {its[tuple(bad)]} iterations)")
         branch_p = p  # (n_u, N)
         max_re = branch_p.real.max(axis=1)
-        refine_fn = jax.jit(lambda u, ps: pk_branch(sys, u, ps))
     else:
-        if system is not None:
-            eig_fn = jax.jit(jax.vmap(lambda u: onera_section_eigenvalues(sys, onera, u)))
-        else:
-            eig_fn = jax.jit(jax.vmap(lambda u: onera_eigenvalues(case, u)))
-        lam, vecs = (np.asarray(a) for a in eig_fn(jnp.asarray(us)))
+        onera = jax.tree_util.tree_map(lambda x: jnp.asarray(x, jnp.float64),
+                                       onera if system is not None else case.onera)
+        lam, vecs = (np.asarray(a) for a in _onera_eigenvalues_on(strip, onera, jnp.asarray(us)))
         max_re = lam.real.max(axis=1)
         # per structural mode, the oscillatory eigenvalue followed from the structure
         branch_p = np.empty((n_grid, N), complex)
@@ -432,7 +343,6 @@ def flutter_search(model: str, *, case: Case | None = None, system: AeroelasticS
             for j in range(N):
                 branch_p[i, j] = cand[np.argmin(np.abs(cand - prev[j]))]
             prev = branch_p[i]
-        one = jax.jit(lambda u: eig_fn(jnp.atleast_1d(u)))
 
     branches = {lab: {"damping_re_per_s": branch_p[:, j].real,
                       "frequency_hz": np.abs(branch_p[:, j].imag) / (2 * np.pi)} for j, lab in enumerate(labels)}
@@ -476,24 +386,20 @@ def flutter_search(model: str, *, case: Case | None = None, system: AeroelasticS
 
         if model == "classical":
             def solve(u):
-                p, v, _, step = refine_fn(jnp.asarray(u), p_lo)
+                p, v, _, step = _pk_branch(strip, jnp.asarray(u, jnp.float64),
+                                           jnp.asarray(p_lo, jnp.complex128))
                 return complex(p), np.asarray(v)[:N], float(step)
         else:
             def solve(u):
-                lam_u, vec_u = (np.asarray(a)[0] for a in one(u))
+                eig_u = _onera_eigenvalues_on(strip, onera, jnp.asarray([u], jnp.float64))
+                lam_u, vec_u = (np.asarray(a)[0] for a in eig_u)
                 if p_lo is None:
                     k = int(np.argmax(lam_u.real))
                 else:
                     guess = p_lo + (u - lo) / (hi - lo) * (p_hi - p_lo)
                     k = int(np.argmin(np.abs(lam_u - guess)))
                 v = vec_u[:, k]
-                if system is not None:  # [q, qd, Gamma]
-                    q = v[:N]
-                else:
-                    from ..systems.onera import StateLayout
-
-                    lay = StateLayout.of(case.sizes)
-                    q = np.concatenate([v[lay.w], v[lay.phi]])
+                q = np.concatenate([v[lay.w], v[lay.phi]])
                 return complex(lam_u[k]), q, 0.0
 
         uf = scipy.optimize.brentq(lambda u: solve(u)[0].real, lo, hi, xtol=xtol, rtol=4 * np.finfo(float).eps)
@@ -566,7 +472,7 @@ def _nearest_eigenvalue_jvp(primals, tangents):
 
 
 def flutter_speed_value(result: FlutterResult, *, case: Case | None = None,
-                        system: AeroelasticSystem | None = None, onera=None):
+                        system: Strip | None = None, onera=None):
     """The flutter speed (m/s, a JAX scalar) as a differentiable function of the
     parameters in ``case`` (the blade) or ``system``/``onera`` (a typical section):
     one Newton step from the converged point of ``result`` (from
@@ -593,17 +499,17 @@ def flutter_speed_value(result: FlutterResult, *, case: Case | None = None,
     if result.model == "onera":
         if system is not None:
             def g(u):
-                return jnp.real(_nearest_eigenvalue(_onera_section_A(system, onera, u), p_star))
+                return jnp.real(_nearest_eigenvalue(_onera_A(system, onera, u), p_star))
         else:
             def g(u):
-                return jnp.real(_nearest_eigenvalue(_onera_A(case, u), p_star))
+                return jnp.real(_nearest_eigenvalue(_onera_A(blade_strip(case), case.onera, u), p_star))
         return u_star - g(u_star) / sg(jax.jacfwd(g)(u_star))
 
-    sys = system if system is not None else blade_system(case)
-    floor = _omega_floor(sys)
+    strip = system if system is not None else blade_strip(case)
+    floor = _omega_floor(strip)
 
     def p_of(u, om):
-        A = _first_order(*classical_matrices(sys, u, jnp.maximum(om, floor)))
+        A = first_order(*classical_matrices(strip, u, jnp.maximum(om, floor)))
         return _nearest_eigenvalue(A, p_star)
 
     om_star = jnp.asarray(abs(result.eigenvalue.imag))

@@ -6,7 +6,7 @@ could not measure for the pulsating stream (it assumes 0.15 and 0.3). Here lambd
 mean-square loss with gradients through the model:
 
 - ``"lift"``: the classical L/L0 over one settled cycle of the pulsating stream
-  (MODEL.md section 7) on a grid of (k_Omega, mu); the ONERA cycles come from the
+  (docs/model.md section 7) on a grid of (k_Omega, mu); the ONERA cycles come from the
   ``lax.scan`` of the circulation equation (periodic start,
   :func:`jaxblade.aero.lift.onera_lift_cycle`), vmapped over the grid and
   differentiated in reverse mode through the scan. Normalization: ``"own"`` divides
@@ -31,6 +31,12 @@ norm in z falls below ``gtol``, or the loss changes by less than ``ftol`` (relat
 on two consecutive iterations; else it stops at ``max_iter`` with
 ``converged=False`` and its loss (never an error). A non-finite loss raises: it
 would mean a broken model, which optax would otherwise skip silently.
+
+Compiled once per (model, sizes): a problem's model is a module-level curve
+``curve(onera, data, **options)`` whose varying values (the target's axis, u0, ...)
+are the pytree ``data`` and whose sizes and switches are the static ``options``; the
+L-BFGS step takes the start, the target and the data as arguments. A second fit with
+new values of the same sizes reuses the compiled step.
 """
 
 from __future__ import annotations
@@ -43,9 +49,19 @@ from typing import Callable
 import jax
 import jax.numpy as jnp
 import numpy as np
+import optax
 
-from ..aero import lift as LF
+from .._jit import jitted
 from ..aero.functions import kussner_exact, lag_function, theodorsen, wagner_exact
+from ..aero.lift import (
+    B_TABLE1,
+    classical_lift_cycle,
+    omega_from_k,
+    onera_lift_cycle,
+    onera_step_response,
+    required_steps,
+)
+from ..checks import choice, integer, number, numbers
 from ..errors import InputError
 from ..params import Onera
 from ..units import RHO_AIR
@@ -63,6 +79,9 @@ ALLOWED = {"lift": ("lam", "a0", "s"), "wagner": ("lam", "delta"), "kussner": ("
            "theodorsen": ("lam",)}
 PAPER_LAMBDAS = (0.15, 0.3)
 A0_PAPER = 5.9
+#: the lift target's root pitch (rad)
+THETA0 = math.radians(3.0)
+_LBFGS = optax.lbfgs()
 
 
 def to_unconstrained(value, bounds):
@@ -80,75 +99,105 @@ def to_physical(z, bounds):
 
 @dataclass(frozen=True)
 class Problem:
-    """A fitting target: ``model(onera)`` (jnp, differentiable) against ``target``.
+    """A fitting target: the model ``curve(onera, data, **dict(options))`` (jnp,
+    differentiable) against ``target``.
 
-    x: the target's axis (NumPy; k_Omega per curve for "lift", tau, or k);
+    x: the target's axis (NumPy; (k_Omega, mu) per cycle for "lift", tau, or k);
     target: the target values (same shape as the model's output; complex for
-    "theodorsen"); curves: (labels, x values) of each plotted curve.
+    "theodorsen"); curve: a pure function of the Onera and the pytree ``data`` (the
+    values of the problem's axis); options: its static keywords, as (name, value)
+    pairs (sizes, switches: a new value compiles anew). Same curve and options,
+    new data: no recompilation.
     """
 
     name: str
     x: np.ndarray
     target: np.ndarray
-    model: Callable
+    curve: Callable
+    data: dict
     x_label: str
+    options: tuple = ()
     info: dict = field(default_factory=dict)
 
+    def model(self, onera):
+        """The model's output for ``onera`` (compiled once per curve and options)."""
+        return jitted(_model, curve=self.curve, options=self.options)(onera, self.data)
+
     def loss(self, onera):
-        r = self.model(onera) - jnp.asarray(self.target)
-        return jnp.mean(jnp.real(r * jnp.conj(r)))
+        """Mean |model - target|^2 (compiled once per curve and options)."""
+        return jitted(_loss, curve=self.curve, options=self.options)(onera, jnp.asarray(self.target), self.data)
+
+
+def _model(onera, data, *, curve, options):
+    return curve(onera, data, **dict(options))
+
+
+def _loss(onera, target, data, *, curve, options):
+    r = curve(onera, data, **dict(options)) - target
+    return jnp.mean(jnp.real(r * jnp.conj(r)))
+
+
+def _lift_curve(onera, data, *, normalize, n_steps):
+    """ONERA L/L0 cycles (n_cycles, n_steps) at data's k (k_Omega) and mu (per cycle), u0 (m/s)."""
+    u0 = data["u0"]
+
+    def one(k, m):
+        d = onera_lift_cycle(onera, B_TABLE1, RHO_AIR, u0, m, omega_from_k(k, B_TABLE1, u0), THETA0, n_steps)
+        return d["ratio"]
+
+    r = jax.vmap(one)(data["k"], data["mu"])
+    return r if normalize == "own" else r * (onera.a0 / A0_PAPER)
 
 
 def _lift_problem(u0, mu, k_omega, normalize, n_steps):
-    b, theta0 = LF.B_TABLE1, math.radians(3.0)
     k_grid, mu_grid = np.meshgrid(np.asarray(k_omega, float), np.asarray(mu, float), indexing="ij")
     kk, mm = k_grid.ravel(), mu_grid.ravel()
-    if np.any(kk <= 0) or not np.all(np.isfinite(kk)):
-        raise InputError("k_omega", kk.tolist(), "reduced frequencies > 0")
-    if np.any(mm < 0) or np.any(mm >= 1):
-        raise InputError("mu", mm.tolist(), "pulsation amplitudes in [0, 1)")
     # static RK4 steps that resolve the fastest admissible lag at the lowest k
-    n = LF.required_steps(BOUNDS["lam"][1], kk, minimum=n_steps)
+    n = required_steps(BOUNDS["lam"][1], kk, minimum=n_steps)
     ref = Onera()
     target = []
     for k, m in zip(kk, mm):
-        _, r = LF.classical_lift_cycle(ref, b, RHO_AIR, u0, m, LF.omega_from_k(k, b, u0), theta0, n)
+        _, r = classical_lift_cycle(ref, B_TABLE1, RHO_AIR, u0, m, omega_from_k(k, B_TABLE1, u0), THETA0, n)
         target.append(np.asarray(r) * (ref.a0 / (2 * math.pi) if normalize == "own" else 1.0))
     target = np.stack(target)
-    kj, mj = jnp.asarray(kk), jnp.asarray(mm)
-
-    def model(onera):
-        def one(k, m):
-            d = LF.onera_lift_cycle(onera, b, RHO_AIR, u0, m, LF.omega_from_k(k, b, u0), theta0, n)
-            return d["ratio"]
-
-        r = jax.vmap(one)(kj, mj)
-        return r if normalize == "own" else r * (onera.a0 / A0_PAPER)
-
-    return Problem("lift", np.stack([kk, mm], axis=1), target, model, "psi/2pi",
+    data = dict(k=jnp.asarray(kk), mu=jnp.asarray(mm), u0=jnp.asarray(u0, dtype=jnp.float64))
+    return Problem("lift", np.stack([kk, mm], axis=1), target, _lift_curve, data, "psi/2pi",
+                   (("n_steps", n), ("normalize", normalize)),
                    dict(u0=u0, normalize=normalize, n_steps=n, k_omega=kk.tolist(), mu=mm.tolist()))
+
+
+def _step_curve(onera, data, *, kind, n_tau):
+    """ONERA's pitch ("wagner") or plunge ("kussner") step at n_tau + 1 points on [0, data's tau_max]."""
+    _, g = onera_step_response(data["tau_max"], onera, "pitch" if kind == "wagner" else "plunge", n_tau)
+    return g
 
 
 def _step_problem(kind, tau_max, n_tau):
     tau = np.linspace(0.0, tau_max, n_tau + 1)
     target = wagner_exact(tau) if kind == "wagner" else kussner_exact(tau)
+    return Problem(kind, tau, np.asarray(target), _step_curve, dict(tau_max=jnp.asarray(tau_max, dtype=jnp.float64)),
+                   "tau = u0 t / b", (("kind", kind), ("n_tau", n_tau)), dict(tau_max=tau_max))
 
-    def model(onera):
-        _, g = LF.onera_step_response(tau_max, onera, "pitch" if kind == "wagner" else "plunge", n_tau)
-        return g
 
-    return Problem(kind, tau, np.asarray(target), model, "tau = u0 t / b", dict(tau_max=tau_max))
+def _theodorsen_curve(onera, data):
+    """ONERA's lag C1(k) at data's k."""
+    return lag_function(data["k"], onera.lam)
 
 
 def _theodorsen_problem(k_band, n_k):
-    lo, hi = k_band
-    if not (0 < lo < hi):
-        raise InputError("k_band", list(k_band), "0 < k_lo < k_hi")
-    k = np.geomspace(lo, hi, n_k)
+    k = np.geomspace(*k_band, n_k)
     target = np.asarray(theodorsen(k))
-    kj = jnp.asarray(k)
-    return Problem("theodorsen", k, target, lambda onera: lag_function(kj, onera.lam), "k",
-                   dict(k_band=[lo, hi]))
+    return Problem("theodorsen", k, target, _theodorsen_curve, dict(k=jnp.asarray(k)), "k",
+                   info=dict(k_band=list(k_band)))
+
+
+def _fit_names(fit):
+    """``fit`` as a tuple of names (a str is one name); InputError if not strings."""
+    if isinstance(fit, str):
+        fit = (fit,)
+    if not isinstance(fit, (tuple, list)) or not all(isinstance(n, str) for n in fit):
+        raise InputError("fit", fit, "a sequence of Onera field names among " + ", ".join(BOUNDS))
+    return tuple(fit)
 
 
 def make_problem(target="lift", *, u0=20.0, mu=(0.1,), k_omega=None, normalize=None, fit=("lam",),
@@ -158,31 +207,41 @@ def make_problem(target="lift", *, u0=20.0, mu=(0.1,), k_omega=None, normalize=N
     lift: u0 (m/s), mu (sequence, -), k_omega (sequence, -; default 12 points on
     [0.02, 1.5], the range of Figs. 4-5), normalize ("own"/"paper"; default "paper"
     if a0 is fitted, else "own"), n_steps (minimum RK4 steps per cycle; raised to
-    resolve lam = 2 at the lowest k). wagner/kussner: tau_max, n_tau (grid of n_tau + 1
-    points from 0). theodorsen: k_band (lo, hi), n_k log-spaced points.
+    resolve lam = 2 at the lowest k; an integer in [8, 100000]). wagner/kussner:
+    tau_max (semichords, in (0, 100]), n_tau (grid of n_tau + 1 points from 0; an
+    integer in [1, 100000]). theodorsen: k_band (lo, hi) with 0 < lo < hi, n_k
+    log-spaced points (an integer in [2, 100000]). fit: the names to be fitted (they
+    choose the default normalize). Every option is checked, also those the target
+    does not use. InputError on bad input.
     """
-    if target not in TARGETS:
-        raise InputError("target", target, f"one of {', '.join(TARGETS)}")
+    choice("target", target, TARGETS)
+    fit = _fit_names(fit)
+    if k_omega is None:
+        k_omega = np.linspace(0.02, 1.5, 12)
+    if normalize is None:
+        normalize = "paper" if "a0" in fit else "own"
+    choice("normalize", normalize, ("own", "paper"))
+    if target == "lift" and normalize == "own" and "a0" in fit:
+        raise InputError("normalize", normalize, "'paper' when a0 is fitted (with 'own' it cancels)")
+    u0 = number("u0", u0, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
+    mu = numbers("mu", mu, lo=0.0, hi=1.0, hi_open=True, allowed="pulsation amplitudes in [0, 1)")
+    k_omega = numbers("k_omega", k_omega, lo=0.0, lo_open=True, allowed="finite reduced frequencies > 0")
+    integer("n_steps", n_steps, lo=8, hi=100_000)
+    tau_max = number("tau_max", tau_max, lo=0.0, hi=100.0, lo_open=True, allowed="semichords in (0, 100]")
+    integer("n_tau", n_tau, lo=1, hi=100_000)
+    band_text = "two finite reduced frequencies 0 < k_lo < k_hi"
+    try:
+        lo, hi = k_band
+    except (TypeError, ValueError):
+        raise InputError("k_band", k_band, band_text) from None
+    lo = number("k_band", lo, lo=0.0, lo_open=True, allowed=band_text)
+    hi = number("k_band", hi, lo=lo, lo_open=True, allowed=band_text)
+    integer("n_k", n_k, lo=2, hi=100_000)
     if target == "lift":
-        if k_omega is None:
-            k_omega = np.linspace(0.02, 1.5, 12)
-        if normalize is None:
-            normalize = "paper" if "a0" in fit else "own"
-        if normalize not in ("own", "paper"):
-            raise InputError("normalize", normalize, "'own' or 'paper'")
-        if normalize == "own" and "a0" in fit:
-            raise InputError("normalize", normalize, "'paper' when a0 is fitted (with 'own' it cancels)")
-        if not (math.isfinite(u0) and u0 > 0):
-            raise InputError("u0", u0, "a speed > 0 (m/s)")
-        from ..checks import numbers
-
-        numbers("mu", mu, lo=0.0, hi=1.0, hi_open=True, allowed="pulsation amplitudes in [0, 1)")
         return _lift_problem(u0, np.atleast_1d(mu), np.atleast_1d(k_omega), normalize, n_steps)
     if target in ("wagner", "kussner"):
-        if not (0 < tau_max <= 100):
-            raise InputError("tau_max", tau_max, "semichords in (0, 100]")
         return _step_problem(target, tau_max, n_tau)
-    return _theodorsen_problem(k_band, n_k)
+    return _theodorsen_problem((lo, hi), n_k)
 
 
 @dataclass(frozen=True)
@@ -211,8 +270,8 @@ class FitResult:
     info: dict
 
 
-def _check_fit(problem, names):
-    names = tuple(names)
+def _check_fit(problem, fit):
+    names = _fit_names(fit)
     allowed = ", ".join(f"{n} ({'lambda' if n == 'lam' else n})" for n in ALLOWED[problem.name])
     if not names:
         raise InputError("fit", list(names), "at least one of " + allowed)
@@ -223,51 +282,61 @@ def _check_fit(problem, names):
     return names
 
 
+def _loss_z(z, start, target, data, *, curve, options, names):
+    """The loss at the unconstrained vector z (one entry per name), the other
+    coefficients those of ``start``."""
+    vals = {n: to_physical(z[i], BOUNDS[n]) for i, n in enumerate(names)}
+    return _loss(dataclasses.replace(start, **vals), target, data, curve=curve, options=options)
+
+
+def _lbfgs_step(z, state, start, target, data, *, curve, options, names):
+    """One L-BFGS iteration from (z, state): (z_next, state_next, loss at z, |grad| at z)."""
+    def loss_z(zz):
+        return _loss_z(zz, start, target, data, curve=curve, options=options, names=names)
+
+    value, grad = optax.value_and_grad_from_state(loss_z)(z, state=state)
+    updates, state = _LBFGS.update(grad, state, z, value=value, grad=grad, value_fn=loss_z)
+    return optax.apply_updates(z, updates), state, value, jnp.linalg.norm(grad)
+
+
 def loss_function(problem, names, start):
     """The loss as a function of the unconstrained vector z (one entry per name)."""
-
-    def loss_z(z):
-        vals = {n: to_physical(z[i], BOUNDS[n]) for i, n in enumerate(names)}
-        return problem.loss(dataclasses.replace(start, **vals))
-
-    return loss_z
+    f = jitted(_loss_z, curve=problem.curve, options=problem.options, names=tuple(names))
+    target = jnp.asarray(problem.target)
+    return lambda z: f(z, start, target, problem.data)
 
 
 def fit_onera(problem, fit=("lam",), start=None, *, max_iter=200, gtol=1e-10, ftol=1e-12):
     """Fit the named ONERA coefficients to ``problem`` with optax L-BFGS.
 
     problem: from :func:`make_problem` (or a custom :class:`Problem`); fit: Onera field
-    names (see :data:`ALLOWED`); start: the Onera to start from (default the paper's
-    NACA 0012 values; each fitted value must lie inside :data:`BOUNDS`).
-    Returns a :class:`FitResult`.
+    names (see :data:`ALLOWED`; a str is one name); start: the Onera to start from
+    (default the paper's NACA 0012 values; each fitted value must lie inside
+    :data:`BOUNDS`). Returns a :class:`FitResult`. The step is compiled once per
+    (curve, options, names): a new start or new data of the same sizes reuses it.
     """
-    import optax
-
+    if not isinstance(problem, Problem):
+        raise InputError("problem", problem, "a jaxblade.analysis.identify.Problem (see make_problem)")
     names = _check_fit(problem, fit)
-    start = start if start is not None else Onera()
+    start = Onera() if start is None else start
+    if not isinstance(start, Onera):
+        raise InputError("start", start, "None or a jaxblade.Onera")
     for n in names:
         lo, hi = BOUNDS[n]
-        v = float(getattr(start, n))
-        if not lo < v < hi:
-            raise InputError(f"start.{n}", v, f"a value in the open interval ({lo}, {hi})")
-    if not (isinstance(max_iter, int) and max_iter >= 1):
-        raise InputError("max_iter", max_iter, "an integer >= 1")
-    loss_z = loss_function(problem, names, start)
+        number(f"start.{n}", float(getattr(start, n)), lo=lo, hi=hi, lo_open=True, hi_open=True,
+               allowed=f"a value in the open interval ({lo}, {hi})")
+    integer("max_iter", max_iter, lo=1)
+    number("gtol", gtol, lo=0.0)
+    number("ftol", ftol, lo=0.0)
+    static = dict(curve=problem.curve, options=problem.options, names=names)
+    step = jitted(_lbfgs_step, **static)
+    target = jnp.asarray(problem.target)
     z = jnp.array([float(to_unconstrained(float(getattr(start, n)), BOUNDS[n])) for n in names])
-    opt = optax.lbfgs()
-    value_and_grad = optax.value_and_grad_from_state(loss_z)
-
-    @jax.jit
-    def step(z, state):
-        value, grad = value_and_grad(z, state=state)
-        updates, state = opt.update(grad, state, z, value=value, grad=grad, value_fn=loss_z)
-        return optax.apply_updates(z, updates), state, value, jnp.linalg.norm(grad)
-
-    state = opt.init(z)
+    state = _LBFGS.init(z)
     history, converged, small, gnorm = [], False, 0, float("inf")
     it = 0
     for it in range(1, max_iter + 1):
-        z_new, state, value, gn = step(z, state)
+        z_new, state, value, gn = step(z, state, start, target, problem.data)
         value, gnorm = float(value), float(gn)
         if not (math.isfinite(value) and math.isfinite(gnorm)):
             raise InputError("start", {n: float(getattr(start, n)) for n in names},
@@ -284,7 +353,7 @@ def fit_onera(problem, fit=("lam",), start=None, *, max_iter=200, gtol=1e-10, ft
         else:
             small = 0
         z = z_new
-    final = float(loss_z(z))
+    final = float(jitted(_loss_z, **static)(z, start, target, problem.data))
     vals = {n: float(to_physical(z[i], BOUNDS[n])) for i, n in enumerate(names)}
     fitted = dataclasses.replace(start, **vals)
     return FitResult(

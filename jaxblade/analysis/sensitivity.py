@@ -20,30 +20,40 @@ a model (ONERA's for classical-exact; theta0 and u_eta at u_eta = 0) get zero.
 
 from __future__ import annotations
 
+import functools
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import InputError
+from .._jit import jitted
+from ..checks import choice
+from ..periodic.exact import (
+    classical_exact_variance,
+    classical_variance_curves,
+    onera_exact_variance,
+    onera_variance_curves,
+)
 
 __all__ = ["METHODS", "variance_summary", "sensitivities", "leaf_names"]
 
-METHODS = ("onera-exact", "classical-exact")
+
+#: method -> (its pure variance curves, its checked host-side variance).
+_METHOD_FUNCTIONS = {
+    "onera-exact": (onera_variance_curves, onera_exact_variance),
+    "classical-exact": (classical_variance_curves, classical_exact_variance),
+}
+METHODS = tuple(_METHOD_FUNCTIONS)
 
 
-def _curves(method):
-    from ..periodic.exact import classical_variance_curves, onera_variance_curves
-
-    if method not in METHODS:
-        raise InputError("method", method, f"one of {METHODS}")
-    return onera_variance_curves if method == "onera-exact" else classical_variance_curves
+def _method(method):
+    return _METHOD_FUNCTIONS[choice("method", method, METHODS)]
 
 
 def variance_summary(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     """(4,) array: [peak var_w (m^2), mean var_w (m^2), peak var_phi (rad^2),
     mean var_phi (rad^2)]. Differentiable (peak: envelope theorem, see module doc)."""
-    v = _curves(method)(case, n_azimuth=n_azimuth)
+    v = _method(method)[0](case, n_azimuth=n_azimuth)
     vw, vp = v["var_w"], v["var_phi"]
     return jnp.stack([jnp.max(vw), jnp.mean(vw), jnp.max(vp), jnp.mean(vp)])
 
@@ -61,6 +71,11 @@ def _float_case(case):
     return jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), case)
 
 
+def _summary_jacobian(case, method: str = "onera-exact", *, n_azimuth: int = 100):
+    """d :func:`variance_summary` / d case: a Case-shaped pytree of (4,) arrays (reverse mode)."""
+    return jax.jacrev(functools.partial(variance_summary, method=method, n_azimuth=n_azimuth))(case)
+
+
 def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     """Value and gradient of :func:`variance_summary` w.r.t. every leaf.
 
@@ -68,14 +83,12 @@ def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     derivatives={summary: {leaf: d/dp}}, elasticities={summary: {leaf: dln/dln p}}).
     Checks stability first (UnstableSystemError if the system has no variance).
     """
-    from ..periodic.exact import classical_exact_variance, onera_exact_variance
-
-    # stability (and bad input) first, host-side
-    (onera_exact_variance if method == "onera-exact" else classical_exact_variance)(case, n_azimuth=n_azimuth)
+    # bad input and stability first, host-side (the checked variance raises)
+    _method(method)[1](case, n_azimuth=n_azimuth)
     fc = _float_case(case)
-    f = lambda c: variance_summary(c, method, n_azimuth=n_azimuth)  # noqa: E731
-    vals = np.asarray(jax.jit(f)(fc))
-    jac = jax.jit(jax.jacrev(f))(fc)
+    # compiled once per (method, n_azimuth): the case is an argument, not a closure
+    vals = np.asarray(jitted(variance_summary, method=method, n_azimuth=n_azimuth)(fc))
+    jac = jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth)(fc)
     names = leaf_names(fc)
     leaves = [float(x) for x in jax.tree.leaves(fc)]
     jl = [np.asarray(x) for x in jax.tree.leaves(jac)]

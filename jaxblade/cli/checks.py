@@ -3,19 +3,15 @@ model is built or compiled; each raises InputError naming the option."""
 
 from __future__ import annotations
 
-import os
-import zipfile
-
-import numpy as np
-
-from ..checks import bins_on_band, duration, integer, mode_counts, number, seed, time_step
+from ..checks import bins_on_band, checkpoint_file, duration, integer, mode_counts, number, seed, time_step
 from ..errors import InputError
 from ..integrate.timegrid import case_time_grid
 from ..params import Gust
 
-
 #: Methods of ``jaxblade variance`` that integrate in time with --dt and --duration.
-TIME_DOMAIN_METHODS = ("onera-mc",)
+TIME_DOMAIN_METHODS = ("onera-mc", "onera-superposed")
+#: Methods that need periodic coefficients (u_eta = 0), and what to use instead.
+PERIODIC_METHODS = {"classical-exact": "classical-tf", "onera-exact": "onera-mc", "onera-superposed": "onera-mc"}
 
 
 def variance_args(args) -> None:
@@ -53,36 +49,19 @@ def variance_args(args) -> None:
     if g("resume", False) and not g("checkpoint"):
         raise InputError("--resume", True, "--resume together with --checkpoint FILE (the run to continue)")
     if g("checkpoint"):
-        checkpoint_file(g("checkpoint"), resume=g("resume", False))
+        checkpoint_file(g("checkpoint"), resume=g("resume", False), name="--checkpoint")
     if g("single_record", False) and method != "onera-mc":
         raise InputError("--single-record", True, "only with --method onera-mc")
     if g("checkpoint") and method != "onera-mc":
         raise InputError("--checkpoint", g("checkpoint"), "only with --method onera-mc")
-    if g("u_eta_rms_ratio", 0.0) > 0 and method == "classical-exact":
+    if g("chunk") is not None and method != "onera-mc":
+        raise InputError("--chunk", g("chunk"), "only with --method onera-mc")
+    if g("discrete", False) and method != "onera-exact":
+        raise InputError("--discrete", True, "only with --method onera-exact")
+    if g("u_eta_rms_ratio", 0.0) > 0 and method in PERIODIC_METHODS:
         raise InputError("--u-eta-rms-ratio", g("u_eta_rms_ratio"),
-                         "0 with --method classical-exact (random coefficients are not periodic; use classical-tf)")
-
-
-def checkpoint_file(path, *, resume=False, name="--checkpoint") -> None:
-    """A Monte Carlo checkpoint path: its directory exists (the file is written after
-    every chunk, so a bad path would fail only after the first chunk's work), and with
-    ``resume`` an existing file is a readable checkpoint (a NumPy .npz archive with a
-    run fingerprint; whether it is of the same run is the solver's check)."""
-
-    d = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(d):
-        raise InputError(name, path, "a file in an existing directory")
-    if os.path.isdir(path):
-        raise InputError(name, path, "a file, not a directory")
-    if resume and os.path.exists(path):
-        try:
-            with np.load(path, allow_pickle=False) as st:
-                ok = hasattr(st, "files") and "fingerprint" in st.files
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
-            ok = False
-        if not ok:
-            raise InputError(name, path, "a checkpoint written by jaxblade variance --method onera-mc "
-                             "(this file is not one)")
+                         f"0 with --method {method} (random coefficients are not periodic; use "
+                         f"{PERIODIC_METHODS[method]})")
 
 
 def case_args(case, args) -> None:

@@ -5,8 +5,14 @@ from __future__ import annotations
 
 import math
 
-from .common import add_json_flag, emit, enable_x64
+from .. import api
+from ..analysis.identify import PAPER_LAMBDAS
+from ..errors import InputError
+from ..params import Onera
+from .common import add_json_flag, emit
 
+#: --fit names -> Onera field names, and the JSON's names of those
+CLI_NAMES = {"lambda": "lam", "a0": "a0", "s": "s", "delta": "delta"}
 _OUT = {"lam": "lambda_l", "a0": "a0_l", "s": "s_l", "delta": "delta_l"}
 
 
@@ -39,17 +45,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    enable_x64()
-    from ..analysis import identify as I
-    from ..errors import InputError
-    from ..params import Onera
-
     names = []
     for raw in args.fit.split(","):
         n = raw.strip()
-        if n not in I.CLI_NAMES:
+        if n not in CLI_NAMES:
             raise InputError("--fit", args.fit, "comma-separated names among lambda, a0, s, delta")
-        names.append(I.CLI_NAMES[n])
+        names.append(CLI_NAMES[n])
     try:
         mu = _floats(args.mu)
         k_omega = _floats(args.k_omega) if args.k_omega else None
@@ -60,15 +61,14 @@ def run(args) -> int:
     if len(k_band) != 2:
         raise InputError("--k-band", args.k_band, "two numbers LO,HI")
     start = Onera(lam=args.lam)
-    problem = I.make_problem(args.target, u0=args.u0, mu=mu, k_omega=k_omega, normalize=args.normalize,
-                             fit=tuple(names), tau_max=args.tau_max, k_band=tuple(k_band))
-    res = I.fit_onera(problem, tuple(names), start, max_iter=args.max_iter)
+    res = api.fit_onera(args.target, fit=tuple(names), start=start, max_iter=args.max_iter, u0=args.u0, mu=mu,
+                        k_omega=k_omega, normalize=args.normalize, tau_max=args.tau_max, k_band=tuple(k_band))
     payload = {"target": args.target, "fit": [_OUT[n] for n in names]}
     payload.update({_OUT[n]: v for n, v in res.values.items()})
     payload.update({
         "loss": res.loss, "loss_start": res.loss_start, "iterations": res.iterations,
         "converged": res.converged, "grad_norm": res.grad_norm, "history": res.history.tolist(),
-        "paper_lambda_l": list(I.PAPER_LAMBDAS), "start": {_OUT[n]: float(getattr(start, n)) for n in names},
+        "paper_lambda_l": list(PAPER_LAMBDAS), "start": {_OUT[n]: float(getattr(start, n)) for n in names},
         "optimizer": "optax.lbfgs (zoom line search)",
     })
     if args.target == "lift":

@@ -1,10 +1,12 @@
-"""``jaxblade flutter``: the flutter (or divergence) speed of the blade at mu = 0."""
+"""``jaxblade flutter``: the flutter (or divergence) speed of the blade at mu = 0
+(:func:`jaxblade.flutter`)."""
 
 from __future__ import annotations
 
-import math
-
-from .common import add_blade_options, add_json_flag, blade_from_args, emit, enable_x64
+from .. import api
+from ..checks import choice, integer, number
+from ..errors import InputError
+from .common import add_blade_options, add_json_flag, case_from_args, emit
 
 
 def register(sub) -> None:
@@ -24,31 +26,19 @@ def register(sub) -> None:
 
 
 def _check(args):
-    from ..errors import InputError
-    from ..analysis.flutter import MODELS
-
-    if args.model not in MODELS:
-        raise InputError("--model", args.model, f"one of {', '.join(MODELS)}")
+    choice("--model", args.model, ("classical", "onera"))
     for name, v in (("--u-max", args.u_max), ("--u-min", args.u_min)):
-        if not (math.isfinite(v) and v > 0):
-            raise InputError(name, v, "a finite speed > 0 (m/s)")
+        number(name, v, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
     if not args.u_max > args.u_min:
         raise InputError("--u-max", args.u_max, f"a speed above --u-min = {args.u_min} m/s")
-    if not 4 <= args.grid <= 100_000:
-        raise InputError("--grid", args.grid, "an integer in [4, 100000]")
-    if not (math.isfinite(args.lam) and args.lam > 0):
-        raise InputError("--lambda", args.lam, "a lag coefficient > 0")
+    integer("--grid", args.grid, lo=4, hi=100_000)
+    number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
 
 
 def run(args) -> int:
     _check(args)  # before anything is built or compiled
-    enable_x64()
-    from ..analysis.flutter import flutter_speed
-    from ..params import Case, Onera, Sizes
-
-    sizes = Sizes(n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
-    case = Case(blade=blade_from_args(args, sizes), onera=Onera(lam=args.lam), sizes=sizes)
-    r = flutter_speed(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid)
+    case = case_from_args(args, n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
+    r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid)
     payload = r.to_json()
     payload["blade"] = "raw" if args.raw else "calibrated"
     payload["centroid"] = args.centroid

@@ -18,10 +18,19 @@ Realization r (0..N-1) uses jax.random.fold_in(PRNGKey(seed), r), stream 0 (alph
 
 from __future__ import annotations
 
-import math
 import os
 
-from .common import add_json_flag, emit, enable_x64
+import jax
+import numpy as np
+
+from ..checks import band, integer, number, seed
+from ..errors import InputError
+from ..report.io import atomic_write_csv
+from ..turbulence import spectra
+from ..turbulence.sweep import sweep_for_band
+from ..turbulence.synthesis import TimeGrid, check_nyquist, choose_method, synthesize_records
+from ..units import DEG
+from .common import add_json_flag, emit
 
 
 def register(sub) -> None:
@@ -57,18 +66,11 @@ def register(sub) -> None:
 
 
 def _finite_positive(name, v):
-    from ..errors import InputError
-
-    if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-        raise InputError(name, v, "a finite number > 0")
+    number(name, v, lo=0.0, lo_open=True, allowed="a finite number > 0")
 
 
 def read_table(path):
     """(f_hz, G) arrays from a two-column text file; InputError if unreadable."""
-    import numpy as np
-
-    from ..errors import InputError
-
     rows = []
     try:
         with open(path, encoding="utf-8") as fh:
@@ -95,27 +97,15 @@ def read_table(path):
 
 def bins_from_args(args):
     """The PsdBins (in the synthesis units), the output scale and the output unit."""
-    from ..errors import InputError
-    from ..turbulence import spectra
-    from ..units import DEG
-
-    f0, f1 = args.band_hz
-    if not (math.isfinite(f0) and math.isfinite(f1) and 0 <= f0 < f1):
-        raise InputError("--band-hz", (f0, f1), "two frequencies 0 <= F0 < F1 (Hz)")
-    if args.bins is None:
-        n_bins = max(1, int(round(f1 - f0)))
-    elif args.bins < 1:
-        raise InputError("--bins", args.bins, "an integer >= 1")
-    else:
-        n_bins = args.bins
+    f0, f1 = band(*args.band_hz)
+    n_bins = max(1, int(round(f1 - f0))) if args.bins is None else integer("--bins", args.bins, lo=1)
     if args.level is not None and args.spectrum not in ("flat", "sweep"):
         raise InputError("--level", args.level, "only with --spectrum flat or sweep (the others take --sigma etc.)")
     if args.table is not None and args.spectrum != "table":
         raise InputError("--table", args.table, "only with --spectrum table")
     if args.spectrum in ("flat", "sweep"):
         level = 0.0027 if args.level is None else args.level
-        if not (math.isfinite(level) and level >= 0):
-            raise InputError("--level", level, "a PSD level >= 0 (deg^2/Hz)")
+        number("--level", level, lo=0.0, allowed="a PSD level >= 0 (deg^2/Hz)")
         bins = spectra.paper_alpha_g(level, (f0, f1), n_bins)  # rad^2/Hz
         return bins, 1.0 / DEG, "deg"
     if args.spectrum in ("dryden", "von-karman"):
@@ -134,10 +124,6 @@ def bins_from_args(args):
 
 def write_csv_atomic(path, t, records, unit):
     """t_s and one column r<k>_<unit> per realization; temp file then os.replace."""
-    import numpy as np
-
-    from ..report.io import atomic_write_csv
-
     tag = unit.replace("/", "_per_").replace(" ", "_")
     columns = ["t_s"] + [f"r{k}_{tag}" for k in range(records.shape[0])]
     # one writer for every CSV: atomic, NaN refused, repr floats (read back exactly)
@@ -145,28 +131,17 @@ def write_csv_atomic(path, t, records, unit):
 
 
 def run(args) -> int:
-    enable_x64()
-    from ..errors import InputError
-    from ..turbulence.synthesis import TimeGrid, check_nyquist, choose_method
-
     for name, v in (("--duration", args.duration), ("--dt", args.dt)):
         _finite_positive(name, v)
-    if args.realizations < 1:
-        raise InputError("--realizations", args.realizations, "an integer >= 1")
-    from ..checks import seed
-
+    integer("--realizations", args.realizations, lo=1)
     seed(args.seed)
     if args.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
         raise InputError("--out", args.out, "a file in an existing directory")
     grid = TimeGrid.from_duration(args.duration, args.dt)
     bins, scale, unit = bins_from_args(args)
     check_nyquist(bins, grid, name="--band-hz")
-    import numpy as np
-
     t = grid.t()
     if args.spectrum == "sweep":
-        from ..turbulence.sweep import sweep_for_band
-
         if args.realizations != 1:
             raise InputError("--realizations", args.realizations, "1 with --spectrum sweep (it is deterministic)")
         if args.method != "auto":
@@ -180,10 +155,6 @@ def run(args) -> int:
         if args.sweep_s is not None:
             raise InputError("--sweep-s", args.sweep_s, "only with --spectrum sweep")
         method = choose_method(bins, grid, args.method)
-        import jax
-
-        from ..turbulence.synthesis import synthesize_records
-
         key = jax.random.PRNGKey(args.seed)
         rec = np.asarray(synthesize_records(key, np.arange(args.realizations), grid, bins, method=method)) * scale
     target = float(bins.variance()) * scale**2

@@ -1,11 +1,15 @@
 """``jaxblade lift``: L/L0 over one settled cycle of the pulsating stream, w = phi = 0
-(the paper's Figs. 2-3; MODEL.md section 7)."""
+(the paper's Figs. 2-3; docs/model.md section 7)."""
 
 from __future__ import annotations
 
 import math
 
-from .common import add_flow_options, add_json_flag, emit, enable_x64
+from .. import api
+from ..checks import integer, number
+from ..errors import InputError
+from ..params import Onera
+from .common import add_flow_options, add_json_flag, emit
 
 #: The ONERA transient must have fallen below this (relative to L0) over the last cycle.
 SETTLE_TOL = 1e-10
@@ -27,71 +31,33 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    enable_x64()
-    import numpy as np
-
-    from ..aero import lift as LF
-    from ..errors import InputError
-    from ..params import Flow, Onera
-    from ..units import RHO_AIR
-
-    b = LF.B_TABLE1
+    # the CLI's own names first; the rest is checked by jaxblade.lift
     if args.k_omega is not None:
-        if not (math.isfinite(args.k_omega) and args.k_omega > 0):
-            raise InputError("--k-omega", args.k_omega, "a finite reduced frequency > 0")
-        omega = LF.omega_from_k(args.k_omega, b, args.u0) if args.u0 > 0 else float("nan")
-    else:
-        omega = 2 * math.pi * args.omega_hz
-    flow = Flow(u0=args.u0, mu=args.mu, omega=omega if math.isfinite(omega) else 1.0,
-                theta0=math.radians(args.theta0_deg))
+        number("--k-omega", args.k_omega, lo=0.0, lo_open=True, allowed="a finite reduced frequency > 0")
     if args.theta0_deg == 0:
         raise InputError("--theta0-deg", args.theta0_deg, "a nonzero pitch (L0 = rho b a0 theta0 u0^2)")
-    if not 8 <= args.n_steps <= 100_000:
-        raise InputError("--n-steps", args.n_steps, "an integer in [8, 100000]")
-    onera = Onera(lam=args.lam)
-    k = flow.omega * b / flow.u0
-
-    settle = None
-    if args.model == "classical":
-        t, ratio = LF.classical_lift_cycle(onera, b, RHO_AIR, flow.u0, flow.mu, flow.omega,
-                                           flow.theta0, args.n_steps)
-    else:
-        n_steps = LF.required_steps(onera.lam, k, minimum=args.n_steps)
-        n_cycles = LF.cycles_to_settle(onera.lam, k, tol=1e-12)
-        if n_cycles > MAX_CYCLES:
-            raise InputError("--lambda", args.lam,
-                             f"a lag that settles within {MAX_CYCLES} cycles at k_Omega = {k:.4g} "
-                             f"(needs {n_cycles}; lambda >= {2.2 * 27.7 * k / (2 * math.pi * MAX_CYCLES):.3g})")
-        out = LF.onera_lift_cycle(onera, b, RHO_AIR, flow.u0, flow.mu, flow.omega, flow.theta0,
-                                  n_steps, n_cycles=n_cycles)
-        t, ratio = out["t"], out["ratio"]
-        periodic = LF.onera_lift_cycle(onera, b, RHO_AIR, flow.u0, flow.mu, flow.omega, flow.theta0,
-                                       n_steps)["ratio"]
-        change = float(out["cycle_change"])
-        diff = float(np.max(np.abs(np.asarray(ratio) - np.asarray(periodic))))
-        if not (change < SETTLE_TOL and diff < SETTLE_TOL):
-            raise InputError("--lambda", args.lam, f"a case whose transient settles (cycle change {change:.3g}, "
-                             f"distance from the periodic solution {diff:.3g})")
-        settle = {"method": "lax.scan RK4 from the steady state at u0, judged by the cycle-to-cycle "
-                  "change of L/L0 and checked against the exact periodic start",
-                  "cycles": n_cycles, "cycle_change": change, "periodic_difference": diff}
-    stats = {k_: float(v) for k_, v in LF.cycle_stats(ratio).items()}
+    integer("--n-steps", args.n_steps, lo=8, hi=100_000)
+    r = api.lift(model=args.model, onera=Onera(lam=args.lam), u0=args.u0, mu=args.mu,
+                 omega=None if args.k_omega is not None else 2 * math.pi * args.omega_hz, k_omega=args.k_omega,
+                 theta0=math.radians(args.theta0_deg), n_steps=args.n_steps, settle_tol=SETTLE_TOL,
+                 max_cycles=MAX_CYCLES)
+    stats = r.stats
     payload = {
-        "model": args.model, "u0_m_s": flow.u0, "mu": flow.mu, "omega_hz": flow.omega / (2 * math.pi),
-        "k_omega": k, "theta0_deg": args.theta0_deg,
+        "model": args.model, "u0_m_s": args.u0, "mu": args.mu, "omega_hz": r.omega / (2 * math.pi),
+        "k_omega": r.k_omega, "theta0_deg": args.theta0_deg,
         "lambda_l": args.lam if args.model == "onera" else None,
-        "t_s": np.asarray(t).tolist(), "ratio": np.asarray(ratio).tolist(),
+        "t_s": r.t.tolist(), "ratio": r.ratio.tolist(),
         **stats,
         "rms_definition": "root mean square of L/L0 - mean over one cycle (its standard deviation); "
                           "rms_total = sqrt(mean((L/L0)^2))",
     }
-    if settle is not None:
-        payload["settle"] = settle
-    lines = [f"{args.model}: u0 = {flow.u0:g} m/s, Omega = {payload['omega_hz']:.4g} Hz, k_Omega = {k:.4g}, "
-             f"mu = {flow.mu:g}, theta0 = {args.theta0_deg:g} deg"
+    if r.settle is not None:
+        payload["settle"] = r.settle
+    lines = [f"{args.model}: u0 = {args.u0:g} m/s, Omega = {payload['omega_hz']:.4g} Hz, k_Omega = {r.k_omega:.4g}, "
+             f"mu = {args.mu:g}, theta0 = {args.theta0_deg:g} deg"
              + (f", lambda = {args.lam:g}" if args.model == "onera" else ""),
              f"  L/L0: mean {stats['mean']:.6f}  rms {stats['rms']:.6f}  amplitude {stats['amplitude']:.6f}"
              f"  (rms_total {stats['rms_total']:.6f})"]
-    if settle is not None:
-        lines.append(f"  settled after {settle['cycles']} cycles (cycle change {settle['cycle_change']:.2e})")
+    if r.settle is not None:
+        lines.append(f"  settled after {r.settle['cycles']} cycles (cycle change {r.settle['cycle_change']:.2e})")
     return emit(args, payload, "\n".join(lines))

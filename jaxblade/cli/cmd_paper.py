@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from .common import add_json_flag, emit, enable_x64
+from ..casefile import paper_case_paths
+from ..errors import InputError
+from ..report.paper import run_paper, stderr_progress
+from .common import add_json_flag, emit
 
 
 def register(sub) -> None:
@@ -16,16 +19,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    enable_x64()
-    from ..casefile import paper_case_paths
-    from ..report.paper import run_paper, stderr_progress
-
     cases = None
     if args.only:
         cases = [p for p in paper_case_paths() if any(s in p.stem for s in args.only)]
         if not cases:
-            from ..errors import InputError
-
             raise InputError("--only", args.only, f"names matching {[p.stem for p in paper_case_paths()]}")
     m = run_paper(args.out, quick=args.quick, cases=cases, progress=stderr_progress)
     failed = [c["name"] for c in m["cases"] if c.get("error")]

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
-from .common import add_json_flag, emit, enable_x64
+import sys
+
+from ..casefile import load_case
+from ..report.paper import run_paper, stderr_progress
+from .common import add_json_flag, emit
 
 
 def register(sub) -> None:
@@ -15,16 +19,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    enable_x64()
-    from ..casefile import load_case
-    from ..report.paper import run_paper, stderr_progress
-
     load_case(args.case, quick=args.quick)  # a broken file fails here, named, before any work
     m = run_paper(args.out, quick=args.quick, cases=[args.case], progress=stderr_progress)
     c = m["cases"][0]
     if c.get("error"):
-        import sys
-
         print(f"jaxblade: case failed: {' '.join(c['error'].splitlines())}", file=sys.stderr)
         # the variance command's exit codes: 3 no stationary variance, 2 bad input
         kind = c["error"].split(":", 1)[0]

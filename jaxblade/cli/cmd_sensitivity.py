@@ -1,9 +1,12 @@
 """``jaxblade sensitivity``: gradients and elasticities of the exact tip variances
-(peak and cycle mean) w.r.t. every physical parameter (jaxblade.analysis.sensitivity)."""
+(peak and cycle mean) w.r.t. every physical parameter (:func:`jaxblade.sensitivity`)."""
 
 from __future__ import annotations
 
-from .common import add_blade_options, add_flow_options, add_json_flag, blade_from_args, emit, enable_x64
+from .. import api
+from ..checks import number
+from ..units import deg2_per_hz_to_rad2_per_hz
+from .common import add_blade_options, add_flow_options, add_json_flag, case_from_args, emit
 
 
 def register(sub) -> None:
@@ -21,21 +24,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    enable_x64()
-    import math
-
-    from ..errors import InputError
-    from ..params import Case, Gust, Onera, Sizes
-    from ..analysis.sensitivity import sensitivities
-    from ..units import deg2_per_hz_to_rad2_per_hz
-    from .common import flow_from_args
-
-    if not (args.psd_deg2_hz > 0 and math.isfinite(args.psd_deg2_hz)):
-        raise InputError("--psd-deg2-hz", args.psd_deg2_hz, "a PSD level > 0 (deg^2/Hz; elasticities divide by it)")
-    sizes = Sizes()
-    case = Case(blade=blade_from_args(args, sizes), flow=flow_from_args(args), onera=Onera(lam=args.lam),
-                gust=Gust(alpha_psd=deg2_per_hz_to_rad2_per_hz(args.psd_deg2_hz), n_bins=args.bins), sizes=sizes)
-    s = sensitivities(case, args.method, n_azimuth=args.azimuth_bins)
+    number("--psd-deg2-hz", args.psd_deg2_hz, lo=0.0, lo_open=True,
+           allowed="a PSD level > 0 (deg^2/Hz; elasticities divide by it)")
+    case = case_from_args(args, alpha_psd=deg2_per_hz_to_rad2_per_hz(args.psd_deg2_hz), n_bins=args.bins)
+    s = api.sensitivity(case, args.method, n_azimuth=args.azimuth_bins)
     payload = dict(method=args.method, **s,
                    notes="peak: derivative at the arg-max azimuth (envelope theorem); elasticity = "
                          "(p / sigma^2) d sigma^2 / dp, zero for a parameter at 0; SI units")

@@ -7,6 +7,11 @@ import json
 import math
 import sys
 
+import numpy as np
+
+from .. import api
+from ..errors import InputError
+
 
 def add_json_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
@@ -32,43 +37,31 @@ def add_blade_options(p: argparse.ArgumentParser) -> None:
                    help="side of the elastic axis the mass centroid lies on (default ahead)")
 
 
-def blade_from_args(args, sizes=None):
-    from dataclasses import replace
-
-    from ..params import Sizes
-    from ..structure.calibrate import default_blade
-
-    sizes = sizes or Sizes()
-    blade = default_blade(raw=getattr(args, "raw", False), sizes=sizes)
-    if getattr(args, "centroid", "ahead") == "aft":
-        blade = replace(blade, e=-blade.e)
-    return blade
-
-
-def flow_from_args(args):
-    from ..params import Flow
-
-    return Flow(u0=args.u0, mu=args.mu, omega=2 * math.pi * args.omega_hz,
-                theta0=math.radians(args.theta0_deg))
+def case_from_args(args, **overrides):
+    """The Case of a subcommand's options: its blade (``--raw``, ``--centroid``), its
+    flow and ONERA options where it has them (paper units, converted to SI) and
+    ``overrides`` (fields by name, see :func:`jaxblade.default_case`)."""
+    opts = dict(raw=getattr(args, "raw", False), centroid=getattr(args, "centroid", "ahead"))
+    if hasattr(args, "u0"):
+        opts.update(u0=args.u0, mu=args.mu, omega=2 * math.pi * args.omega_hz, theta0=math.radians(args.theta0_deg))
+    if hasattr(args, "lam"):
+        opts.update(lam=args.lam)
+    opts.update(overrides)
+    return api.default_case(**opts)
 
 
 def _jsonable(x):
-    try:
-        import numpy as np
-
-        if isinstance(x, np.ndarray) or hasattr(x, "__array__"):
-            return np.asarray(x).tolist()
-        if isinstance(x, (np.floating, np.integer)):
-            return x.item()
-    except ImportError:  # pragma: no cover
-        pass
+    """json.dumps's ``default``: arrays as lists, NumPy scalars as Python ones (json's
+    protocol: a TypeError for anything else)."""
+    if isinstance(x, np.ndarray) or hasattr(x, "__array__"):
+        return np.asarray(x).tolist()
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
     raise TypeError(f"not JSON serializable: {type(x)}")
 
 
 def check_finite_payload(payload, path="result"):
     """Refuse to print a NaN or an infinity as a result."""
-    from ..errors import InputError
-
     if isinstance(payload, dict):
         for k, v in payload.items():
             check_finite_payload(v, f"{path}.{k}")
@@ -89,9 +82,3 @@ def emit(args, payload: dict, text: str) -> int:
     else:
         sys.stdout.write(text.rstrip("\n") + "\n")
     return 0
-
-
-def enable_x64() -> None:
-    import jax
-
-    jax.config.update("jax_enable_x64", True)

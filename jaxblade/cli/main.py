@@ -7,6 +7,7 @@ import importlib
 import pkgutil
 import sys
 
+from .. import __version__
 from ..errors import InputError, UnstableSystemError
 
 
@@ -28,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Random gust response of a flexible nonrotating rotor blade "
         "in a pulsating stream (Tang & Dowell 1995), in JAX.",
     )
+    parser.add_argument("--version", action="version", version=f"jaxblade {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     from . import __path__ as cli_path

@@ -17,7 +17,7 @@ Magnus integrator (two Gauss points per substep, ``expm`` of each substep's
 exponent). Its error is O(h^4) in the *time variation* of A only (A constant is exact);
 with 8 substeps per 1/800 s step it is far below the Monte Carlo noise (tests
 compare it with a fine RK4 run and measure its order). The monodromy matrix is the product of the Phi_k over a cycle; its
-eigenvalues are the Floquet multipliers (MODEL.md section 9).
+eigenvalues are the Floquet multipliers (docs/model.md section 9).
 """
 
 from __future__ import annotations

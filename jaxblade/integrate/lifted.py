@@ -1,6 +1,7 @@
 """Block-lifted exact maps of the periodic ONERA system and the ``lax.scan`` over
 cycles that carries the per-sample output sums of every realization (the Monte
-Carlo's kernel for u_eta = 0)."""
+Carlo's kernel for u_eta = 0, ``lifted_cycles``) or returns every output
+(``lifted_outputs``, for the superposition method's few basis records)."""
 
 from __future__ import annotations
 
@@ -10,13 +11,34 @@ import jax.numpy as jnp
 from ..errors import InputError
 from .discretize import PeriodicMap
 
-__all__ = ["lifted_blocks", "lifted_cycles", "periodic_table"]
+__all__ = ["lifted_blocks", "lifted_cycles", "lifted_outputs", "periodic_table"]
+
+
+def _block_walk(G, tab, n: int, n_out: int):
+    """(nb, K, block, starts) for a scan over the block-lifted maps G (see
+    ``lifted_cycles``): block(x, b, j0) -> (y (n_out K, B), x after the block) for the
+    block b whose input samples start at table row j0; starts(c) (nb,) the rows of
+    cycle c's blocks (the table is periodic in Np = rows - K - 1)."""
+    nb, _, cols = G.shape
+    K = cols - n - 1
+    P = nb * K
+    Np = tab.shape[0] - K - 1
+
+    def block(x, b, j0):
+        ub = jax.lax.dynamic_slice_in_dim(tab, j0, K + 1, axis=0)  # (K + 1, B)
+        z = G[b] @ jnp.concatenate([x, ub], axis=0)
+        return z[: n_out * K], z[n_out * K:]
+
+    def starts(c):
+        return jnp.mod(c * P + jnp.arange(nb) * K, Np)
+
+    return nb, K, block, starts
 
 
 def lifted_cycles(G, tab, x0, n_cycles: int, c_settle, n_out: int):
     """Scan the block-lifted periodic maps over ``n_cycles`` cycles.
 
-    G: (nb, n_out K + n, n + K + 1) from ``discretize.lifted_blocks``; tab:
+    G: (nb, n_out K + n, n + K + 1) from ``lifted_blocks``; tab:
     (Np + K + 1, B) input samples theta0 + alpha_G (rad) at t_j = j dt, periodic in
     Np samples (rows Np.. repeat rows 0..); x0: (n, B); n_cycles (static): cycles
     run; c_settle (may be traced): the first cycle counted. Returns (x_end (n, B),
@@ -28,30 +50,47 @@ def lifted_cycles(G, tab, x0, n_cycles: int, c_settle, n_out: int):
     its working set stay small whatever P (measured 1.6x faster than a cycle
     body with its blocks unrolled).
     """
-    nb, _, cols = G.shape
-    n = x0.shape[0]
-    K = cols - n - 1
-    P = nb * K
     B = x0.shape[1]
-    Np = tab.shape[0] - K - 1
+    nb, K, block_map, starts = _block_walk(G, tab, x0.shape[0], n_out)
+    P = nb * K
 
     def block(carry, jb):
         x, s1, s2, on = carry
         b, j0 = jb
-        ub = jax.lax.dynamic_slice_in_dim(tab, j0, K + 1, axis=0)  # (K + 1, B)
-        z = G[b] @ jnp.concatenate([x, ub], axis=0)
-        y = z[: n_out * K] * on
-        return (z[n_out * K:], s1.at[b].add(y), s2.at[b].add(y * y), on), None
+        y, x = block_map(x, b, j0)
+        y = y * on
+        return (x, s1.at[b].add(y), s2.at[b].add(y * y), on), None
 
     def cycle(carry, c):
-        j0 = jnp.mod(c * P + jnp.arange(nb) * K, Np)
         on = (c >= c_settle).astype(x0.dtype)
-        (x, s1, s2, _), _ = jax.lax.scan(block, carry[:3] + (on,), (jnp.arange(nb), j0))
+        (x, s1, s2, _), _ = jax.lax.scan(block, carry[:3] + (on,), (jnp.arange(nb), starts(c)))
         return (x, s1, s2), None
 
     z = jnp.zeros((nb, n_out * K, B), x0.dtype)
     (x, S1, S2), _ = jax.lax.scan(cycle, (x0, z, z), jnp.arange(n_cycles))
     return x, S1.reshape(P * n_out, B), S2.reshape(P * n_out, B)
+
+
+def lifted_outputs(G, tab, x0, n_cycles: int, c_settle, n_out: int):
+    """The outputs of every step, by the same block-lifted scan as ``lifted_cycles``
+    (same arguments): returns (x_end (n, B), Y (n_cycles, P n_out, B)), Y[c] the
+    outputs y_k of cycle c (row k n_out + output), zero in the cycles c < c_settle.
+    For few columns B: the superposition method runs its basis records with it."""
+    B = x0.shape[1]
+    nb, K, block_map, starts = _block_walk(G, tab, x0.shape[0], n_out)
+    P = nb * K
+
+    def cycle(x, c):
+        on = (c >= c_settle).astype(x0.dtype)
+
+        def block(x, jb):
+            y, x = block_map(x, *jb)
+            return x, y * on
+
+        x, y = jax.lax.scan(block, x, (jnp.arange(nb), starts(c)))
+        return x, y.reshape(P * n_out, B)
+
+    return jax.lax.scan(cycle, x0, jnp.arange(n_cycles))
 
 
 def periodic_table(u, rows: int):
@@ -71,7 +110,6 @@ def lifted_blocks(pm: PeriodicMap, outputs, K: int):
     P, n = pm.Phi.shape[0], pm.Phi.shape[1]
     if P % K:
         raise InputError("K", K, f"a block length dividing the {P} steps of a cycle")
-    no = outputs.shape[0]
     Phi = pm.Phi.reshape(P // K, K, n, n)
     G0 = pm.G0.reshape(P // K, K, n)
     G1 = pm.G1.reshape(P // K, K, n)

@@ -7,7 +7,7 @@ with realizations of weight 0). A 1-D device mesh with the axis ``'realizations'
 device, a sequential ``lax.map`` of the same per-chunk function over its own chunks,
 and returns one set of additive sums per chunk. Nothing is reduced across devices
 inside the computation: the per-chunk sums are gathered (:func:`gather`) and added
-in chunk order (e.g. :func:`jaxblade.mc.fastmc.combine_sums`), so that the arithmetic,
+in chunk order on the host (:class:`jaxblade.mc.sums.Accumulator`), so that the arithmetic,
 and hence every bit of the result, is the same on 1, 2 or 64 devices. (A psum
 across devices would add in a device-count-dependent order and change the last
 bits.) The chunk count is padded up to a multiple of the device count with chunks
@@ -37,49 +37,55 @@ import functools
 
 import jax
 import numpy as np
+from jax.experimental import multihost_utils
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
+from ..checks import integer
 from ..errors import InputError
 
-__all__ = ["AXIS", "realization_mesh", "chunk_layout", "sharded_chunk_sums", "gather"]
+__all__ = ["AXIS", "resolve_devices", "realization_mesh", "chunk_layout", "sharded_chunk_sums", "gather"]
 
 #: The mesh axis the realizations (chunks of them) are spread over.
 AXIS = "realizations"
 
 
-def realization_mesh(devices=None) -> Mesh:
-    """A 1-D mesh over ``devices`` with the axis 'realizations'.
-
-    devices: None for the first device only, "all" for ``jax.devices()`` (every
-    device of every process), or a sequence of devices.
-    """
+def resolve_devices(devices=None) -> list:
+    """The devices a Monte Carlo run spreads its chunks over: None for every local
+    device (``jax.local_devices()``; on a CPU, ``JAX_NUM_CPU_DEVICES=2`` makes one
+    device per core), "first" for the first local one, "all" for ``jax.devices()``
+    (every device of every process, with ``jax.distributed``), or a non-empty list of
+    jax devices. InputError otherwise."""
     if devices is None:
-        devs = jax.devices()[:1]
-    elif isinstance(devices, str):
-        if devices != "all":
-            raise InputError("devices", devices, "None, 'all' or a list of jax devices")
-        devs = jax.devices()
-    else:
-        devs = list(devices)
-        if not devs or not all(isinstance(d, jax.Device) for d in devs):
-            raise InputError("devices", devices, "None, 'all' or a non-empty list of jax devices")
-    return Mesh(np.array(devs), (AXIS,))
+        return jax.local_devices()
+    if isinstance(devices, str) and devices == "first":
+        return jax.local_devices()[:1]
+    if isinstance(devices, str) and devices == "all":
+        return jax.devices()
+    if isinstance(devices, (list, tuple)) and devices and all(isinstance(d, jax.Device) for d in devices):
+        return list(devices)
+    raise InputError("devices", devices,
+                     "None (every local device), 'first', 'all' or a non-empty list of jax devices")
 
 
-def chunk_layout(n_realizations: int, chunk: int, n_devices: int, start: int = 0):
+def realization_mesh(devices=None) -> Mesh:
+    """A 1-D mesh with the axis 'realizations' over ``resolve_devices(devices)``."""
+    return Mesh(np.array(resolve_devices(devices)), (AXIS,))
+
+
+def chunk_layout(realizations: int, chunk: int, n_devices: int, start: int = 0):
     """(indices (Q, C) uint32, weights (Q, C) float64, n_chunks): the realization
     indices r = start + q C + c of Q chunks, Q = n_chunks padded up to a multiple of
-    n_devices; weight 1 for r < start + n_realizations, else 0. Host side (NumPy)."""
-    for name, v, lo in (("n_realizations", n_realizations, 1), ("chunk", chunk, 1), ("n_devices", n_devices, 1),
-                        ("start", start, 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-            raise InputError(name, v, f"an integer >= {lo}")
-    n_chunks = -(-n_realizations // chunk)
+    n_devices; weight 1 for r < start + realizations, else 0. Host side (NumPy)."""
+    integer("realizations", realizations, lo=1)
+    integer("chunk", chunk, lo=1)
+    integer("n_devices", n_devices, lo=1)
+    integer("start", start, lo=0)
+    n_chunks = -(-realizations // chunk)
     Q = -(-n_chunks // n_devices) * n_devices
     if start + Q * chunk > 2**32:
-        raise InputError("n_realizations", n_realizations, f"realization indices below 2^32 (from {start})")
+        raise InputError("realizations", realizations, f"realization indices below 2^32 (from {start})")
     idx = (start + np.arange(Q * chunk, dtype=np.uint64)).astype(np.uint32).reshape(Q, chunk)
-    w = (idx.astype(np.uint64) < start + n_realizations).astype(np.float64)
+    w = (idx.astype(np.uint64) < start + realizations).astype(np.float64)
     return idx, w, n_chunks
 
 
@@ -100,8 +106,8 @@ def _place(a: np.ndarray, sharding: NamedSharding):
     return jax.make_array_from_callback(a.shape, sharding, lambda i: a[i])
 
 
-def sharded_chunk_sums(fn, args, n_realizations: int, chunk: int, *, devices=None, start: int = 0):
-    """Per-chunk results of ``fn`` over realizations start..start+n_realizations-1, spread over
+def sharded_chunk_sums(fn, args, realizations: int, chunk: int, *, devices=None, start: int = 0):
+    """Per-chunk results of ``fn`` over realizations start..start+realizations-1, spread over
     the devices of :func:`realization_mesh` (devices).
 
     fn(args, r, w) -> pytree of arrays: r (chunk,) uint32 realization indices,
@@ -113,7 +119,7 @@ def sharded_chunk_sums(fn, args, n_realizations: int, chunk: int, *, devices=Non
     :func:`gather`.
     """
     mesh = realization_mesh(devices)
-    idx, w, n_chunks = chunk_layout(n_realizations, chunk, mesh.size, start)
+    idx, w, n_chunks = chunk_layout(realizations, chunk, mesh.size, start)
     sh = NamedSharding(mesh, PartitionSpec(AXIS))
     rep = NamedSharding(mesh, PartitionSpec())
     args = jax.device_put(args, rep)
@@ -125,8 +131,6 @@ def gather(tree, device=None):
     """Every chunk's sums on one device (``device``, default the first local one),
     in chunk order; across processes by ``process_allgather``."""
     if jax.process_count() > 1:
-        from jax.experimental import multihost_utils
-
         tree = multihost_utils.process_allgather(tree, tiled=True)
     device = device or jax.local_devices()[0]
     return jax.device_put(tree, device)

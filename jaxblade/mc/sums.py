@@ -1,48 +1,65 @@
-"""Azimuth-bin statistics of Monte Carlo realizations (host side, NumPy).
+"""Azimuth-bin statistics of Monte Carlo realizations (host side, NumPy): the one
+place where the ensemble mean, variance and the variance's standard error are formed.
 
-Each realization r contributes, per sample-in-cycle k and output o, its cycle
-averages m_r = mean_c y and z_r = mean_c y^2 over the cycles after the transient.
-Realizations are independent; cycles within one realization are not. So the
-ensemble estimates are
+Each independent unit u (a realization; for the superposition method, an equal group
+of realizations) contributes, per sample-in-cycle k and output o, its averages
+m_u = mean y and z_u = mean y^2 over the cycles after the transient (and, for a
+group, over its realizations). Units are independent; cycles within one realization
+are not. So the ensemble estimates are
 
-    mean_k = <m_r>,   var_k = <z_r> - mean_k^2,
+    mean_k = <m_u>,   var_k = <z_u> - mean_k^2,
 
-and the standard error of var_k is taken across realizations by the delta method:
-var_k is, to first order, the mean of d_r = z_r - 2 mean_k m_r (+ const), so
-se(var_k) = std_r(d_r) / sqrt(R).
+and the standard error of var_k is taken across units by the delta method: var_k
+is, to first order, the mean of d_u = z_u - 2 mean_k m_u (+ const), so
+se(var_k) = std_u(d_u) / sqrt(U). Over realizations that is the per-realization
+error of onera-mc; over groups it is the batch-means error of onera-superposed.
 
-Determinism: ``Accumulator.add_sums`` adds partial sums over fixed groups of
-realizations (the Monte Carlo kernel's lane batches: realizations q L .. q L + L - 1,
-summed on the device by one program whatever the chunk or device) strictly in group
-order, so the totals do not depend on how the groups were spread over chunks or
-devices, nor on a checkpoint/resume in between.
+Determinism: ``Accumulator.add`` adds partial sums over fixed groups of realizations
+(the Monte Carlo kernel's lane batches: realizations q L .. q L + L - 1, summed on
+the device by one program whatever the chunk or device) strictly in group order, so
+the totals do not depend on how the groups were spread over chunks or devices, nor
+on a checkpoint/resume in between.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-__all__ = ["Accumulator", "bin_samples"]
+from ..checks import integer
+from ..errors import InputError
 
-_FIELDS = ("m", "z", "mm", "zz", "zm")
+__all__ = ["Accumulator", "FIELDS", "unit_sums", "bin_samples", "azimuth_grid"]
+
+#: The additive sums over units: of m, z, m^2, z^2, z m.
+FIELDS = ("m", "z", "mm", "zz", "zm")
 
 
+@dataclass(frozen=True)
 class Accumulator:
-    """Running sums over realizations of m, z, m^2, z^2, z m (each shape ``shape``),
-    added group by group in realization order (``add_sums``)."""
+    """Running sums over ``count`` units of m, z, m^2, z^2, z m (``sums``: one array
+    of ``shape`` per key of FIELDS), added group by group in realization order."""
 
-    def __init__(self, shape, count: int = 0, sums=None):
-        self.shape = tuple(shape)
-        self.count = int(count)
-        self.sums = {f: np.zeros(self.shape) for f in _FIELDS} if sums is None else {
-            f: np.array(sums[f], dtype=np.float64) for f in _FIELDS}
+    count: int
+    sums: dict
 
-    def add_sums(self, sums: dict, count: int):
-        """Add the sums (keys ``m, z, mm, zz, zm``, each of ``shape``) over ``count``
-        realizations that come next in realization order."""
-        for f in _FIELDS:
-            self.sums[f] = self.sums[f] + np.asarray(sums[f], dtype=np.float64)
-        self.count += int(count)
+    @classmethod
+    def empty(cls, shape) -> "Accumulator":
+        return cls(0, {f: np.zeros(tuple(shape)) for f in FIELDS})
+
+    @property
+    def shape(self) -> tuple:
+        return self.sums["m"].shape
+
+    def add(self, sums: dict, count: int) -> "Accumulator":
+        """The sums (keys FIELDS, each of ``shape``) over ``count`` units that come
+        next in realization order, added: a new Accumulator."""
+        return Accumulator(self.count + int(count),
+                           {f: self.sums[f] + np.asarray(sums[f], dtype=np.float64) for f in FIELDS})
+
+    def finite(self) -> bool:
+        return all(bool(np.all(np.isfinite(v))) for v in self.sums.values())
 
     def state(self) -> dict:
         """Arrays for a checkpoint."""
@@ -52,25 +69,33 @@ class Accumulator:
 
     @classmethod
     def from_state(cls, st) -> "Accumulator":
-        sums = {f: st[f"sum_{f}"] for f in _FIELDS}
-        return cls(sums["m"].shape, int(st["count"]), sums)
+        return cls(int(st["count"]), {f: np.array(st[f"sum_{f}"], dtype=np.float64) for f in FIELDS})
 
     def finalize(self):
-        """(mean, var, stderr_var), each of ``shape``; stderr is None below 2
-        realizations."""
+        """(mean, var, stderr_var), each of ``shape``; stderr is None below 2 units.
+        InputError if nothing was accumulated (count 0: no mean exists). The drivers
+        never get here with count 0 (at least one realization); a direct user of
+        Accumulator can."""
         R = self.count
         if R < 1:
-            raise ValueError("no realizations accumulated")
+            raise InputError("Accumulator.count", R, "at least one accumulated unit (add() sums before finalize)")
         s = self.sums
         mean = s["m"] / R
         var = s["z"] / R - mean**2
         if R < 2:
             return mean, var, None
-        # d_r = z_r - 2 mean m_r
+        # d_u = z_u - 2 mean m_u
         sd = s["z"] - 2 * mean * s["m"]
         sdd = s["zz"] - 4 * mean * s["zm"] + 4 * mean**2 * s["mm"]
         var_d = np.maximum(sdd - sd**2 / R, 0.0) / (R - 1)
         return mean, var, np.sqrt(var_d / R)
+
+
+def unit_sums(m, z) -> dict:
+    """The Accumulator sums (keys FIELDS) of units along axis 0, from their means
+    m (U, ...) of y and z (U, ...) of y^2."""
+    m, z = np.asarray(m, dtype=np.float64), np.asarray(z, dtype=np.float64)
+    return dict(m=m.sum(0), z=z.sum(0), mm=(m * m).sum(0), zz=(z * z).sum(0), zm=(z * m).sum(0))
 
 
 def bin_samples(a, n_bins: int, axis: int = 0):
@@ -80,3 +105,14 @@ def bin_samples(a, n_bins: int, axis: int = 0):
     P = a.shape[axis]
     a = np.moveaxis(a, axis, 0).reshape((n_bins, P // n_bins) + a.shape[:axis] + a.shape[axis + 1:])
     return np.moveaxis(a.mean(axis=1), 0, axis)
+
+
+def azimuth_grid(P: int, azimuth_bins=None):
+    """(n_bins, psi_over_pi): the azimuth bins of a run with P steps per cycle
+    (azimuth_bins must divide P; default one bin per step) and each bin's centre
+    psi/pi (the mean of its steps' psi_k = 2 pi k/P), shape (n_bins,)."""
+    nbins = P if azimuth_bins is None else integer("azimuth_bins", azimuth_bins, lo=1)
+    if P % nbins:
+        raise InputError("azimuth_bins", nbins, f"a divisor of the {P} steps per cycle")
+    m_per = P // nbins
+    return nbins, (np.arange(nbins) * m_per + 0.5 * (m_per - 1)) * 2.0 / P

@@ -1,4 +1,4 @@
-"""Exact periodic steady-state variance (MODEL.md section 9): the classical model's
+"""Exact periodic steady-state variance (docs/model.md section 9): the classical model's
 (Eq. 16, per gust bin) and the ONERA model's (Eq. 17), the latter in continuous time
 and in the discrete time of the Monte Carlo solver's discretization.
 
@@ -29,22 +29,40 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
+from ..aero.stream import pulsating_stream
+from ..checks import choice
 from ..errors import InputError
-from .responses import DEFAULT_STEPS_PER_PERIOD, bin_weights, check_grid, azimuth_grid, variance_from_responses, resolve_steps_per_azimuth
+from ..integrate.discretize import MAGNUS_SUBSTEPS, discretize_periodic, steps_per_cycle
+from ..integrate.maps import METHODS
+from ..systems.classical import bin_aero, classical_system
+from ..systems.onera import onera_system
+from .floquet import check_stable, floquet_multipliers, growth_rate, maps_monodromy, monodromy
+from .responses import (
+    DEFAULT_STEPS_PER_PERIOD,
+    azimuth_grid,
+    bin_weights,
+    check_grid,
+    resolve_steps_per_azimuth,
+    sample_grid_over_pi,
+    variance_from_responses,
+    variance_result,
+)
+from .steady import periodic_steady_state
 
 __all__ = [
+    "classical_multipliers",
     "classical_floquet",
     "classical_exact_responses",
     "classical_mean_response",
     "classical_variance_curves",
     "classical_exact_variance",
-    "classical_variance_from_cli",
     "onera_floquet",
     "onera_exact_responses",
+    "onera_mean_response",
     "onera_variance_curves",
     "onera_exact_variance",
+    "onera_discrete_maps",
     "onera_discrete_variance_curves",
-    "onera_variance_from_cli",
     "DEFAULT_METHOD",
     "DEFAULT_STEPS_PER_AZIMUTH",
 ]
@@ -53,24 +71,26 @@ DEFAULT_METHOD = "rk4"
 DEFAULT_STEPS_PER_AZIMUTH = None
 
 
+def _check_periodic(case, method_name, instead):
+    if case.gust.u_eta_rms_ratio != 0:
+        raise InputError("u_eta_rms_ratio", case.gust.u_eta_rms_ratio,
+                         f"0 for {method_name} (random coefficients are not periodic; use {instead})")
+
+
 # ---------------------------------------------------------------- classical (Eq. 16)
 
 
-def classical_floquet(case, *, n_steps: int = 200, method: str = DEFAULT_METHOD):
-    """Floquet multipliers of every gust bin's homogeneous system (n_bins, 2N) and T (s).
-
-    (With C at the bin's frequency the homogeneous system differs from bin to bin.)
-    """
-    return jitted(_classical_floquet, n_steps=n_steps, method=method)(case), 2 * np.pi / float(case.flow.omega)
-
-
-def _classical_floquet(case, *, n_steps, method):
-    from ..systems.classical import bin_aero, classical_system
-    from .floquet import floquet_multipliers, monodromy
-
+def classical_multipliers(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
+    """Floquet multipliers (n_bins, 2N) of every gust bin's homogeneous system (with C
+    at the bin's frequency the homogeneous system differs from bin to bin). Pure."""
     sys = classical_system(case)
     return jax.vmap(lambda bi: floquet_multipliers(
         monodromy(lambda t: sys.A(t, bi.C, bi.omega), sys.T, n_steps, method)))(bin_aero(case))
+
+
+def classical_floquet(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
+    """:func:`classical_multipliers` (jitted) and the period T (s), host side."""
+    return jitted(classical_multipliers, n_steps=n_steps, method=method)(case), 2 * np.pi / float(case.flow.omega)
 
 
 def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
@@ -79,11 +99,7 @@ def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: 
     steady state at psi_k (azimuth bin centres), and the multipliers (n_bins, 2N).
     Traceable (no checks on values)."""
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    from ..systems.classical import bin_aero, classical_system
-    from .steady import periodic_steady_state
-
     sys = classical_system(case)
-    ba = bin_aero(case)
     T = sys.T
     t0 = 0.5 * T / n_azimuth
 
@@ -94,18 +110,15 @@ def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: 
         y = (ss.p @ sys.outputs.T.astype(ss.p.dtype)) * jnp.exp(1j * bi.omega * ts)[:, None]
         return y, ss.multipliers
 
-    return jax.vmap(one)(ba)
+    return jax.vmap(one)(bin_aero(case))
 
 
 def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
                             method: str = DEFAULT_METHOD):
     """The periodic mean response to theta0 (w_tip in m, phi_tip in rad, each
-    (n_azimuth,)), with Theodorsen's C on the motion taken at k_Omega (the forcing's
-    fundamental). Zero when theta0 = 0 (linear model)."""
+    (n_azimuth,)) at the azimuth bin centres, with Theodorsen's C on the motion taken
+    at k_Omega (the forcing's fundamental). Zero when theta0 = 0 (linear model). Pure."""
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    from ..systems.classical import classical_system
-    from .steady import periodic_steady_state
-
     sys = classical_system(case)
     T = sys.T
     t0 = 0.5 * T / n_azimuth
@@ -121,25 +134,12 @@ def classical_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: 
                               method: str = DEFAULT_METHOD):
     """Exact classical variances against azimuth (dict of (n_azimuth,) jnp arrays, see
     :func:`jaxblade.periodic.responses.variance_from_responses`) plus 'multipliers'
-    (n_bins, 2N). Pure and differentiable; no stability check."""
+    (n_bins, 2N). Pure and differentiable (jax.grad, jax.jacfwd); no stability check."""
     y, mult = classical_exact_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                                         method=method)
     v = variance_from_responses(y, bin_weights(case))
     v["multipliers"] = mult
     return v
-
-
-def _result(method_name, v, n_azimuth, mean_w, mean_phi, info):
-    from ..results import VarianceResult
-
-    v = {k: np.asarray(x) for k, x in v.items()}
-    return VarianceResult(
-        method=method_name, psi_over_pi=azimuth_grid(n_azimuth) / np.pi, var_w=v["var_w"], var_phi=v["var_phi"],
-        stderr_var_w=np.zeros(n_azimuth), stderr_var_phi=np.zeros(n_azimuth), var_wdot=v["var_wdot"],
-        var_phidot=v["var_phidot"], cov_w_wdot=v["cov_w_wdot"],
-        mean_w=None if mean_w is None else np.asarray(mean_w),
-        mean_phi=None if mean_phi is None else np.asarray(mean_phi),
-        info=dict(info, cov_phi_phidot=v["cov_phi_phidot"].tolist()))
 
 
 def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
@@ -148,28 +148,19 @@ def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: i
     method 'classical-exact'). Raises UnstableSystemError (with the largest multiplier
     and ln|rho|/T) if any bin's system has a Floquet multiplier on or outside the
     unit circle. u_eta must be 0 (the system is then periodic)."""
-    from .floquet import check_stable
-
-    steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    check_grid(n_azimuth, steps_per_azimuth)
-    if case.gust.u_eta_rms_ratio != 0:
-        raise InputError("u_eta_rms_ratio", case.gust.u_eta_rms_ratio,
-                         "0 for classical-exact (random coefficients are not periodic; use classical-tf)")
+    steps_per_azimuth = check_grid(n_azimuth, steps_per_azimuth)
+    choice("method", method, METHODS)
+    _check_periodic(case, "classical-exact", "classical-tf")
     v = jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                method=method)(case)
     T = 2 * np.pi / float(case.flow.omega)
     rho_max = check_stable(v.pop("multipliers"), T, "the classical system (Eq. 16)")
     mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth)(case)
-    return _result("classical-exact", v, n_azimuth, mw, mp,
-                   dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
-                        steps_per_period=n_azimuth * steps_per_azimuth, integrator=method,
-                        floquet_rho_max=float(rho_max),
-                        floquet_growth_rate_max=float(np.log(rho_max) / T)))
-
-
-def classical_variance_from_cli(case, args):
-    """Adapter for ``jaxblade variance --method classical-exact``."""
-    return classical_exact_variance(case, n_azimuth=int(getattr(args, "azimuth_bins", 100)))
+    return variance_result("classical-exact", v, azimuth_grid(n_azimuth) / np.pi, mean_w=mw, mean_phi=mp,
+                           info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
+                                     steps_per_period=n_azimuth * steps_per_azimuth, integrator=method,
+                                     floquet_rho_max=float(rho_max),
+                                     floquet_growth_rate_max=growth_rate(rho_max, T)))
 
 
 # ---------------------------------------------------------------- ONERA (Eq. 17)
@@ -179,9 +170,6 @@ def classical_variance_from_cli(case, args):
 
 
 def _onera_AB_fn(case):
-    from ..aero.stream import pulsating_stream
-    from ..systems.onera import onera_system
-
     system = onera_system(case)
 
     def AB(t):
@@ -192,9 +180,7 @@ def _onera_AB_fn(case):
 
 
 def onera_floquet(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
-    """Floquet multipliers (2N + NN,) of the ONERA system (Eq. 17) and T (s)."""
-    from .floquet import floquet_multipliers, monodromy
-
+    """Floquet multipliers (2N + NN,) of the ONERA system (Eq. 17) and T (s). Pure."""
     _, AB = _onera_AB_fn(case)
     T = 2.0 * jnp.pi / case.flow.omega
     return floquet_multipliers(monodromy(lambda t: AB(t)[0], T, n_steps, method)), T
@@ -206,8 +192,6 @@ def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     Re[e^{i omega_i t}] at each gust bin (alpha_G enters undifferentiated, as in the
     paper): tip responses y (n_bins, n_azimuth, 4) complex at t_k = k T/n_azimuth, and
     the multipliers (n_bins, n) (the same for every bin). Traceable."""
-    from .steady import periodic_steady_state
-
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     system, AB = _onera_AB_fn(case)
     T = 2.0 * jnp.pi / case.flow.omega
@@ -225,9 +209,8 @@ def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
 
 def onera_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
                         method: str = DEFAULT_METHOD):
-    """Periodic mean response to theta0 of the ONERA system: (w_tip m, phi_tip rad), each (n_azimuth,)."""
-    from .steady import periodic_steady_state
-
+    """Periodic mean response to theta0 of the ONERA system: (w_tip m, phi_tip rad), each
+    (n_azimuth,) at t_k = k T / n_azimuth. Pure."""
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     system, AB = _onera_AB_fn(case)
     T = 2.0 * jnp.pi / case.flow.omega
@@ -242,11 +225,18 @@ def onera_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
                           method: str = DEFAULT_METHOD):
     """Exact continuous-time ONERA variances against azimuth (dict of (n_azimuth,)
     arrays as :func:`jaxblade.periodic.responses.variance_from_responses`, plus 'multipliers').
-    Pure and differentiable in every leaf (blade, flow, onera, gust.alpha_psd)."""
+    Pure and differentiable in every leaf (blade, flow, onera, gust.alpha_psd), by
+    jax.grad and jax.jacfwd alike."""
     y, mult = onera_exact_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, method=method)
     v = variance_from_responses(y, bin_weights(case))
     v["multipliers"] = mult[0]
     return v
+
+
+def onera_discrete_maps(case, *, dt, P, substeps: int = MAGNUS_SUBSTEPS):
+    """The Monte Carlo solver's per-step maps of one cycle (P = T/dt steps of dt s):
+    :func:`jaxblade.integrate.discretize.discretize_periodic` of the ONERA system. Pure."""
+    return discretize_periodic(onera_system(case), case.flow, dt, P, substeps)
 
 
 def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | None = None,
@@ -260,12 +250,8 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
 
     Returns the dict of :func:`onera_variance_curves` at the P sample instants
     t_k = k dt (and 'multipliers'). dt must divide T (host-side check; under jit pass
-    P = T/dt, static).
+    P = T/dt, static). pm: the step maps if already computed (:func:`onera_discrete_maps`).
     """
-    from ..integrate.discretize import MAGNUS_SUBSTEPS, discretize_periodic, steps_per_cycle
-    from .floquet import floquet_multipliers
-    from ..systems.onera import onera_system
-
     P = steps_per_cycle(case.flow, dt) if P is None else P
     system = onera_system(case)
     if pm is None:
@@ -275,6 +261,8 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
     ts = dt * jnp.arange(P)
 
     def one(om):
+        # the affine step maps as (n + 1)-square matrices [[ph Phi_k, ph G0_k + G1_k], [0, 1]],
+        # and their cumulative products Y_k (every step's state is needed, not only the period's)
         ph = jnp.exp(-1j * om * dt)
         top = jnp.concatenate([ph * pm.Phi, (ph * pm.G0 + pm.G1)[:, :, None]], axis=2)
         aug = jnp.concatenate([top, jnp.zeros((P, 1, n + 1), top.dtype).at[:, 0, n].set(1.0)], axis=1)
@@ -292,8 +280,7 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
 
     y = jax.vmap(one)(omegas)
     v = variance_from_responses(y, bin_weights(case))
-    Mc = jax.lax.scan(lambda M, Ph: (Ph @ M, None), jnp.eye(n), pm.Phi)[0]
-    v["multipliers"] = floquet_multipliers(Mc)
+    v["multipliers"] = floquet_multipliers(maps_monodromy(pm.Phi))
     return v
 
 
@@ -302,54 +289,32 @@ def onera_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int |
     """Exact periodic steady-state variance of the ONERA model (VarianceResult, method
     'onera-exact'): the variance the Monte Carlo converges to. With ``discrete_dt``
     (s), that of the Monte Carlo's discretization at that step instead (P = T/dt
-    azimuth points; method 'onera-exact-discrete'). u_eta must be 0. Raises
-    UnstableSystemError if a Floquet multiplier is on or outside the unit circle."""
-    from .floquet import check_stable
-
-    if case.gust.u_eta_rms_ratio != 0:
-        raise InputError("u_eta_rms_ratio", case.gust.u_eta_rms_ratio,
-                         "0 for onera-exact (random coefficients are not periodic; use onera-mc)")
+    azimuth points; method 'onera-exact-discrete'; n_azimuth, steps_per_azimuth and
+    method are then unused). u_eta must be 0. Raises UnstableSystemError if a Floquet
+    multiplier is on or outside the unit circle."""
+    _check_periodic(case, "onera-exact", "onera-mc")
     T = 2 * np.pi / float(case.flow.omega)
     if discrete_dt is not None:
-        from ..integrate.discretize import steps_per_cycle
-
         P = steps_per_cycle(case.flow, discrete_dt)
         # the step maps by the MC solver's own (jitted) route, then the periodic solve
-        pm = jitted(_discrete_maps, dt=discrete_dt, P=P)(case)
+        pm = jitted(onera_discrete_maps, dt=discrete_dt, P=P)(case)
         v = jitted(_discrete_curves, dt=discrete_dt, P=P)(case, pm)
-        n_az = v["var_w"].shape[0]
-        name, integ = "onera-exact-discrete", f"discrete maps of the MC solver, dt = {discrete_dt:g} s"
+        n_az, name, integ = P, "onera-exact-discrete", f"discrete maps of the MC solver, dt = {discrete_dt:g} s"
     else:
-        steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-        check_grid(n_azimuth, steps_per_azimuth)
+        steps_per_azimuth = check_grid(n_azimuth, steps_per_azimuth)
+        choice("method", method, METHODS)
         v = jitted(onera_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                    method=method)(case)
         n_az, name, integ = n_azimuth, "onera-exact", method
     rho_max = check_stable(v.pop("multipliers"), T, "the ONERA system (Eq. 17)")
     mw, mp = jitted(onera_mean_response, n_azimuth=n_az)(case)
-    res = _result(name, v, n_az, mw, mp,
-                  dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz, integrator=integ,
-                       floquet_rho_max=float(rho_max), floquet_growth_rate_max=float(np.log(rho_max) / T),
-                       azimuth="sample instants t_k = k T / n (psi = 2 k / n, in pi)"))
-    from dataclasses import replace as _r
-
-    return _r(res, psi_over_pi=2.0 * np.arange(n_az) / n_az)
-
-
-def _discrete_maps(case, *, dt, P):
-    from ..integrate.discretize import discretize_periodic
-    from ..systems.onera import onera_system
-
-    return discretize_periodic(onera_system(case), case.flow, dt, P)
+    return variance_result(name, v, sample_grid_over_pi(n_az), mean_w=mw, mean_phi=mp,
+                           info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
+                                     integrator=integ, floquet_rho_max=float(rho_max),
+                                     floquet_growth_rate_max=growth_rate(rho_max, T),
+                                     azimuth="sample instants t_k = k T / n (psi = 2 k / n, in pi)"))
 
 
 def _discrete_curves(case, pm, *, dt, P):
+    # positional pm for jitted (the maps are an argument, dt and P static)
     return onera_discrete_variance_curves(case, dt, P=P, pm=pm)
-
-
-def onera_variance_from_cli(case, args):
-    """Adapter for ``jaxblade variance --method onera-exact`` (``--discrete`` for the
-    Monte Carlo discretization's exact variance at ``--dt``)."""
-    if getattr(args, "discrete", False):
-        return onera_exact_variance(case, discrete_dt=float(args.dt))
-    return onera_exact_variance(case, n_azimuth=int(getattr(args, "azimuth_bins", 100)))

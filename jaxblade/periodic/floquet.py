@@ -1,4 +1,4 @@
-"""Floquet analysis of a T-periodic linear system (MODEL.md section 9): the
+"""Floquet analysis of a T-periodic linear system (docs/model.md section 9): the
 monodromy matrix over one period, its multipliers, and the host-side stability
 verdict that every periodic method checks before it computes a variance."""
 
@@ -10,7 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import UnstableSystemError
+from ..errors import InputError, UnstableSystemError
 from ..integrate.maps import step_map
 
 
@@ -63,6 +63,7 @@ def floquet_multipliers(Phi):
 def check_stable(multipliers, T, what: str = "the periodic system"):
     """Raise UnstableSystemError if any Floquet multiplier lies on or outside the unit
     circle (host side; ``multipliers`` concrete, any shape). Returns the largest |rho|.
+    All-zero multipliers (never computed) are an InputError naming ``multipliers``.
 
     On the circle the steady state is unbounded too (resonance of an undamped mode), so
     |rho| >= 1 - 1e-12 counts as unstable.
@@ -76,8 +77,9 @@ def check_stable(multipliers, T, what: str = "the periodic system"):
     if np.all(rho == 0):
         # a monodromy matrix is invertible (det = exp(int tr A dt) > 0): all-zero
         # "multipliers" were never computed, and must not pass for stability
-        raise RuntimeError(f"{what}: the Floquet multipliers are all zero, i.e. they were not computed "
-                           "(periodic_steady_state(..., multipliers=False)?); refusing to call it stable")
+        raise InputError("multipliers", f"{rho.size} zeros", "computed Floquet multipliers (all zero means "
+                         "they were not computed, e.g. periodic_steady_state(..., multipliers=False); "
+                         "refusing to call it stable)", where=what)
     i = int(np.argmax(np.abs(rho)))
     r = complex(rho[i])
     T = float(T)

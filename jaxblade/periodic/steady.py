@@ -1,4 +1,4 @@
-"""Generic tools for linear systems with T-periodic coefficients (MODEL.md section 9).
+"""Generic tools for linear systems with T-periodic coefficients (docs/model.md section 9).
 
 The systems are
 
@@ -16,65 +16,38 @@ monodromy matrix: p(t0) = (I - Phi)^{-1} p_part(T) (Floquet). The homogeneous
 system's Floquet multipliers (the eigenvalues of Phi_A(T) = e^{i omega T} Phi) decide
 whether that steady state exists (all |rho| < 1).
 
-One-step maps are formed independently for every step (vmapped, no sequential
-dependence) by a fixed-step scheme -- classical RK4 or the fourth-order Magnus
-expansion with two Gauss points ('magnus4', an expm per step) -- and multiplied
-cumulatively by an associative scan. Both are fourth order; the tests measure the
-rate and check the steady state by step halving.
+The one-step maps are those of :func:`jaxblade.integrate.maps.step_map` -- classical
+RK4 or the fourth-order Magnus expansion with two Gauss points ('magnus4', an expm
+per step) -- applied in order by a ``lax.scan``. Both are fourth order; the tests
+measure the rate and check the steady state by step halving.
 
 The paper's way is :func:`response_from_rest`: integrate z = x_c + i x_s from rest
 in real time, cycle by cycle, until the change over a cycle, extrapolated by the
 observed per-cycle contraction (Aitken), is below a tolerance.
 
-All functions are pure, jit/vmap/grad-able; host-side checks (stability) are in
-:func:`check_stable`.
+All functions are pure and jit/vmap-able; :func:`periodic_steady_state` is
+differentiable in both modes, :func:`response_from_rest` (a ``lax.while_loop``) in
+forward mode only. The host-side stability check is
+:func:`jaxblade.periodic.floquet.check_stable`.
 """
 
 from __future__ import annotations
-
 
 import jax
 import jax.numpy as jnp
 
 from ..errors import InputError
-from ..integrate.maps import METHODS, step_map
+from ..integrate.maps import step_map
 from ..integrate.rk4 import harmonic_rk4_cycle
 from ..params import pytree_dataclass
 from .floquet import floquet_multipliers
 
 __all__ = [
-    "METHODS",
-    "step_maps",
-    "cumulative_maps",
     "propagate",
-    "monodromy",
-    "floquet_multipliers",
     "PeriodicSteadyState",
     "periodic_steady_state",
     "response_from_rest",
-    "harmonic_rk4_cycle",
-    "check_stable",
 ]
-
-def step_maps(gen, t0, T, n_steps: int, method: str = "rk4"):
-    """The one-step maps of Y' = G(t) Y on n_steps equal steps of [t0, t0 + T].
-
-    gen: t (s) -> G(t), (m, m) (1/s). Returns (n_steps, m, m).
-    """
-    one = step_map(method)
-    h = T / n_steps
-    ts = t0 + h * jnp.arange(n_steps)
-    # lax.map, not vmap: batched LAPACK (solves, expm) inside loops can deadlock XLA's
-    # 2-thread CPU pool (see discretize.discretize_periodic)
-    return jax.lax.map(lambda t: one(gen, t, h), ts)
-
-
-def cumulative_maps(maps):
-    """Y_k = M_{k-1} ... M_0 for k = 0..n (Y_0 = I), shape (n + 1, m, m), by an
-    associative scan (the product is associative; later maps act on the left)."""
-    prods = jax.lax.associative_scan(lambda a, b: jnp.matmul(b, a), maps)
-    eye = jnp.eye(maps.shape[-1], dtype=maps.dtype)[None]
-    return jnp.concatenate([eye, prods], axis=0)
 
 
 def _augmented(A_fn, b_fn, omega):

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 _STYLES = {"classical-tf": "-", "classical-exact": ":", "onera-exact": "--", "onera-mc": "-.",
-           "onera-mc-single": (0, (1, 2))}
+           "onera-mc-single": (0, (1, 2)), "onera-superposed": (0, (3, 1, 1, 1))}
 
 
 def _axis(ax, curves, what, title=None):

@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..api import variance
+from ..casefile import to_case, variance_options
 from ..units import DEG, INCH
 
 
@@ -42,53 +44,18 @@ def count_periodic_peaks(y, rel_prominence: float = 0.1) -> int:
     return int(np.sum(peaks < n))
 
 
-def _namespace(method: str, case: dict, sweep_param=None, sweep_value=None):
-    """The argparse namespace of ``jaxblade variance`` for this case and method."""
-    import argparse
-
-    from ..cli import cmd_variance
-
-    flow, blade, onera, gust, run = (case[k] for k in ("flow", "blade", "onera", "gust", "run"))
-    vals = {"mu": flow["mu"], "theta0_deg": flow["theta0_deg"], "u_eta_rms_ratio": gust["u_eta_rms_ratio"],
-            "lambda": onera["lambda"]}
-    if sweep_param is not None:
-        vals[sweep_param] = sweep_value
-    m = "onera-mc" if method == "onera-mc-single" else method
-    argv = ["--method", m, "--u0", repr(flow["u0_m_s"]), "--mu", repr(vals["mu"]),
-            "--omega-hz", repr(flow["omega_hz"]), "--theta0-deg", repr(vals["theta0_deg"]),
-            "--lambda", repr(vals["lambda"]), "--psd-deg2-hz", repr(gust["psd_deg2_hz"]),
-            "--band-hz", repr(gust["band_hz"][0]), repr(gust["band_hz"][1]), "--bins", str(gust["bins"]),
-            "--u-eta-rms-ratio", repr(vals["u_eta_rms_ratio"]), "--realizations", str(run["realizations"]),
-            "--seed", str(run["seed"]), "--dt", repr(run["dt_s"]), "--duration", repr(run["duration_s"]),
-            "--azimuth-bins", str(run["azimuth_bins"]), "--n-flap", str(blade["n_flap"]),
-            "--n-torsion", str(blade["n_torsion"]), "--n-elements", str(blade["n_elements"]),
-            "--centroid", blade["centroid"], "--no-progress"]
-    if blade["raw"]:
-        argv.append("--raw")
-    if method == "onera-mc-single":
-        argv.append("--single-record")
-    p = argparse.ArgumentParser()
-    sub = p.add_subparsers()
-    cmd_variance.register(sub)
-    return p.parse_args(["variance", *argv])
-
-
-def variance_result(method: str, case: dict, sweep_param=None, sweep_value=None):
-    """Run one method on one case (through the same path as the CLI)."""
-    import importlib
-
-    from ..cli import cmd_variance
-
-    args = _namespace(method, case, sweep_param, sweep_value)
-    c = cmd_variance.case_from_args(args)
-    mod, fn = cmd_variance.METHODS[args.method].split(":")
-    return getattr(importlib.import_module(mod), fn)(c, args)
+def variance_result(method: str, case: dict, sweep_value=None):
+    """Run one method (a case file's name, :data:`jaxblade.casefile.METHODS`) on one
+    case at one value of its sweep, through :func:`jaxblade.variance`."""
+    c = to_case(case, sweep_value)
+    name, opts = variance_options(method, case["run"], u_eta=float(c.gust.u_eta_rms_ratio) > 0)
+    return variance(c, name, **opts)
 
 
 _VAR_COLUMNS = ["sweep_parameter", "sweep_value", "method", "psi_over_pi", "var_w_tip_in2", "var_phi_tip_deg2",
                 "stderr_var_w_tip_in2", "stderr_var_phi_tip_deg2", "sigma_w_tip_in", "sigma_phi_tip_deg"]
 
-# The paper's reported numbers (MODEL.md section 10; the seed's text).
+# The paper's reported numbers (docs/model.md section 10; the seed's text).
 PAPER_PEAK_SIGMA_W_IN = {0.1: 0.16, 0.2: 0.20, 0.3: 0.23}
 
 
@@ -107,7 +74,7 @@ def run_variance(case: dict, progress=None) -> FigureResult:
             label = method if pname is None else f"{method}, {pname} = {v:g}"
             if progress:
                 progress(f"  {label}")
-            r = variance_result(method, case, pname, v)
+            r = variance_result(method, case, v)
             var_w_in2 = np.asarray(r.var_w) / INCH**2
             var_p_deg2 = np.asarray(r.var_phi) / DEG**2
             se_w = None if r.stderr_var_w is None else np.asarray(r.stderr_var_w) / INCH**2

@@ -43,7 +43,7 @@ def atomic_write_csv(path, columns: list[str], rows) -> Path:
     w.writerow(columns)
     for i, row in enumerate(rows):
         if len(row) != len(columns):
-            raise ValueError(f"{path}: row {i} has {len(row)} cells for {len(columns)} columns")
+            raise InputError(f"{Path(path).name}: row {i}", len(row), f"{len(columns)} cells, one per column")
         for c, v in zip(columns, row):
             if isinstance(v, float) and not math.isfinite(v):
                 raise InputError(f"{Path(path).name}:{c}", v, "a finite value (refusing to write NaN/inf)")

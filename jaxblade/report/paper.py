@@ -83,7 +83,7 @@ def render_report(manifest: dict) -> str:
              f"jaxblade {__version__}; {'--quick sizes' if manifest['quick'] else 'the paper''s settings'}; "
              f"{manifest['seconds']:.0f} s in all.", "",
              "Our numbers are set beside the paper's. The paper leaves out its structural matrices and the exact "
-             "gust definition, so amplitudes are not expected to match (MODEL.md section 10); each line says where "
+             "gust definition, so amplitudes are not expected to match (docs/model.md section 10); each line says where "
              "we agree and where we do not.", ""]
     try:
         import numpy as np

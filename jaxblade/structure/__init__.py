@@ -1,4 +1,4 @@
-"""The blade's structure (MODEL.md section 3): mode shapes (``shapes``), Galerkin
+"""The blade's structure (docs/model.md section 3): mode shapes (``shapes``), Galerkin
 matrices and natural frequencies (``galerkin``), the calibrated default blade
 (``calibrate``)."""
 

@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..checks import number
 from ..errors import InputError
 from ..params import Blade, Sizes, raw_blade
 from .galerkin import flap_energy_fraction, natural_frequencies
@@ -36,8 +37,7 @@ def calibrate(blade: Blade, sizes: Sizes = Sizes(), f_flap_hz: float = 10.0,
     K_phi -> infinity, is the upper bound; K_phi -> 0 tends to rigid pitch at 0 Hz).
     """
     for name, v in (("f_flap_hz", f_flap_hz), ("f_torsion_hz", f_torsion_hz)):
-        if not (np.isfinite(v) and v > 0):
-            raise InputError(name, v, "a frequency > 0 (Hz)")
+        number(name, v, lo=0.0, lo_open=True, allowed="a finite frequency > 0 (Hz)")
     target = jnp.log(jnp.array([f_flap_hz, f_torsion_hz]))
 
     def resid(p):

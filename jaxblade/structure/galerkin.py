@@ -1,4 +1,4 @@
-"""Structural model of the blade (MODEL.md section 3, the paper's Eqs. 1-2, 15).
+"""Structural model of the blade (docs/model.md section 3, the paper's Eqs. 1-2, 15).
 
 Galerkin on clamped-free beam functions for flap and on the modes of a shaft on a
 root pitch spring (free tip) for torsion:
@@ -47,7 +47,7 @@ class StructuralMatrices:
 
 
 def structural_matrices(blade: Blade, sizes: Sizes) -> StructuralMatrices:
-    """Galerkin mass, damping and stiffness matrices (Eqs. 1-2; MODEL.md section 3).
+    """Galerkin mass, damping and stiffness matrices (Eqs. 1-2; docs/model.md section 3).
 
     Integrals by Gauss-Legendre quadrature with ``sizes.n_quad`` points. The
     damping is modal: C_ii = 2 zeta sqrt(K_ii M_ii) (zero in the paper).

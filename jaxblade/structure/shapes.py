@@ -1,4 +1,4 @@
-"""Mode shapes of the blade (MODEL.md section 3): clamped-free beam functions for flap
+"""Mode shapes of the blade (docs/model.md section 3): clamped-free beam functions for flap
 and the modes of a shaft on a root pitch spring (free tip) for torsion, both
 orthonormal on xb = x/R in [0, 1]; Gauss-Legendre quadrature on the span; the maps
 from the generalized coordinates q = [W, Phi] to the section's (w, phi)."""

@@ -1,6 +1,6 @@
 """One-sided PSDs on Shinozuka bins: the paper's flat bands, Dryden, von Karman, a table.
 
-Convention (the only one in jaxblade; MODEL.md section 4): a one-sided PSD G(f) in
+Convention (the only one in jaxblade; docs/model.md section 4): a one-sided PSD G(f) in
 units^2/Hz of the frequency f in Hz, so that the variance is the integral of G over
 0..inf, sampled on the uniform bins f_i = f_lo + (i - 1/2) df, i = 1..n. The sampled
 process (Shinozuka) has the variance sum_i G_i df exactly, which every function here
@@ -34,9 +34,10 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import InputError
-from ..params import pytree_dataclass, _static, _concrete_float
 from .. import units
+from ..checks import band, choice, integer, leaf, number, psd as check_psd_values, scalar, traced
+from ..errors import InputError
+from ..params import pytree_dataclass, static_field
 
 __all__ = [
     "PsdBins",
@@ -73,19 +74,15 @@ class PsdBins:
     """
 
     psd: jnp.ndarray
-    f_lo_hz: float = _static(0.0)
-    df_hz: float = _static(1.0)
-    n_bins: int = _static(1)
-    units: str = _static("")
+    f_lo_hz: float = static_field(0.0)
+    df_hz: float = static_field(1.0)
+    n_bins: int = static_field(1)
+    units: str = static_field("")
 
     def __post_init__(self):
-        if not (isinstance(self.n_bins, (int, np.integer)) and not isinstance(self.n_bins, bool)
-                and self.n_bins >= 1):
-            raise InputError("PsdBins.n_bins", self.n_bins, "an integer >= 1")
-        if not (math.isfinite(self.f_lo_hz) and self.f_lo_hz >= 0):
-            raise InputError("PsdBins.f_lo_hz", self.f_lo_hz, "a frequency >= 0 (Hz)")
-        if not (math.isfinite(self.df_hz) and self.df_hz > 0):
-            raise InputError("PsdBins.df_hz", self.df_hz, "a bin width > 0 (Hz)")
+        integer("PsdBins.n_bins", self.n_bins, lo=1)
+        number("PsdBins.f_lo_hz", self.f_lo_hz, lo=0.0, allowed="a frequency >= 0 (Hz)")
+        number("PsdBins.df_hz", self.df_hz, lo=0.0, lo_open=True, allowed="a bin width > 0 (Hz)")
         check_psd(self.psd, "PsdBins.psd", n=self.n_bins)
 
     @property
@@ -108,27 +105,20 @@ class PsdBins:
 
 
 def check_psd(psd, name="psd", n=None):
-    """Raise InputError unless a concrete PSD is finite and >= 0 (and of length n)."""
-    if isinstance(psd, (list, tuple)):
-        psd = np.asarray(psd, dtype=float)
-    a = _concrete_float(psd)
-    if a is None:
+    """Raise InputError unless a concrete PSD is a 1-D array (of length n), finite and
+    >= 0 (``checks.psd``); a traced one passes."""
+    if traced(psd):
         return
+    a = check_psd_values(psd, name)
     if a.ndim != 1 or (n is not None and a.shape[0] != n):
         raise InputError(name, f"shape {a.shape}", f"a 1-D array of {n if n else 'n'} values")
-    bad = ~np.isfinite(a) | (a < 0)
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        raise InputError(name, f"{a[i]!r} at index {i}", "a PSD >= 0 and finite everywhere (units^2/Hz)")
 
 
 def _check_bins(f_lo_hz, f_hi_hz, n_bins, where):
-    if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
-        raise InputError(f"{where}.n_bins", n_bins, "an integer >= 1")
-    if not (math.isfinite(f_lo_hz) and f_lo_hz >= 0):
-        raise InputError(f"{where}.f_lo_hz", f_lo_hz, "a frequency >= 0 (Hz)")
-    if not (math.isfinite(f_hi_hz) and f_hi_hz > f_lo_hz):
-        raise InputError(f"{where}.f_hi_hz", f_hi_hz, f"a frequency > f_lo_hz = {f_lo_hz} (Hz)")
+    integer(f"{where}.n_bins", n_bins, lo=1)
+    f_lo_hz = number(f"{where}.f_lo_hz", f_lo_hz, lo=0.0, allowed="a frequency >= 0 (Hz)")
+    f_hi_hz = number(f"{where}.f_hi_hz", f_hi_hz, lo=f_lo_hz, lo_open=True,
+                     allowed=f"a frequency > f_lo_hz = {f_lo_hz} (Hz)")
     return (f_hi_hz - f_lo_hz) / n_bins
 
 
@@ -141,17 +131,15 @@ def flat_band(level, band_hz, *, f_lo_hz=None, f_hi_hz=None, n_bins, units=""):
     on 100 components over 0-80 Hz has its edge on a bin edge anyway). ``level`` may
     be traced.
     """
-    f0, f1 = (float(band_hz[0]), float(band_hz[1]))
-    if not (math.isfinite(f0) and math.isfinite(f1) and 0 <= f0 < f1):
-        raise InputError("band_hz", (f0, f1), "two frequencies 0 <= F0 < F1 (Hz)")
-    lv = _concrete_float(level)
-    if lv is not None and (lv.ndim != 0 or not np.isfinite(lv) or lv < 0):
-        raise InputError("level", _show(level), "a PSD level >= 0 (units^2/Hz)")
+    f0, f1 = band(float(band_hz[0]), float(band_hz[1]), name="band_hz")
+    scalar("level", level, lo=0.0, allowed="a PSD level >= 0 (units^2/Hz)")
     f_lo_hz = f0 if f_lo_hz is None else float(f_lo_hz)
     f_hi_hz = f1 if f_hi_hz is None else float(f_hi_hz)
     df = _check_bins(f_lo_hz, f_hi_hz, n_bins, "flat_band")
     lo = f_lo_hz + np.arange(n_bins) * df
     frac = np.clip((np.minimum(lo + df, f1) - np.maximum(lo, f0)) / df, 0.0, 1.0)
+    # a bin wholly inside the band carries the level exactly (no rounding of 1.0)
+    frac = np.where((lo >= f0) & (lo + df <= f1 * (1 + 1e-12)), 1.0, frac)
     return PsdBins(jnp.asarray(level, dtype=jnp.float64) * frac, f_lo_hz=f_lo_hz, df_hz=df,
                    n_bins=int(n_bins), units=units)
 
@@ -174,13 +162,10 @@ def paper_u_eta(rms_ratio, u0, band_hi_hz=40.0, range_hi_hz=80.0, n_bins=100):
     paper's N = 100 on 0-80 Hz): G = (rms_ratio u0)^2 / band_hi_hz in (m/s)^2/Hz.
     rms_ratio and u0 may be traced.
     """
-    r, u = _concrete_float(rms_ratio), _concrete_float(u0)
-    if r is not None and (r.ndim != 0 or not np.isfinite(r) or r < 0):
-        raise InputError("rms_ratio", _show(rms_ratio), "a ratio >= 0")
-    if u is not None and (u.ndim != 0 or not np.isfinite(u) or u <= 0):
-        raise InputError("u0", _show(u0), "a speed > 0 (m/s)")
-    if not (math.isfinite(band_hi_hz) and 0 < band_hi_hz <= range_hi_hz):
-        raise InputError("band_hi_hz", band_hi_hz, f"a frequency in (0, range_hi_hz = {range_hi_hz}] (Hz)")
+    scalar("rms_ratio", rms_ratio, lo=0.0, allowed="a ratio >= 0")
+    scalar("u0", u0, lo=0.0, lo_open=True, allowed="a speed > 0 (m/s)")
+    number("band_hi_hz", band_hi_hz, lo=0.0, lo_open=True, hi=range_hi_hz,
+           allowed=f"a frequency in (0, range_hi_hz = {range_hi_hz}] (Hz)")
     level = (jnp.asarray(rms_ratio) * jnp.asarray(u0)) ** 2 / band_hi_hz
     return flat_band(level, (0.0, band_hi_hz), f_lo_hz=0.0, f_hi_hz=range_hi_hz, n_bins=n_bins, units="m/s")
 
@@ -197,12 +182,9 @@ def bins_from_gust(gust, u0=None):
 
 
 def _check_gust_args(sigma, length_scale, airspeed, component):
-    if component not in COMPONENTS:
-        raise InputError("component", component, f"one of {', '.join(COMPONENTS)}")
+    choice("component", component, COMPONENTS)
     for name, v in (("sigma", sigma), ("length_scale", length_scale), ("airspeed", airspeed)):
-        a = _concrete_float(v)
-        if a is not None and (not np.all(np.isfinite(a)) or np.any(a <= 0)):
-            raise InputError(name, _show(v), "a finite number > 0 (sigma m/s, length_scale m, airspeed m/s)")
+        leaf(name, v, lo=0.0, lo_open=True, allowed="a finite number > 0 (sigma m/s, length_scale m, airspeed m/s)")
 
 
 def dryden(f_hz, sigma, length_scale, airspeed, component="longitudinal"):
@@ -245,9 +227,7 @@ def gust_spectrum_bins(spectrum, sigma, length_scale, airspeed, component="longi
     The target variance sum G_i df is sigma^2 less the tail above f_hi_hz (and the
     midpoint-rule error), which the caller can compare with sigma^2.
     """
-    fn = {"dryden": dryden, "von-karman": von_karman}.get(spectrum)
-    if fn is None:
-        raise InputError("spectrum", spectrum, f"one of {', '.join(SPECTRA)}")
+    fn = {"dryden": dryden, "von-karman": von_karman}[choice("spectrum", spectrum, SPECTRA)]
     df = _check_bins(f_lo_hz, f_hi_hz, n_bins, spectrum)
     f = f_lo_hz + (np.arange(n_bins) + 0.5) * df
     return PsdBins(fn(f, sigma, length_scale, airspeed, component), f_lo_hz=float(f_lo_hz), df_hz=df,
@@ -292,8 +272,3 @@ def one_sided_from_two_sided(omega_rad_s, s_two_sided):
 def two_sided_from_one_sided(f_hz, g_one_sided):
     """Inverse of :func:`one_sided_from_two_sided`: (omega rad/s, S = G / (4 pi))."""
     return 2.0 * jnp.pi * jnp.asarray(f_hz), jnp.asarray(g_one_sided) / (4.0 * jnp.pi)
-
-
-def _show(v):
-    a = np.asarray(v)
-    return a.item() if a.ndim == 0 else a.tolist()

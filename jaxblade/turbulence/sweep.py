@@ -19,13 +19,9 @@ square, :func:`sweep_for_band` the flat level.
 
 from __future__ import annotations
 
-import math
-
 import jax.numpy as jnp
-import numpy as np
 
-from ..errors import InputError
-from ..params import _concrete_float
+from ..checks import band, number, scalar
 
 __all__ = ["sweep_amplitude", "chirp", "linear_sweep", "sweep_for_band"]
 
@@ -33,17 +29,12 @@ __all__ = ["sweep_amplitude", "chirp", "linear_sweep", "sweep_for_band"]
 def sweep_amplitude(level, band_hz):
     """A = sqrt(2 level (f1 - f0)) (units) for a flat level (units^2/Hz) on band_hz."""
     f0, f1 = _check_band(band_hz)
-    lv = _concrete_float(level)
-    if lv is not None and (lv.ndim != 0 or not np.isfinite(lv) or lv < 0):
-        raise InputError("level", float(lv) if lv.ndim == 0 else lv.tolist(), "a PSD level >= 0 (units^2/Hz)")
+    scalar("level", level, lo=0.0, allowed="a PSD level >= 0 (units^2/Hz)")
     return jnp.sqrt(2.0 * jnp.asarray(level) * (f1 - f0))
 
 
 def _check_band(band_hz):
-    f0, f1 = float(band_hz[0]), float(band_hz[1])
-    if not (math.isfinite(f0) and math.isfinite(f1) and 0 <= f0 < f1):
-        raise InputError("band_hz", (f0, f1), "two frequencies 0 <= F0 < F1 (Hz)")
-    return f0, f1
+    return band(float(band_hz[0]), float(band_hz[1]), name="band_hz")
 
 
 def chirp(t, amplitude, f0_hz, f1_hz, sweep_s, phase=0.0, t0_s=0.0):
@@ -53,8 +44,7 @@ def chirp(t, amplitude, f0_hz, f1_hz, sweep_s, phase=0.0, t0_s=0.0):
     t0_s: start of the first sweep (s). Returns t's shape, in the amplitude's units.
     """
     f0, f1 = _check_band((f0_hz, f1_hz))
-    if not (math.isfinite(sweep_s) and sweep_s > 0):
-        raise InputError("sweep_s", sweep_s, "a sweep duration > 0 (s)")
+    number("sweep_s", sweep_s, lo=0.0, lo_open=True, allowed="a sweep duration > 0 (s)")
     tau = jnp.mod(jnp.asarray(t) - t0_s, sweep_s)
     theta = 2.0 * jnp.pi * (f0 * tau + (f1 - f0) * tau**2 / (2.0 * sweep_s))
     return amplitude * jnp.cos(theta + phase)
@@ -66,9 +56,7 @@ def linear_sweep(t, f0_hz, f1_hz, sweep_s, variance, phase=0.0, t0_s=0.0):
 
     t (s) any shape; returns t's shape in units. ``variance`` may be traced.
     """
-    v = _concrete_float(variance)
-    if v is not None and (v.ndim != 0 or not np.isfinite(v) or v < 0):
-        raise InputError("variance", float(v) if v.ndim == 0 else v.tolist(), "a mean square >= 0 (units^2)")
+    scalar("variance", variance, lo=0.0, allowed="a mean square >= 0 (units^2)")
     return chirp(t, jnp.sqrt(2.0 * jnp.asarray(variance)), f0_hz, f1_hz, sweep_s, phase, t0_s)
 
 

@@ -1,4 +1,4 @@
-"""Shinozuka's spectral representation (MODEL.md section 4; the paper's Eq. 5).
+"""Shinozuka's spectral representation (docs/model.md section 4; the paper's Eq. 5).
 
 Convention, everywhere in jaxblade: a one-sided PSD G(f) in units^2/Hz, on bins
 f_i = f_lo + (i - 1/2) df, and
@@ -17,9 +17,16 @@ and checks the inputs (Nyquist, indices, method) before tracing.
 
 from __future__ import annotations
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+from ..checks import choice, integer, number
+from ..errors import InputError
+from ..params import pytree_dataclass, static_field
+from .fft import fft_period, shinozuka_fft
 
 #: Independent phase streams of one realization.
 STREAM_ALPHA_G = 0
@@ -58,13 +65,7 @@ def shinozuka_sum(t, f_hz, amplitudes, phases):
     return jnp.sum(amplitudes * jnp.cos(arg), axis=-1)
 
 
-# ---------------------------------------------------------------------------
-# Time grids and batches of records (issue 4).
-
-from functools import partial  # noqa: E402
-
-from ..errors import InputError  # noqa: E402
-from ..params import pytree_dataclass, _static  # noqa: E402
+# --- time grids and batches of records -------------------------------------------------
 
 #: ``method="auto"`` takes the FFT when p log2 p < AUTO_FFT_COST_RATIO n_t n_bins
 #: (p the FFT length): on CPU a direct-sum term (one cosine) costs about 6 times an
@@ -81,25 +82,20 @@ class TimeGrid:
     n_t: number of samples; dt_s: step (s); t0_s: first time (s).
     """
 
-    n_t: int = _static(12000)
-    dt_s: float = _static(1.0 / 800.0)
-    t0_s: float = _static(0.0)
+    n_t: int = static_field(12000)
+    dt_s: float = static_field(1.0 / 800.0)
+    t0_s: float = static_field(0.0)
 
     def __post_init__(self):
-        if isinstance(self.n_t, bool) or not isinstance(self.n_t, (int, np.integer)) or self.n_t < 1:
-            raise InputError("n_t", self.n_t, "an integer >= 1 (samples)")
-        if not (isinstance(self.dt_s, (int, float, np.floating)) and np.isfinite(self.dt_s) and self.dt_s > 0):
-            raise InputError("dt", self.dt_s, "a time step > 0 (s)")
-        if not np.isfinite(self.t0_s):
-            raise InputError("t0", self.t0_s, "a finite time (s)")
+        integer("n_t", self.n_t, lo=1, allowed="an integer >= 1 (samples)")
+        number("dt", self.dt_s, lo=0.0, lo_open=True, allowed="a time step > 0 (s)")
+        number("t0", self.t0_s, allowed="a finite time (s)")
 
     @classmethod
     def from_duration(cls, duration_s: float, dt_s: float, t0_s: float = 0.0) -> "TimeGrid":
         """floor(duration / dt) samples (the paper's 15 s at 1/800 s: 12,000)."""
-        if not (isinstance(dt_s, (int, float, np.floating)) and np.isfinite(dt_s) and dt_s > 0):
-            raise InputError("dt", dt_s, "a time step > 0 (s)")
-        if not (isinstance(duration_s, (int, float, np.floating)) and np.isfinite(duration_s) and duration_s > 0):
-            raise InputError("duration", duration_s, "a duration > 0 (s)")
+        number("dt", dt_s, lo=0.0, lo_open=True, allowed="a time step > 0 (s)")
+        number("duration", duration_s, lo=0.0, lo_open=True, allowed="a duration > 0 (s)")
         n = int(np.floor(duration_s / dt_s * (1.0 + 1e-12)))
         if n < 1:
             raise InputError("duration", duration_s, f"a duration >= dt = {dt_s} s")
@@ -137,10 +133,7 @@ def choose_method(bins, grid: TimeGrid, method: str = "auto") -> str:
     """"direct" or "fft": validates an explicit choice; "auto" picks the FFT when
     df dt = q/p is rational and the FFT's cost model beats the direct sum's
     (see AUTO_FFT_COST_RATIO)."""
-    from .fft import fft_period
-
-    if method not in ("auto", "direct", "fft"):
-        raise InputError("method", method, "one of auto, direct, fft")
+    choice("method", method, ("auto", "direct", "fft"))
     pq = fft_period(bins.df_hz, grid.dt_s)
     if method == "fft" and pq is None:
         raise InputError("method", method, f"direct: df dt = {bins.df_hz * grid.dt_s!r} is not a short ratio q/p")
@@ -161,8 +154,6 @@ def _safe_amplitudes(psd, df_hz):
 
 @partial(jax.jit, static_argnames=("grid", "f_key", "n_bins", "df_hz", "stream", "method"))
 def _records(key, r, psd, grid, f_key, n_bins, df_hz, stream, method):
-    from .fft import shinozuka_fft
-
     f = np.asarray(f_key)
     amp = _safe_amplitudes(psd, df_hz)
 

@@ -1,0 +1,437 @@
+"""The public API: the paper's case, the variance by any method, modes, flutter, lift,
+identification and sensitivities. The CLI and the report call these and nothing else
+of the core's solvers.
+
+    case = default_case(mu=0.2)                     # the paper's case, overrides by name
+    r = variance(case, "onera-exact", n_azimuth=50)  # one registry of methods (METHODS)
+
+Every function checks its input on the host first (:mod:`jaxblade.checks`; bad input is
+an :class:`jaxblade.errors.InputError` naming it) and calls the one entry point of its
+module. :func:`variance` is also differentiable: when the case's leaves are tracers
+(inside ``jax.grad``, ``jax.jacfwd``, ``jax.jit``, ``jax.vmap``) the exact and
+time-frequency methods skip the host-side checks (stability included) and build their
+result from the pure curve functions, a :class:`jaxblade.results.VarianceResult` of
+JAX arrays. The time-frequency method integrates from rest in a ``while_loop`` until
+the response settles, so it differentiates in forward mode only (``jax.jacfwd``,
+``jax.jvp``); the exact methods in both.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+from typing import Callable, NamedTuple
+
+import numpy as np
+
+from . import checks
+from ._jit import jitted
+from .aero.lift import (
+    B_TABLE1,
+    classical_lift_cycle,
+    cycle_stats,
+    cycles_to_settle,
+    omega_from_k,
+    onera_lift_cycle,
+    required_steps,
+)
+from .analysis import identify
+from .analysis.flutter import FlutterResult, flutter_speed
+from .analysis.sensitivity import sensitivities
+from .errors import InputError
+from .integrate.discretize import steps_per_cycle
+from .integrate.maps import METHODS as INTEGRATORS
+from .mc.driver import onera_mc_variance
+from .mc.superposed import superposed_variance
+from .params import Case, Flow, Gust, Onera, Sizes
+from .periodic import exact, timefreq
+from .periodic.responses import azimuth_grid, sample_grid_over_pi, variance_result
+from .results import LiftCycle, Modes, VarianceResult
+from .structure import default_blade, flap_energy_fraction, labels_from_flap_fraction, natural_frequencies
+from .units import RHO_AIR
+
+__all__ = [
+    "METHODS",
+    "default_case",
+    "variance",
+    "modes",
+    "flutter",
+    "lift",
+    "fit_onera",
+    "sensitivity",
+]
+
+
+# ------------------------------------------------------------ the case
+
+_PARTS = {"flow": Flow, "onera": Onera, "gust": Gust, "sizes": Sizes}
+#: field name -> the part of the Case it sets (the names are unique across the parts)
+_FIELD_PART = {f.name: part for part, cls in _PARTS.items() for f in dataclasses.fields(cls)}
+_BLADE_CHOICES = ("raw", "centroid")
+
+
+def default_case(**overrides) -> Case:
+    """The paper's case on the calibrated blade (Table 1 with EI and K_phi calibrated to
+    coupled 10.0 / 17.8 Hz): u0 = 23 m/s, mu = 0.1, Omega = 8 Hz, theta0 = 0,
+    alpha_G flat 0.0027 deg^2/Hz on 0-40 Hz in 40 bins, lambda_l = 0.15, 3 flap +
+    2 torsion modes, 4 ONERA elements.
+
+    overrides: any field of :class:`Flow` (u0, mu, omega, theta0, rho), :class:`Onera`
+    (a0, lam, delta, s, s_m), :class:`Gust` (alpha_psd, u_eta_rms_ratio, f_lo_hz,
+    f_hi_hz, n_bins, ...) or :class:`Sizes` (n_flap, n_torsion, n_elements, n_quad), by
+    name and in SI; and the blade's ``raw=True`` (Table 1 as printed) and
+    ``centroid="aft"`` (the mass centroid behind the elastic axis). The blade is
+    calibrated for the given sizes. An unknown name is an InputError naming it.
+    """
+    for k in overrides:
+        if k not in _FIELD_PART and k not in _BLADE_CHOICES:
+            raise InputError(k, overrides[k], "a field of Flow, Onera, Gust or Sizes, or raw / centroid "
+                             "(see jaxblade.default_case)")
+    raw = checks.flag("raw", overrides.get("raw", False))
+    centroid = checks.choice("centroid", overrides.get("centroid", "ahead"), ("ahead", "aft"))
+    parts = {part: cls(**{k: v for k, v in overrides.items() if _FIELD_PART.get(k) == part})
+             for part, cls in _PARTS.items()}
+    blade = default_blade(raw=raw, sizes=parts["sizes"])
+    if centroid == "aft":
+        blade = dataclasses.replace(blade, e=-blade.e)
+    return Case(blade=blade, **parts)
+
+
+# ------------------------------------------------------------ option checks
+
+
+def _integer(lo, hi=None):
+    return lambda name, v: checks.integer(name, v, lo=lo, hi=hi)
+
+
+def _optional_integer(lo, hi=None):
+    return lambda name, v: checks.optional_integer(name, v, lo=lo, hi=hi)
+
+
+def _positive(name, v):
+    return checks.number(name, v, lo=0.0, lo_open=True, allowed="a finite number > 0")
+
+
+def _optional_positive(name, v):
+    return None if v is None else _positive(name, v)
+
+
+def _optional_time(name, v):
+    return None if v is None else checks.number(name, v, lo=0.0, allowed="a finite time >= 0 (s)")
+
+
+def _tolerance(name, v):
+    return checks.number(name, v, lo=0.0, hi=1.0, lo_open=True, hi_open=True, allowed="a tolerance in (0, 1)")
+
+
+def _seed(name, v):
+    return checks.seed(v, name=name)
+
+
+def _integrator(name, v):
+    return checks.choice(name, v, INTEGRATORS)
+
+
+def _optional_path(name, v):
+    return None if v is None else checks.checkpoint_file(v, name=name)
+
+
+def _optional_callable(name, v):
+    if v is not None and not callable(v):
+        raise InputError(name, v, "None or a function progress(done, total)")
+    return v
+
+
+def _as_given(name, v):
+    return v  # checked by the solver (e.g. devices: jax devices)
+
+
+_GRID = {"n_azimuth": _integer(4, 100_000), "steps_per_azimuth": _optional_integer(1, 100_000)}
+_TIME_DOMAIN = {"realizations": _integer(1, 10_000_000), "seed": _seed, "dt": _positive, "duration": _positive,
+                "settle_time": _optional_time, "azimuth_bins": _optional_integer(1)}
+
+
+# ------------------------------------------------------------ the methods
+
+
+def _default(fn, name):
+    return inspect.signature(fn).parameters[name].default
+
+
+def _periodic(case, method):
+    """InputError if u_eta is on (concretely): the traced methods are the periodic ones.
+    A traced u_eta_rms_ratio is taken to be 0 (its derivative is not computed)."""
+    u = checks.concrete(case.gust.u_eta_rms_ratio)
+    if u is not None and np.any(u != 0):
+        raise InputError("u_eta_rms_ratio", checks.shown(u), f"0 for a traced {method} (differentiable only "
+                         "without the random parametric excitation)")
+
+
+def _traced_result(name, case, v, psi, mean, info):
+    """The VarianceResult of JAX arrays of a traced call (no host-side step)."""
+    return variance_result(name, v, psi, mean_w=mean[0], mean_phi=mean[1],
+                           info=dict(info, n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz, traced=True,
+                                     note="traced call: no stability check (check it with a concrete call)"))
+
+
+def _curves(case, *, curves, **opts):
+    """The dict of ``curves(case, **opts)`` without its host-side parts (multipliers, settled)."""
+    v = curves(case, **opts)
+    return {k: x for k, x in v.items() if k not in ("multipliers", "settled")}
+
+
+def _classical_exact(case, *, integrator="rk4", **opts):
+    return exact.classical_exact_variance(case, method=integrator, **opts)
+
+
+def _classical_exact_traced(case, *, integrator="rk4", **opts):
+    _periodic(case, "classical-exact")
+    n = opts.get("n_azimuth", _default(exact.classical_variance_curves, "n_azimuth"))
+    v = jitted(_curves, curves=exact.classical_variance_curves, method=integrator, **opts)(case)
+    mean = jitted(exact.classical_mean_response, n_azimuth=n)(case)
+    return _traced_result("classical-exact", case, v, azimuth_grid(n) / np.pi, mean, dict(integrator=integrator))
+
+
+def _onera_exact(case, *, integrator="rk4", **opts):
+    return exact.onera_exact_variance(case, method=integrator, **opts)
+
+
+def _onera_exact_traced(case, *, integrator="rk4", discrete_dt=None, **opts):
+    _periodic(case, "onera-exact")
+    if discrete_dt is not None:
+        if checks.traced(case.flow.omega):
+            raise InputError("discrete_dt", discrete_dt, "None when flow.omega is traced (the steps per cycle "
+                             "P = T/dt must be known before tracing)")
+        P = steps_per_cycle(case.flow, discrete_dt)
+        v = jitted(_curves, curves=exact.onera_discrete_variance_curves, dt=discrete_dt, P=P)(case)
+        n, name, info = P, "onera-exact-discrete", dict(integrator=f"discrete maps, dt = {discrete_dt:g} s")
+    else:
+        n = opts.get("n_azimuth", _default(exact.onera_variance_curves, "n_azimuth"))
+        v = jitted(_curves, curves=exact.onera_variance_curves, method=integrator, **opts)(case)
+        name, info = "onera-exact", dict(integrator=integrator)
+    mean = jitted(exact.onera_mean_response, n_azimuth=n)(case)
+    return _traced_result(name, case, v, sample_grid_over_pi(n), mean, info)
+
+
+def _classical_tf_traced(case, *, n_realizations=None, seed=None, **opts):
+    if n_realizations is not None or seed is not None:
+        raise InputError("n_realizations" if n_realizations is not None else "seed",
+                         n_realizations if n_realizations is not None else seed,
+                         "no value when the case is traced (the traced classical-tf is the u_eta = 0 method)")
+    _periodic(case, "classical-tf")
+    n = opts.get("n_azimuth", _default(timefreq.classical_tf_curves, "n_azimuth"))
+    v = jitted(_curves, curves=timefreq.classical_tf_curves, **opts)(case)
+    mean = jitted(exact.classical_mean_response, n_azimuth=n)(case)
+    return _traced_result("classical-tf", case, v, azimuth_grid(n) / np.pi, mean, dict(integrator="rk4 from rest"))
+
+
+def _onera_mc(case, **opts):
+    if opts.get("checkpoint") is not None:
+        checks.checkpoint_file(opts["checkpoint"], resume=opts.get("resume", False))
+    return onera_mc_variance(case, **opts)
+
+
+class Method(NamedTuple):
+    """One variance method: ``run(case, **opts)`` (host side, checked), its options
+    (name -> check), and ``traced(case, **opts)`` for traced cases (None: not
+    differentiable)."""
+
+    run: Callable
+    options: dict
+    traced: Callable | None = None
+
+
+#: The variance methods, by name (:func:`variance`).
+METHODS: dict[str, Method] = {
+    "classical-tf": Method(timefreq.classical_tf_variance,
+                           dict(_GRID, tol=_tolerance, max_cycles=_integer(1, 1_000_000),
+                                n_realizations=_integer(2, 10_000_000), seed=_seed),
+                           _classical_tf_traced),
+    "classical-exact": Method(_classical_exact, dict(_GRID, integrator=_integrator), _classical_exact_traced),
+    "onera-exact": Method(_onera_exact, dict(_GRID, integrator=_integrator, discrete_dt=_optional_positive),
+                          _onera_exact_traced),
+    "onera-mc": Method(_onera_mc, dict(_TIME_DOMAIN, chunk=_optional_integer(1), single_record=checks.flag,
+                                       checkpoint=_optional_path, resume=checks.flag,
+                                       progress=_optional_callable, stop_after_chunks=_optional_integer(1),
+                                       devices=_as_given)),
+    "onera-superposed": Method(superposed_variance, dict(_TIME_DOMAIN, groups=_optional_integer(1))),
+}
+
+
+def _check_options(method: str, opts: dict) -> dict:
+    allowed = METHODS[method].options
+    for k, v in opts.items():
+        if k not in allowed:
+            others = [m for m, spec in METHODS.items() if k in spec.options]
+            where = f" ({k} is an option of {', '.join(others)})" if others else ""
+            raise InputError(k, v, f"an option of {method}: {', '.join(allowed)}{where}")
+        allowed[k](k, v)
+    return opts  # as given: the solvers see exactly what the caller wrote
+
+
+def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
+    """Cyclostationary variance of the tip flap and twist against azimuth.
+
+    case: a :class:`jaxblade.params.Case` (:func:`default_case`); method: a name in
+    :data:`METHODS`; opts: that method's options, each checked (an option another
+    method takes, or none takes, is an InputError naming it):
+
+    - ``classical-tf`` (the paper's time-frequency method, Eqs. 18-29, classical
+      model): n_azimuth (100), steps_per_azimuth, tol (1e-8), max_cycles (2000); with
+      u_eta != 0 also n_realizations (16) and seed (0);
+    - ``classical-exact``, ``onera-exact`` (the periodic steady state of Eq. 16 /
+      Eq. 17 from the monodromy matrix): n_azimuth, steps_per_azimuth, integrator
+      ("rk4" or "magnus4"); onera-exact also discrete_dt (s: the exact variance of the
+      Monte Carlo's discrete-time system at that step);
+    - ``onera-mc`` (direct time-domain Monte Carlo of Eq. 17): realizations (256), seed,
+      dt (1/800 s), duration (15 s), azimuth_bins, chunk, single_record, settle_time,
+      checkpoint, resume, progress, stop_after_chunks, devices
+      (:func:`jaxblade.mc.driver.onera_mc_variance`);
+    - ``onera-superposed`` (the same Monte Carlo by superposition of deterministic
+      runs, with a batch-means standard error): realizations, seed, dt, duration,
+      settle_time, groups, azimuth_bins.
+
+    Returns a :class:`jaxblade.results.VarianceResult` (m^2, rad^2, ...). Raises
+    InputError for bad input and UnstableSystemError when the system has no
+    stationary variance. With traced leaves (under jax transformations) the exact and
+    time-frequency methods return JAX arrays and check nothing on the host (see the
+    module docstring; classical-tf: forward mode only).
+    """
+    checks.choice("method", method, tuple(METHODS))
+    spec = METHODS[method]
+    opts = _check_options(method, opts)
+    if checks.traced(case):
+        if spec.traced is None:
+            raise InputError("case", "traced leaves", f"concrete values for {method} (a host-side Monte Carlo); "
+                             "differentiate classical-exact, onera-exact or classical-tf")
+        return spec.traced(case, **opts)
+    return spec.run(_case(case), **opts)
+
+
+# ------------------------------------------------------------ modes, flutter, lift, fit, sensitivity
+
+
+def _case(case) -> Case:
+    if not isinstance(case, Case):
+        raise InputError("case", type(case).__name__, "a jaxblade.Case (see jaxblade.default_case)")
+    return case
+
+
+def modes(case: Case) -> Modes:
+    """The coupled natural modes of ``case.blade`` with ``case.sizes`` (in vacuo,
+    gravity included): frequencies (Hz, ascending), labels, M-orthonormal vectors.
+    InputError if the blade buckles under its own weight (an imaginary frequency)."""
+    _case(case)
+    f, v = jitted(natural_frequencies)(case.blade, case.sizes)
+    f = np.asarray(f)
+    if not np.all(np.isfinite(f)):
+        raise InputError("blade", "gravity exceeds the bending stiffness",
+                         "a blade that does not buckle under its own weight (m g R^3 / EI < 7.837)")
+    frac = np.asarray(jitted(flap_energy_fraction)(case.blade, case.sizes, v))
+    return Modes(frequencies_hz=f, labels=labels_from_flap_fraction(frac), vectors=np.asarray(v),
+                 EI=float(case.blade.EI), K_phi=float(case.blade.K_phi))
+
+
+def flutter(case: Case, model: str = "onera", *, u_min: float = 0.5, u_max: float = 100.0, n_grid: int = 200,
+            xtol: float = 1e-7) -> FlutterResult:
+    """The blade's flutter (or divergence) speed at mu = 0 (m/s): the lowest u0 in
+    [u_min, u_max] where a damped branch becomes undamped, bracketed on a grid of
+    ``n_grid`` speeds and refined to ``xtol`` (m/s). model: "onera" (eigenvalues of
+    Eq. 17 at mu = 0) or "classical" (Theodorsen, p-k). The case's u0 and mu are
+    ignored. See :mod:`jaxblade.analysis.flutter`."""
+    return flutter_speed(_case(case), model, u_min=u_min, u_max=u_max, n_grid=n_grid, xtol=xtol)
+
+
+def lift(*, model: str = "onera", onera: Onera | None = None, u0: float = 20.0, mu: float = 0.1,
+         omega: float | None = None, k_omega: float | None = None, theta0: float = math.radians(3.0),
+         n_steps: int = 256, b: float = B_TABLE1, rho: float = RHO_AIR, settle_tol: float = 1e-10,
+         max_cycles: int = 20_000) -> LiftCycle:
+    """L/L0 over one settled cycle of the pulsating stream U = u0 (1 + mu sin Omega t),
+    w = phi = 0 (the paper's Figs. 2-3; docs/model.md section 7), L0 = rho b a0 theta0 u0^2.
+
+    model: "classical" (Greenberg/Theodorsen, closed form) or "onera" (the circulation
+    equation integrated by RK4 from the steady state at u0 until the transient has
+    settled, and checked against the exact periodic start: both within ``settle_tol``,
+    else InputError); onera: the coefficients (default NACA 0012, lambda_l = 0.15);
+    u0 (m/s), mu (-), omega (rad/s; default 2 pi 5 Hz) or k_omega = Omega b / u0 (-),
+    theta0 (rad, nonzero), b (m), rho (kg/m^3); n_steps: samples a cycle (raised for
+    ONERA where the lag is fast against the cycle, see aero.lift.required_steps);
+    max_cycles: the longest settling allowed.
+    """
+    model = checks.choice("model", model, ("classical", "onera"))
+    onera = Onera() if onera is None else onera
+    if not isinstance(onera, Onera):
+        raise InputError("onera", type(onera).__name__, "a jaxblade.Onera")
+    u0 = checks.number("u0", u0, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
+    b = checks.number("b", b, lo=0.0, lo_open=True, allowed="a finite semichord > 0 (m)")
+    if omega is not None and k_omega is not None:
+        raise InputError("k_omega", k_omega, "either omega or k_omega, not both")
+    if k_omega is not None:
+        checks.number("k_omega", k_omega, lo=0.0, lo_open=True, allowed="a finite reduced frequency > 0")
+        omega = float(omega_from_k(k_omega, b, u0))
+    omega = 2 * math.pi * 5.0 if omega is None else omega
+    for name, v in (("mu", mu), ("omega", omega), ("theta0", theta0), ("rho", rho)):
+        checks.number(name, v)  # a real number (the ranges next)
+    checks.lift_cycle_inputs(u0=u0, mu=mu, omega=omega, theta0=theta0, b=b, rho=rho)
+    checks.integer("n_steps", n_steps, lo=8, hi=100_000)
+    _tolerance("settle_tol", settle_tol)
+    checks.integer("max_cycles", max_cycles, lo=1)
+    k = omega * b / u0
+    settle = None
+    if model == "classical":
+        t, ratio = classical_lift_cycle(onera, b, rho, u0, mu, omega, theta0, n_steps)
+    else:
+        n_steps = required_steps(onera.lam, k, minimum=n_steps)
+        n_cycles = cycles_to_settle(onera.lam, k, tol=1e-12)
+        if n_cycles > max_cycles:
+            raise InputError("onera.lam", float(onera.lam),
+                             f"a lag that settles within {max_cycles} cycles at k_Omega = {k:.4g} "
+                             f"(needs {n_cycles}; lambda >= {2.2 * 27.7 * k / (2 * math.pi * max_cycles):.3g})")
+        out = onera_lift_cycle(onera, b, rho, u0, mu, omega, theta0, n_steps, n_cycles=n_cycles)
+        t, ratio = out["t"], out["ratio"]
+        periodic = onera_lift_cycle(onera, b, rho, u0, mu, omega, theta0, n_steps)["ratio"]
+        change = float(out["cycle_change"])
+        diff = float(np.max(np.abs(np.asarray(ratio) - np.asarray(periodic))))
+        if not (change < settle_tol and diff < settle_tol):
+            raise InputError("onera.lam", float(onera.lam), f"a case whose transient settles (cycle change "
+                             f"{change:.3g}, distance from the periodic solution {diff:.3g})")
+        settle = {"method": "lax.scan RK4 from the steady state at u0, judged by the cycle-to-cycle "
+                  "change of L/L0 and checked against the exact periodic start",
+                  "cycles": n_cycles, "cycle_change": change, "periodic_difference": diff}
+    return LiftCycle(model=model, t=np.asarray(t), ratio=np.asarray(ratio), k_omega=float(k), omega=float(omega),
+                     stats={name: float(x) for name, x in cycle_stats(ratio).items()}, settle=settle)
+
+
+_PROBLEM_OPTIONS = tuple(p for p in inspect.signature(identify.make_problem).parameters if p not in ("target", "fit"))
+
+
+def fit_onera(target: str = "lift", *, fit=("lam",), start: Onera | None = None, max_iter: int = 200,
+              gtol: float = 1e-10, ftol: float = 1e-12, **problem) -> identify.FitResult:
+    """Fit the ONERA coefficients ``fit`` (Onera field names among lam, a0, s, delta) to
+    ``target`` ("lift": the classical L/L0 cycles; "wagner", "kussner": the indicial
+    functions; "theodorsen": C(k)) by L-BFGS through the model, from ``start``
+    (default NACA 0012). problem: the target's options (u0, mu, k_omega, normalize,
+    n_steps, tau_max, n_tau, k_band, n_k; see
+    :func:`jaxblade.analysis.identify.make_problem`). Returns a FitResult."""
+    fit = (fit,) if isinstance(fit, str) else fit
+    if not isinstance(fit, (tuple, list)) or not all(isinstance(n, str) for n in fit):
+        raise InputError("fit", fit, "Onera field names among lam, a0, s, delta")
+    if start is not None and not isinstance(start, Onera):
+        raise InputError("start", start, "None or a jaxblade.Onera")
+    for k, v in problem.items():
+        if k not in _PROBLEM_OPTIONS:
+            raise InputError(k, v, f"an option of the fit's target: {', '.join(_PROBLEM_OPTIONS)}")
+    checks.integer("max_iter", max_iter, lo=1)
+    p = identify.make_problem(target, fit=tuple(fit), **problem)
+    return identify.fit_onera(p, tuple(fit), start, max_iter=max_iter, gtol=gtol, ftol=ftol)
+
+
+def sensitivity(case: Case, method: str = "onera-exact", *, n_azimuth: int = 100) -> dict:
+    """Values, gradients and elasticities of the exact tip variances (peak and cycle
+    mean of sigma_w^2 and sigma_phi^2) with respect to every physical leaf of ``case``
+    (reverse mode, one pass). method: "onera-exact" or "classical-exact". Checks
+    stability first. See :mod:`jaxblade.analysis.sensitivity`."""
+    checks.choice("method", method, ("onera-exact", "classical-exact"))
+    checks.integer("n_azimuth", n_azimuth, lo=4, hi=100_000)
+    return sensitivities(_case(case), method, n_azimuth=n_azimuth)

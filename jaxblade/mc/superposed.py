@@ -1,0 +1,139 @@
+"""The Monte Carlo estimate of onera-mc by superposition (u_eta = 0): method
+"onera-superposed".
+
+From rest the lifted maps are linear in the input samples, and every record of the
+plan's gust table (``mc.table``: one inverse FFT, linear in its coefficients) is
+u_r(t_n) = theta0 + sum_i [A_i cos Phi_ri b_i(t_n) + A_i sin Phi_ri b'_i(t_n)] with
+the basis records b_i = cos(2 pi f_i t), b'_i = -sin(2 pi f_i t) tabulated by the same
+FFT. So the outputs of realization r are exactly y_{r,c,k} = H_{c,k} a_r,
+a_r = [A cos Phi_r, A sin Phi_r, 1] (D = 2M + 1), H the responses to the 2M basis
+records and to theta0 (cycle c, step k), and the sums the estimate is made of are,
+per output row,
+
+    sum_{r in g} sum_c y   = (sum_c H_{c,k}) (sum_{r in g} a_r)
+    sum_{r in g} sum_c y^2 = < Q_k, S_g >,   Q_k = sum_c H_{c,k}^T H_{c,k},
+                                             S_g = sum_{r in g} a_r a_r^T.
+
+The cost is D deterministic runs plus O(D^2) per realization, independent of the
+number of steps; the variance is onera-mc's for the same arguments (same plan: the
+same maps G, block length, realizations and phases, transient, azimuth grid) to
+rounding. The standard error is by batch means: the realizations are cut into
+``groups`` equal groups of consecutive realizations (independent), each group's
+cycle means m_g, z_g are one unit of ``sums.Accumulator`` (the same delta method as
+onera-mc's, across groups instead of realizations; onera-mc's per-realization
+moments would need every y_{r,c,k}, i.e. the time stepping). Both estimate the same
+standard error.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..checks import integer
+from ..checks import seed as check_seed
+from ..errors import InputError
+from ..integrate.lifted import lifted_outputs, periodic_table
+from ..params import Case
+from ..results import VarianceResult
+from ..turbulence.synthesis import STREAM_ALPHA_G, realization_phases
+from .kernel import N_OUT, LiftedPlan, make_plan, run_grid
+from .sums import Accumulator, azimuth_grid, bin_samples, unit_sums
+from .table import fft_table
+
+__all__ = ["superposed_variance", "default_groups", "MAX_DEFAULT_GROUPS"]
+
+#: The default number of groups is the largest divisor of the realizations up to this.
+MAX_DEFAULT_GROUPS = 64
+
+
+def default_groups(realizations: int) -> int:
+    """The largest divisor of ``realizations`` that is <= MAX_DEFAULT_GROUPS."""
+    return max(g for g in range(1, MAX_DEFAULT_GROUPS + 1) if realizations % g == 0)
+
+
+def _basis_table(plan: LiftedPlan):
+    """(n_table + K + 1, D): the 2M basis records b_i, b'_i by the gust table's FFT
+    and theta0 (last column), at t_j = j dt, periodic in n_table rows."""
+    M = plan.amps.shape[0]
+    eye = jnp.eye(M, dtype=jnp.complex128)
+    b = fft_table(plan.k_idx, plan.n_table, jnp.concatenate([eye, 1j * eye], axis=0)).T  # (n_table, 2M)
+    u = jnp.concatenate([b, jnp.broadcast_to(plan.theta0, (b.shape[0], 1))], axis=1)
+    return periodic_table(u, plan.n_table + plan.K + 1)
+
+
+@partial(jax.jit, static_argnames=("realizations", "groups"))
+def _group_sums(plan: LiftedPlan, realizations: int, groups: int):
+    """(s1, s2), each (groups, P N_OUT): per group of realizations, the sums over its
+    realizations and the counted cycles of y and y^2."""
+    _, Y = lifted_outputs(plan.G, _basis_table(plan), jnp.zeros((plan.n, 2 * plan.amps.shape[0] + 1)),
+                          plan.n_cycles, plan.c_settle, N_OUT)  # (n_cycles, P N_OUT, D), 0 in the transient
+    H1 = Y.sum(0)  # (P N_OUT, D)
+    Q = jnp.einsum("cpd,cpe->pde", Y, Y)  # (P N_OUT, D, D): a batch of GEMMs over the cycles
+    M = plan.amps.shape[0]
+    n_g = realizations // groups
+
+    def group(g):
+        r = (g * n_g + jnp.arange(n_g)).astype(jnp.uint32)
+        ph = jax.vmap(lambda ri: realization_phases(plan.key, ri, M, STREAM_ALPHA_G))(r)
+        a = jnp.concatenate([plan.amps * jnp.cos(ph), plan.amps * jnp.sin(ph), jnp.ones((n_g, 1))], axis=1)
+        return a.sum(0), a.T @ a
+
+    a_sum, S = jax.lax.map(group, jnp.arange(groups))  # (G, D), (G, D, D)
+    D = Q.shape[-1]
+    return a_sum @ H1.T, S.reshape(groups, D * D) @ Q.reshape(-1, D * D).T
+
+
+def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt: float = 1.0 / 800.0,
+                        duration: float = 15.0, settle_time: float | None = None, groups: int | None = None,
+                        azimuth_bins: int | None = None) -> VarianceResult:
+    """onera-mc's estimate (u_eta = 0) by superposition of 2M + 1 deterministic runs.
+
+    Arguments as ``mc.driver.onera_mc_variance``: realizations 0..realizations-1 of
+    the PRNG seed (an integer in [0, 2^31 - 1]), dt (s) dividing the period, duration
+    (s), settle_time (s; default from the slowest Floquet rate), azimuth_bins
+    (dividing the steps per cycle; default one bin per step). groups: equal groups of
+    consecutive realizations for the batch-means standard error (a divisor of
+    realizations; default the largest one <= 64; at least 2 for an error).
+
+    Returns a VarianceResult (method "onera-superposed"): the variances equal
+    onera-mc's for the same arguments to rounding; their standard errors by batch
+    means over the groups (of the same size as onera-mc's delta-method errors; None
+    with one group). Raises InputError (bad input, u_eta != 0, before compiling) and
+    UnstableSystemError.
+    """
+    realizations = integer("realizations", realizations, lo=1, hi=10_000_000)
+    seed = check_seed(seed, "seed")
+    if float(case.gust.u_eta_rms_ratio) != 0.0:
+        raise InputError("u_eta_rms_ratio", float(case.gust.u_eta_rms_ratio),
+                         "0 for onera-superposed (random coefficients are not periodic: use onera-mc)")
+    groups = default_groups(realizations) if groups is None else integer("groups", groups, lo=1)
+    if realizations % groups:
+        raise InputError("groups", groups, f"a divisor of realizations = {realizations}")
+    grid = run_grid(case, dt, duration)
+    nbins, psi = azimuth_grid(grid.P, azimuth_bins)
+    plan, run = make_plan(case, grid, seed=seed, settle_time=settle_time, what="onera-superposed")
+    s1, s2 = (np.asarray(a) for a in _group_sums(plan, realizations, groups))
+    per = (realizations // groups) * run.n_stat  # cycle-samples per group and azimuth step
+    acc = Accumulator.empty((grid.P, N_OUT)).add(
+        {f: a.reshape(grid.P, N_OUT) for f, a in unit_sums(s1 / per, s2 / per).items()}, groups)
+    mean, var, se = acc.finalize()
+    mean, var = bin_samples(mean, nbins), bin_samples(var, nbins)
+    if se is not None:
+        se = bin_samples(se, nbins)  # as onera-mc: the mean of the per-sample errors
+    T = grid.T
+    info = dict(realizations=realizations, seed=seed, dt_s=dt, duration_s=duration, steps_per_cycle=grid.P,
+                cycles=grid.n_cycles, settle_cycles=run.c_settle, settle_time_s=run.c_settle * T,
+                stat_cycles=run.n_stat, floquet_max_modulus=run.rho, slowest_decay_rate_per_s=-run.rate,
+                groups=groups, deterministic_runs=2 * int(plan.amps.shape[0]) + 1,
+                stderr=(f"batch means over {groups} groups of {realizations // groups} realizations"
+                        if se is not None else None),
+                integrator="exact periodic discretization (Magnus 4, FOH input), superposed")
+    g = lambda j, a=var: np.maximum(a[:, j], 0.0)  # noqa: E731 - rounding can give -1e-30
+    sv = (lambda j: None) if se is None else (lambda j: se[:, j])
+    return VarianceResult(method="onera-superposed", psi_over_pi=psi, var_w=g(0), var_phi=g(1),
+                          stderr_var_w=sv(0), stderr_var_phi=sv(1), var_wdot=g(2), var_phidot=g(3),
+                          mean_w=mean[:, 0], mean_phi=mean[:, 1], info=info)
