@@ -5,7 +5,7 @@ The package reads as the pipeline it computes (Tang & Dowell 1995; docs/model.md
     params, units, checks      the Case pytree (SI), Table 1, the one family of input checks
     structure/                 mode shapes, Galerkin matrices, frequencies, the calibrated blade
     aero/                      Theodorsen/Sears (functions), classical loads, the ONERA element,
-                               U(t) (stream), the lift comparison
+                               U(t) (stream)
     turbulence/                spectra, Shinozuka synthesis, sweeps
     systems/                   classical (Eq. 16 per gust bin), onera (Eq. 17 state space):
                                each model assembled once
@@ -13,7 +13,7 @@ The package reads as the pipeline it computes (Tang & Dowell 1995; docs/model.md
     periodic/                  Floquet stability, periodic steady state, Eqs. 27-29,
                                the exact and time-frequency variances
     mc/                        the Monte Carlo driver, superposition, sums, lane batches
-    analysis/                  flutter, sensitivities, identification of ONERA
+    analysis/                  flutter, sensitivities, identification of ONERA, the lift comparison
     api                        default_case, variance(case, method=...), modes, flutter, lift,
                                fit_onera, sensitivity: the public API, re-exported here
     cli/, report/, plots/      the faces: they call the API; the core never imports them

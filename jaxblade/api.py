@@ -27,7 +27,7 @@ import numpy as np
 
 from . import checks
 from ._jit import jitted
-from .aero.lift import (
+from .analysis.lift import (
     B_TABLE1,
     classical_lift_cycle,
     cycle_stats,
@@ -356,7 +356,7 @@ def lift(*, model: str = "onera", onera: Onera | None = None, u0: float = 20.0, 
     else InputError); onera: the coefficients (default NACA 0012, lambda_l = 0.15);
     u0 (m/s), mu (-), omega (rad/s; default 2 pi 5 Hz) or k_omega = Omega b / u0 (-),
     theta0 (rad, nonzero), b (m), rho (kg/m^3); n_steps: samples a cycle (raised for
-    ONERA where the lag is fast against the cycle, see aero.lift.required_steps);
+    ONERA where the lag is fast against the cycle, see analysis.lift.required_steps);
     max_cycles: the longest settling allowed.
     """
     model = checks.choice("model", model, ("classical", "onera"))

@@ -146,7 +146,7 @@ def numbers(name, values, *, lo=None, hi=None, lo_open=False, hi_open=False, all
 
 
 def lift_inputs(k_omega, *, mu, u0, theta0, b, rho, n_steps, model="onera"):
-    """The inputs of the lift comparison (``aero.lift.lift_sweep``, Figs. 4-5; SI):
+    """The inputs of the lift comparison (``analysis.lift.lift_sweep``, Figs. 4-5; SI):
     k_omega > 0 (-), mu in [0, 1) (-), u0 > 0 (m/s), theta0 in [-pi/4, pi/4] (rad),
     b > 0 (m), rho > 0 (kg/m^3), n_steps an integer in [8, 100000], model "onera" or
     "classical". Traced values pass unchecked."""

@@ -33,7 +33,7 @@ whose EI and K_phi are calibrated so that the coupled first flap and torsion fre
 
 The cycle mean and the rms (about the mean) of L/L0 against k_Omega, for the classical model and
 ONERA with lambda_l = 0.15 and 0.3, vmapped over k in one call."""),
-    ("code", """from jaxblade.aero.lift import lift_sweep
+    ("code", """from jaxblade.analysis.lift import lift_sweep
 k = np.linspace(0.02, 1.0, 8 if QUICK else 60)
 classical = lift_sweep(k, model="classical")
 onera15 = lift_sweep(k, onera=Onera(lam=0.15))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from jaxblade.aero import lag_function, theodorsen
-from jaxblade.aero import lift as LF
+from jaxblade.analysis import lift as LF
 from jaxblade.cli.main import main
 from jaxblade.errors import InputError
 from jaxblade.params import Onera

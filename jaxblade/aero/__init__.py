@@ -1,8 +1,7 @@
 """Aerodynamics: Theodorsen/Sears functions, classical (Greenberg) section loads, the
-linear ONERA element, the stream U(t), and the lift comparison of the paper's Figs. 2-6.
-
-Public API re-exported here; see the submodules for the equations (``lift`` is
-imported as a submodule, ``jaxblade.aero.lift``).
+linear ONERA element (one spanwise station), the stream U(t). Public API re-exported
+here; see the submodules for the equations. The lift comparison of the paper's Figs.
+2-6, which runs these loads through time, is :mod:`jaxblade.analysis.lift`.
 """
 
 from .classical import (

@@ -8,7 +8,7 @@ mean-square loss with gradients through the model:
 - ``"lift"``: the classical L/L0 over one settled cycle of the pulsating stream
   (docs/model.md section 7) on a grid of (k_Omega, mu); the ONERA cycles come from the
   ``lax.scan`` of the circulation equation (periodic start,
-  :func:`jaxblade.aero.lift.onera_lift_cycle`), vmapped over the grid and
+  :func:`jaxblade.analysis.lift.onera_lift_cycle`), vmapped over the grid and
   differentiated in reverse mode through the scan. Normalization: ``"own"`` divides
   each model's lift by its own steady lift at u0 (classical 2 pi rho b theta0 u0^2,
   ONERA rho b a0 theta0 u0^2), so that the comparison is of the unsteady response and
@@ -53,7 +53,7 @@ import optax
 
 from .._jit import jitted
 from ..aero.functions import kussner_exact, lag_function, theodorsen, wagner_exact
-from ..aero.lift import (
+from ..analysis.lift import (
     B_TABLE1,
     classical_lift_cycle,
     omega_from_k,

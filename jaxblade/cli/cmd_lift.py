@@ -25,7 +25,7 @@ def register(sub) -> None:
                    help="reduced pulsation frequency k_Omega = Omega b/u0; overrides --omega-hz")
     p.add_argument("--n-steps", type=int, default=256,
                    help="samples (RK4 steps) per cycle (default 256; raised for ONERA where the lag "
-                   "is fast against the cycle, see aero.lift.required_steps)")
+                   "is fast against the cycle, see analysis.lift.required_steps)")
     add_json_flag(p)
     p.set_defaults(func=run)
 

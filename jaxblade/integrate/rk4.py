@@ -8,7 +8,6 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ..systems.onera import OneraSystem
 
 __all__ = ["RK4_ORDER", "rk4_step", "rk4_map", "integrate_rk4", "rk4_cycles", "harmonic_rk4_cycle"]
 
@@ -32,8 +31,9 @@ def rk4_step(f, x, t, dt, t_mid=None, t_end=None):
     return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def integrate_rk4(system: OneraSystem, stream, inp, x0, dt, n_steps: int):
-    """Deterministic RK4 run; returns the states at t_k = k dt, k = 0..n_steps
+def integrate_rk4(system, stream, inp, x0, dt, n_steps: int):
+    """system: anything with ``rhs(x, u, U, Udot)`` (a ``systems.onera.OneraSystem``).
+    Deterministic RK4 run; returns the states at t_k = k dt, k = 0..n_steps
     (shape (n_steps + 1, B, n)).
 
     stream(t) -> (U (B,), Udot (B,)) in m/s, m/s^2; inp(t) -> u (B,) = theta0 +
@@ -50,7 +50,7 @@ def integrate_rk4(system: OneraSystem, stream, inp, x0, dt, n_steps: int):
     return jnp.concatenate([x0[None], xs], axis=0)
 
 
-def rk4_cycles(system: OneraSystem, stream_half, inp_half, x0, dt, P: int, n_cycles: int, c_settle: int):
+def rk4_cycles(system, stream_half, inp_half, x0, dt, P: int, n_cycles: int, c_settle: int):
     """RK4 over ``n_cycles`` cycles of P steps with per-realization coefficients.
 
     stream_half(j) -> (U, Udot) (B,) and inp_half(j) -> u (B,) at the half-step

@@ -35,7 +35,7 @@ def _styles(ax, x, series, every=8):
 
 
 def _common(case):
-    from ..aero.lift import B_TABLE1, omega_from_k
+    from ..analysis.lift import B_TABLE1, omega_from_k
     from ..params import Onera
 
     f = case["flow"]
@@ -52,7 +52,7 @@ def _common(case):
 
 
 def _histories(case, mu, n_steps=256):
-    from ..aero.lift import B_TABLE1, classical_lift_cycle, cycle_stats, onera_lift_cycle
+    from ..analysis.lift import B_TABLE1, classical_lift_cycle, cycle_stats, onera_lift_cycle
     from ..units import RHO_AIR
 
     u0, theta0, k, om, oneras, base = _common(case)
@@ -125,7 +125,7 @@ def run_lift_history(case: dict, progress=None) -> FigureResult:
 
 
 def run_lift_sweep(case: dict, progress=None) -> FigureResult:
-    from ..aero.lift import lift_sweep
+    from ..analysis.lift import lift_sweep
 
     plt = _plt()
     no = case["figure"]["number"]
@@ -176,7 +176,7 @@ def _extrema(y):
 
 
 def run_step_response(case: dict, progress=None) -> FigureResult:
-    from ..aero.lift import B_TABLE1, figure6_data, onera_step_response
+    from ..analysis.lift import B_TABLE1, figure6_data, onera_step_response
     from ..params import Onera
 
     plt = _plt()

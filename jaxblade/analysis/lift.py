@@ -42,10 +42,10 @@ from ..errors import InputError
 from ..integrate.rk4 import rk4_step
 from ..params import Flow, Onera
 from ..units import RHO_AIR
-from .classical import classical_loads, pulsation_through_c
-from .functions import kussner_exact, kussner_sears_sparks, lag_function, theodorsen, wagner_exact, wagner_jones
-from .onera import onera_circulation_rate, onera_loads
-from .stream import pulsating_stream
+from ..aero.classical import classical_loads, pulsation_through_c
+from ..aero.functions import kussner_exact, kussner_sears_sparks, lag_function, theodorsen, wagner_exact, wagner_jones
+from ..aero.onera import onera_circulation_rate, onera_loads
+from ..aero.stream import pulsating_stream
 
 __all__ = [
     "lift_reference",
