@@ -202,6 +202,7 @@ def _fd(f, x, h):
     return (f(x + h) - f(x - h)) / (2 * h)
 
 
+@pytest.mark.slow
 def test_grad_through_classical_exact_matches_finite_differences(case):
     f = lambda u0: api.variance(with_flow(case, u0=u0), "classical-exact", n_azimuth=N_AZ).var_w  # noqa: E731
     k = int(np.argmax(np.asarray(f(23.0))))

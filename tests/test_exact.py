@@ -31,6 +31,7 @@ def _rel(a, b):
     return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / np.max(np.abs(np.asarray(b))))
 
 
+@pytest.mark.slow
 def test_classical_exact_converges_under_step_doubling(case):
     """Defaults (RK4, 200 steps a period) are accurate to ~1e-6 relative: the change on
     doubling the steps of a fourth-order scheme is 15/16 of the error."""
@@ -40,6 +41,7 @@ def test_classical_exact_converges_under_step_doubling(case):
         assert _rel(v1[k], v2[k]) < 1e-6, k
 
 
+@pytest.mark.slow
 def test_onera_exact_converges_and_discrete_differs_little(case):
     v1 = onera_variance_curves(case, n_azimuth=20, steps_per_azimuth=10)
     v2 = onera_variance_curves(case, n_azimuth=20, steps_per_azimuth=20)
@@ -100,6 +102,7 @@ def _peak_var_w(curves, case, leaf, **kw):
     return f
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("curves,leaf", [(classical_variance_curves, "e"), (onera_variance_curves, "EI")])
 def test_exact_curves_differentiate_in_both_modes_like_central_differences(case, curves, leaf):
     small = replace(case, gust=Gust(n_bins=3))

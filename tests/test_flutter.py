@@ -197,6 +197,7 @@ def test_inertial_coupling_orders_the_flutter_speed(blade_results):
         assert ahead.flutter_frequency_hz < 1e-3 and ahead.to_json()["kind"] == "divergence"
 
 
+@pytest.mark.slow
 def test_onera_blade_refinement_is_a_zero_of_the_direct_eigenvalues(blade_results):
     r = blade_results[("onera", False, "aft")]
     case = _blade_case(side=-1.0)
@@ -241,6 +242,7 @@ def test_cli_bad_input_one_line_exit_2(capsys, argv, name):
     assert rc == 2 and name in err and err.strip().count("\n") == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["classical", "onera"])
 def test_flutter_speed_gradient_matches_finite_differences(model):
     """d u_F / d x_theta of the typical section by the implicit Newton step, against

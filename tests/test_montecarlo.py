@@ -30,6 +30,7 @@ def case():
     return Case(blade=default_blade())
 
 
+@pytest.mark.slow
 def test_lifted_kernel_equals_the_step_recursion():
     """The kernel's sums (blocks of K steps, the gust table by inverse FFT) are those
     of x_{k+1} = Phi_k x_k + G0_k u_k + G1_k u_{k+1}, y_k = C x_k on the same table,

@@ -37,6 +37,7 @@ def case():
     return Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=6), sizes=SIZES)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["classical-exact", "onera-exact"])
 def test_gradients_match_central_differences(case, method):
     s = sensitivities(case, method, n_azimuth=20)

@@ -15,6 +15,9 @@ import jax
 import numpy as np
 import pytest
 
+# two subprocesses (1 and 4 forced host devices) compiling the kernels afresh: ~25 s
+pytestmark = pytest.mark.slow
+
 from jaxblade.errors import InputError
 from jaxblade.mc.sharding import chunk_layout, realization_mesh, resolve_devices
 

@@ -23,6 +23,7 @@ def case():
     return Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=8), sizes=SIZES)
 
 
+@pytest.mark.slow
 def test_from_rest_agrees_with_the_exact_periodic_steady_state(case):
     tf = classical_tf_variance(case, n_azimuth=20, tol=1e-9)
     ex = classical_exact_variance(case, n_azimuth=20)
@@ -74,6 +75,7 @@ def test_cli_variance_json(capsys):
     assert 0 < d["peak_sigma_w_in"] < 1 and 0 <= d["peak_psi_over_pi"] < 2
 
 
+@pytest.mark.slow
 def test_tf_curves_differentiate_forward_like_central_differences_and_refuse_reverse(case):
     """classical_tf_curves is pure; its settling loop (lax.while_loop) has forward-mode
     derivatives only. Settled to 1e-12, the stopping cycle's jump between p +- h is
@@ -94,6 +96,7 @@ def test_tf_curves_differentiate_forward_like_central_differences_and_refuse_rev
         jax.grad(f)(p)
 
 
+@pytest.mark.slow
 def test_tf_curves_hold_the_checks_results(case):
     v = classical_tf_curves(case, n_azimuth=8, tol=1e-9)
     assert v["multipliers"].shape == (8, 2 * SIZES.n_dof) and v["settled"].shape == (8,)
