@@ -246,7 +246,7 @@ class Method(NamedTuple):
 METHODS: dict[str, Method] = {
     "classical-tf": Method(timefreq.classical_tf_variance,
                            dict(_GRID, tol=_tolerance, max_cycles=_integer(1, 1_000_000),
-                                n_realizations=_integer(2, 10_000_000), seed=_seed),
+                                n_realizations=_integer(2, timefreq.MAX_REALIZATIONS), seed=_seed),
                            _classical_tf_traced),
     "classical-exact": Method(_classical_exact, dict(_GRID, integrator=_integrator), _classical_exact_traced),
     "onera-exact": Method(_onera_exact, dict(_GRID, integrator=_integrator, discrete_dt=_optional_positive),

@@ -8,7 +8,6 @@ points) keep each compile short; the physics of each method is tested in its own
 module's tests.
 """
 
-import contextlib
 import dataclasses
 import math
 import re
@@ -25,6 +24,8 @@ from jaxblade.errors import InputError
 from jaxblade.params import Case, Flow, Gust, Onera, Sizes, raw_blade
 from jaxblade.results import VarianceResult
 from jaxblade.structure import default_blade
+
+from .compiles import assert_no_recompile, compiles
 
 SMALL = dict(n_flap=2, n_torsion=1, n_elements=2, n_bins=2)
 N_AZ = 8
@@ -43,36 +44,6 @@ def with_flow(case, **kw):
 
 # ------------------------------------------------------------ compilations
 
-_COMPILES = []
-_COUNTING = [False]
-
-
-def _on_event(event, duration_secs, **kw):
-    if _COUNTING[0] and event == "/jax/core/compile/backend_compile_duration":
-        _COMPILES.append(event)
-
-
-jax.monitoring.register_event_duration_secs_listener(_on_event)
-
-
-@contextlib.contextmanager
-def compiles():
-    """Counts XLA backend compilations inside the block: ``with compiles() as n: ...; n()``."""
-    start = len(_COMPILES)
-    _COUNTING[0] = True
-    try:
-        yield lambda: len(_COMPILES) - start
-    finally:
-        _COUNTING[0] = False
-
-
-def assert_no_recompile(fn, first, second):
-    """``fn(first)`` then ``fn(second)`` (new values, the same shapes): the second compiles nothing."""
-    fn(first)
-    with compiles() as n:
-        out = fn(second)
-    assert n() == 0, f"{n()} compilation(s) on the second call"
-    return out
 
 
 def test_the_counter_sees_a_compilation():

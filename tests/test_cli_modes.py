@@ -41,3 +41,29 @@ def test_version_prints_the_package_version(capsys):
         main(["--version"])
     assert exc.value.code == 0
     assert capsys.readouterr().out.strip() == f"jaxblade {jaxblade.__version__}"
+
+
+@pytest.mark.slow
+def test_commands_keep_their_compiled_programs_unless_told_not_to(tmp_path):
+    """The jaxblade command writes JAX's persistent compilation cache under
+    $XDG_CACHE_HOME/jaxblade/xla; --no-cache and JAXBLADE_NO_CACHE=1 write nothing."""
+    import os
+
+    def run(*args, **env):
+        e = {k: v for k, v in os.environ.items() if k not in ("JAXBLADE_NO_CACHE", "JAX_COMPILATION_CACHE_DIR")}
+        e.update(env)
+        p = subprocess.run([sys.executable, "-m", "jaxblade", *args, "modes", "--json"], capture_output=True,
+                           text=True, env=e, timeout=300)
+        assert p.returncode == 0, p.stderr[-2000:]
+        return json.loads(p.stdout)
+
+    off = tmp_path / "off"
+    run("--no-cache", XDG_CACHE_HOME=str(off))
+    run(XDG_CACHE_HOME=str(off), JAXBLADE_NO_CACHE="1")
+    assert not (off / "jaxblade").exists()
+    on = tmp_path / "on"
+    first = run(XDG_CACHE_HOME=str(on))
+    entries = list((on / "jaxblade" / "xla").glob("*-cache"))
+    assert entries, "no compiled program was kept"
+    second = run(XDG_CACHE_HOME=str(on))  # from the cache: the same numbers
+    assert second["frequencies_hz"] == first["frequencies_hz"]

@@ -32,6 +32,8 @@ from jaxblade.analysis.flutter import (
 from jaxblade.params import Case, Onera
 from jaxblade.structure.calibrate import default_blade
 
+from .compiles import compiles
+
 # Hodges & Pierce, Introduction to Structural Dynamics and Aeroelasticity (2nd ed.,
 # ch. 5, the typical-section flutter example): a = -1/5, e = -1/10 (centroid 1/10
 # semichord aft of the elastic axis: x_theta = e - a = 1/10), mu = 20, r^2 = 6/25,
@@ -264,11 +266,6 @@ def test_flutter_speed_gradient_matches_finite_differences(model):
     assert g < 0  # moving the centroid aft lowers the flutter speed
 
 
-_COMPILES = []
-jax.monitoring.register_event_duration_secs_listener(
-    lambda event, _s, **kw: _COMPILES.append(event) if event == "/jax/core/compile/backend_compile_duration" else None)
-
-
 @pytest.mark.parametrize("model", ["classical", "onera"])
 def test_a_second_search_with_new_values_compiles_nothing(model):
     # the strip and the coefficients are arguments of module-level jitted functions
@@ -277,6 +274,6 @@ def test_a_second_search_with_new_values_compiles_nothing(model):
                               u_min=0.05, u_max=4.0, n_grid=8)
 
     first = run(0.1)
-    n = len(_COMPILES)
-    second = run(0.12)
-    assert len(_COMPILES) == n and first.flutter_speed_m_s != second.flutter_speed_m_s
+    with compiles() as n:
+        second = run(0.12)
+    assert n() == 0 and first.flutter_speed_m_s != second.flutter_speed_m_s

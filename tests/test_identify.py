@@ -1,6 +1,5 @@
 """Identification of the ONERA coefficients (jaxblade.analysis.identify, ``jaxblade fit-onera``)."""
 
-import contextlib
 import dataclasses
 import json
 
@@ -14,21 +13,7 @@ from jaxblade.cli.main import main
 from jaxblade.errors import InputError
 from jaxblade.params import Onera
 
-
-@contextlib.contextmanager
-def compiles():
-    """The XLA backend compilations inside the block, as a list of events."""
-    seen = []
-
-    def listener(event, _secs, **kw):
-        if event == "/jax/core/compile/backend_compile_duration":
-            seen.append(event)
-
-    jax.monitoring.register_event_duration_secs_listener(listener)
-    try:
-        yield seen
-    finally:
-        jax.monitoring.unregister_event_duration_listener(listener)
+from .compiles import compiles
 
 
 SMALL_LIFT = dict(k_omega=[0.1, 0.4, 1.0], mu=[0.1, 0.3], n_steps=64)
@@ -149,9 +134,9 @@ def test_a_new_problem_of_the_same_sizes_compiles_nothing():
     """The step is compiled once per (curve, sizes, names): new axis values (so new
     target values) and a new start reuse it."""
     I.fit_onera(I.make_problem("theodorsen", k_band=(0.05, 1.0), n_k=8), ("lam",), max_iter=5)
-    with compiles() as seen:
+    with compiles() as n:
         r = I.fit_onera(I.make_problem("theodorsen", k_band=(0.1, 1.2), n_k=8), ("lam",), Onera(lam=0.3), max_iter=5)
-    assert not seen, f"{len(seen)} compilation(s) on the second fit"
+    assert n() == 0, f"{n()} compilation(s) on the second fit"
     assert r.fitted_curve.shape == (8,) and r.iterations <= 5
 
 

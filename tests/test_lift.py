@@ -14,6 +14,8 @@ from jaxblade.cli.main import main
 from jaxblade.errors import InputError
 from jaxblade.params import Onera
 
+from .compiles import compiles
+
 B, RHO, U0, TH = LF.B_TABLE1, 1.225, 20.0, math.radians(3.0)
 
 
@@ -120,11 +122,6 @@ def test_step_and_cycle_counts_name_a_bad_lag(lam):
     assert e.value.name == "k_omega"
 
 
-_COMPILES = []
-jax.monitoring.register_event_duration_secs_listener(
-    lambda event, _s, **kw: _COMPILES.append(event) if event == "/jax/core/compile/backend_compile_duration" else None)
-
-
 def test_second_calls_with_new_values_compile_nothing():
     om = LF.omega_from_k(0.3, B, U0)
     runs = (lambda x: LF.onera_lift_cycle(Onera(lam=x), B, RHO, U0, 0.1, om, TH, 64)["ratio"],
@@ -133,9 +130,9 @@ def test_second_calls_with_new_values_compile_nothing():
             lambda x: LF.lift_sweep(np.array([0.2, 0.3]), onera=Onera(lam=x), n_steps=64)["ratio"])
     for run in runs:
         first = np.asarray(run(0.2))
-        n = len(_COMPILES)
-        second = np.asarray(run(0.25))
-        assert len(_COMPILES) == n and not np.array_equal(first, second)
+        with compiles() as n:
+            second = np.asarray(run(0.25))
+        assert n() == 0 and not np.array_equal(first, second)
 
 
 def test_cycle_stats_of_a_sinusoid():

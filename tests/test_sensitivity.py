@@ -1,6 +1,5 @@
 """Sensitivities of the exact variances (jaxblade.analysis.sensitivity), against finite differences."""
 
-import contextlib
 from dataclasses import replace
 
 import jax
@@ -12,21 +11,7 @@ from jaxblade.params import Case, Gust, Sizes
 from jaxblade.analysis.sensitivity import sensitivities, variance_summary
 from jaxblade.structure.calibrate import default_blade
 
-
-@contextlib.contextmanager
-def compiles():
-    """The XLA backend compilations inside the block, as a list of events."""
-    seen = []
-
-    def listener(event, _secs, **kw):
-        if event == "/jax/core/compile/backend_compile_duration":
-            seen.append(event)
-
-    jax.monitoring.register_event_duration_secs_listener(listener)
-    try:
-        yield seen
-    finally:
-        jax.monitoring.unregister_event_duration_listener(listener)
+from .compiles import compiles
 
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
@@ -72,7 +57,7 @@ def test_bad_input_is_refused(case):
 
 def test_a_second_case_of_the_same_sizes_compiles_nothing(case):
     sensitivities(case, "classical-exact", n_azimuth=20)
-    with compiles() as seen:
+    with compiles() as n:
         s = sensitivities(replace(case, flow=replace(case.flow, u0=21.0)), "classical-exact", n_azimuth=20)
-    assert not seen, f"{len(seen)} compilation(s) on the second call"
+    assert n() == 0, f"{n()} compilation(s) on the second call"
     assert s["parameters"]["flow.u0"] == 21.0

@@ -30,6 +30,9 @@ def build_parser() -> argparse.ArgumentParser:
         "in a pulsating stream (Tang & Dowell 1995), in JAX.",
     )
     parser.add_argument("--version", action="version", version=f"jaxblade {__version__}")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="do not use the persistent compilation cache (also: JAXBLADE_NO_CACHE=1); by default "
+                        "compiled programs are kept in $XDG_CACHE_HOME/jaxblade/xla (~/.cache/jaxblade/xla)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     from . import __path__ as cli_path
@@ -78,9 +81,55 @@ def use_every_core() -> int:
     return n
 
 
+#: Environment variable that turns the persistent compilation cache off (any value but "" or "0").
+NO_CACHE_ENV = "JAXBLADE_NO_CACHE"
+#: Largest size of the cache (bytes). A finite size also makes JAX evict least recently
+#: used entries and take a file lock around every read and write, so that two
+#: processes can share the directory.
+CACHE_MAX_BYTES = 2 * 1024**3
+
+
+def cache_dir() -> str:
+    """Where the compiled programs are kept: $XDG_CACHE_HOME/jaxblade/xla (default
+    ~/.cache/jaxblade/xla)."""
+    import os
+
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "jaxblade", "xla")
+
+
+def use_compilation_cache(argv) -> str | None:
+    """JAX's persistent compilation cache in :func:`cache_dir`, so that a second command
+    loads the programs the first one compiled instead of compiling them again (most of
+    a short command's time). Off with ``--no-cache`` or JAXBLADE_NO_CACHE=1; left to
+    JAX when JAX_COMPILATION_CACHE_DIR is set; skipped when the directory cannot be
+    made or written. Returns the directory in use, or None."""
+    import os
+
+    import jax
+
+    if "--no-cache" in argv or os.environ.get(NO_CACHE_ENV, "") not in ("", "0"):
+        return None
+    if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+        return os.environ["JAX_COMPILATION_CACHE_DIR"]
+    path = cache_dir()
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        return None
+    if not os.access(path, os.W_OK | os.X_OK):
+        return None
+    jax.config.update("jax_compilation_cache_dir", path)
+    jax.config.update("jax_compilation_cache_max_size", CACHE_MAX_BYTES)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    return path
+
+
 def entry() -> int:
-    """The ``jaxblade`` console script: every core, then :func:`main`."""
+    """The ``jaxblade`` console script: every core, the compilation cache, then :func:`main`."""
     use_every_core()
+    use_compilation_cache(sys.argv[1:])
     return main()
 
 
