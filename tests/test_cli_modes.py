@@ -67,3 +67,30 @@ def test_commands_keep_their_compiled_programs_unless_told_not_to(tmp_path):
     assert entries, "no compiled program was kept"
     second = run(XDG_CACHE_HOME=str(on))  # from the cache: the same numbers
     assert second["frequencies_hz"] == first["frequencies_hz"]
+
+
+def test_every_option_of_every_command_has_help_text():
+    import argparse
+
+    from jaxblade.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    missing = [f"{name} {'/'.join(a.option_strings)}" for name, p in sub.choices.items() for a in p._actions
+               if a.option_strings and not isinstance(a, argparse._HelpAction) and not a.help]
+    missing += ["/".join(a.option_strings) for a in parser._actions
+                if a.option_strings and not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction))
+                and not a.help]
+    assert not missing, missing
+
+
+def test_monte_carlo_text_output_carries_its_standard_error(capsys):
+    from jaxblade.cli.main import main
+
+    argv = ["variance", "--method", "onera-superposed", "--realizations", "16", "--duration", "5",
+            "--bins", "8", "--n-flap", "2", "--n-torsion", "1", "--n-elements", "2", "--no-progress"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert out.count("+-") == 2, out
+    assert main(["variance", "--method", "onera-exact", "--bins", "8", "--azimuth-bins", "20"]) == 0
+    assert "+-" not in capsys.readouterr().out  # an exact method has no sampling error

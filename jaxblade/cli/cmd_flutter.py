@@ -18,8 +18,8 @@ def register(sub) -> None:
     p.add_argument("--grid", type=int, default=200, help="speeds on the bracketing grid (default 200)")
     p.add_argument("--lambda", dest="lam", type=float, default=0.15, metavar="LAM",
                    help="ONERA lag coefficient lambda_l (default 0.15)")
-    p.add_argument("--n-flap", type=int, default=3)
-    p.add_argument("--n-torsion", type=int, default=2)
+    p.add_argument("--n-flap", type=int, default=3, help="flap modes (default 3)")
+    p.add_argument("--n-torsion", type=int, default=2, help="torsion modes (default 2)")
     p.add_argument("--n-elements", type=int, default=4, help="ONERA spanwise elements NN (default 4)")
     add_json_flag(p)
     p.set_defaults(func=run)

@@ -35,7 +35,10 @@ from .common import add_json_flag, emit
 
 def register(sub) -> None:
     p = sub.add_parser("gust", help="synthesized turbulence records (Shinozuka), CSV or JSON")
-    p.add_argument("--spectrum", choices=["flat", "dryden", "von-karman", "table", "sweep"], default="flat")
+    p.add_argument("--spectrum", choices=["flat", "dryden", "von-karman", "table", "sweep"], default="flat",
+                   help="one-sided spectrum of the records: flat (the paper's alpha_G, --level), dryden / "
+                   "von-karman (--sigma, --length-scale, --airspeed), table (--table FILE), or the paper's "
+                   "deterministic sweep (default flat)")
     p.add_argument("--level", type=float, default=None, metavar="L",
                    help="flat, sweep: alpha_G one-sided PSD level, deg^2/Hz (default 0.0027)")
     p.add_argument("--sweep-s", type=float, default=None, metavar="S",

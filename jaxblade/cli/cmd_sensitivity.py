@@ -11,7 +11,8 @@ from .common import add_blade_options, add_flow_options, add_json_flag, case_fro
 
 def register(sub) -> None:
     p = sub.add_parser("sensitivity", help="d sigma^2 / d p and d ln sigma^2 / d ln p of the exact tip variances")
-    p.add_argument("--method", choices=["onera-exact", "classical-exact"], default="onera-exact")
+    p.add_argument("--method", choices=["onera-exact", "classical-exact"], default="onera-exact",
+                   help="the exact variance differentiated: onera-exact or classical-exact (default onera-exact)")
     add_flow_options(p)
     add_blade_options(p)
     p.add_argument("--psd-deg2-hz", type=float, default=0.0027, metavar="L",

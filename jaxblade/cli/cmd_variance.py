@@ -31,7 +31,10 @@ CLI_NAMES = {"realizations": "--realizations", "n_realizations": "--realizations
 
 def register(sub) -> None:
     p = sub.add_parser("variance", help="tip flap and twist variance against azimuth")
-    p.add_argument("--method", choices=sorted(api.METHODS), default="onera-exact")
+    p.add_argument("--method", choices=sorted(api.METHODS), default="onera-exact",
+                   help="classical-tf (the paper's time-frequency method), classical-exact / onera-exact (the exact "
+                   "periodic steady state), onera-mc (direct time-domain Monte Carlo), onera-superposed (the same "
+                   "Monte Carlo by superposition); default onera-exact")
     add_flow_options(p)
     add_blade_options(p)
     p.add_argument("--psd-deg2-hz", type=float, default=0.0027, metavar="L",
@@ -43,8 +46,9 @@ def register(sub) -> None:
     p.add_argument("--u-eta-rms-ratio", type=float, default=0.0, metavar="R",
                    help="rms of the longitudinal turbulence u_eta over u0 (paper: 0.02)")
     p.add_argument("--realizations", type=int, default=256, metavar="N",
-                   help="Monte Carlo realizations (classical-tf with u_eta: realizations of u_eta, 2 to 64)")
-    p.add_argument("--seed", type=int, default=0, help="PRNG seed")
+                   help="Monte Carlo realizations (default 256; classical-tf with u_eta: realizations of u_eta, "
+                   "2 to 64)")
+    p.add_argument("--seed", type=int, default=0, help="PRNG seed, an integer in [0, 2^31 - 1] (default 0)")
     p.add_argument("--dt", type=float, default=1.0 / 800.0, metavar="S", help="time step, s (default 1/800)")
     p.add_argument("--duration", type=float, default=15.0, metavar="S", help="record length, s (default 15)")
     p.add_argument("--azimuth-bins", type=int, default=100, help="azimuth bins per cycle (default 100)")
@@ -57,8 +61,8 @@ def register(sub) -> None:
                    help="onera-exact: the exact variance of the Monte Carlo's discrete-time system at --dt "
                    "(alpha_G sampled, first-order hold) instead of the continuous-time one")
     p.add_argument("--n-elements", type=int, default=4, help="ONERA spanwise elements NN (default 4)")
-    p.add_argument("--n-flap", type=int, default=3)
-    p.add_argument("--n-torsion", type=int, default=2)
+    p.add_argument("--n-flap", type=int, default=3, help="flap modes (default 3)")
+    p.add_argument("--n-torsion", type=int, default=2, help="torsion modes (default 2)")
     p.add_argument("--checkpoint", default=None, metavar="FILE", help="onera-mc: checkpoint file")
     p.add_argument("--resume", action="store_true", help="onera-mc: continue from --checkpoint")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -113,7 +117,19 @@ def run(args) -> int:
             bar.close()
     payload = result.to_json()
     sw = np.asarray(payload["sigma_w_tip_in"])
-    lines = [f"method {args.method}: peak sigma_w = {payload['peak_sigma_w_in']:.4f} in at psi = "
-             f"{payload['peak_psi_over_pi']:.2f} pi; peak sigma_phi = {payload['peak_sigma_phi_deg']:.4f} deg",
+    lines = [f"method {args.method}: peak sigma_w = {payload['peak_sigma_w_in']:.4f}{_pm(payload, 'w')} in at psi = "
+             f"{payload['peak_psi_over_pi']:.2f} pi; peak sigma_phi = {payload['peak_sigma_phi_deg']:.4f}"
+             f"{_pm(payload, 'phi')} deg",
              f"  cycle-mean sigma_w = {math.sqrt(float(np.mean(sw**2))):.4f} in"]
     return emit(args, payload, "\n".join(lines))
+
+
+def _pm(payload, which) -> str:
+    """" +- se" of the peak standard deviation where the method estimates one (the Monte
+    Carlo methods), else ""."""
+    se = payload.get("stderr_w_tip_in" if which == "w" else "stderr_phi_tip_deg")
+    sig = payload["sigma_w_tip_in" if which == "w" else "sigma_phi_tip_deg"]
+    if not se or not any(se):
+        return ""
+    i = int(np.argmax(sig))
+    return f" +- {se[i]:.4f}"
