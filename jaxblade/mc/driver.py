@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
 
 from ..checks import checkpoint_file, flag, integer, optional_integer
 from ..checks import seed as check_seed
@@ -23,9 +22,9 @@ from ..errors import InputError, UnstableSystemError
 from ..params import Case
 from ..results import VarianceResult
 from . import checkpoint as ckpt
-from .kernel import LANES, init, make_plan, run_grid, step
+from .kernel import LANES, init, make_plan, run_grid, step, variance_result
 from .sharding import resolve_devices
-from .sums import azimuth_grid, bin_samples
+from .sums import azimuth_grid
 
 __all__ = ["onera_mc_variance", "DEFAULT_CHUNK"]
 
@@ -98,21 +97,8 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
         if stop_after_chunks is not None and done_chunks >= stop_after_chunks and state.count < realizations:
             return None
 
-    mean, var, se = state.finalize()
-    if single_record:
-        se = None  # cycles of one record are correlated: no honest error from them
-    mean, var = bin_samples(mean, nbins), bin_samples(var, nbins)
-    if se is not None:
-        # mean of the per-sample errors: an upper bound on the error of the bin mean
-        se = bin_samples(se, nbins)
-    T = grid.T
-    info = dict(realizations=state.count, seed=seed, dt_s=dt, duration_s=duration, steps_per_cycle=grid.P,
-                cycles=grid.n_cycles, settle_cycles=run.c_settle, settle_time_s=run.c_settle * T,
-                stat_cycles=run.n_stat, floquet_max_modulus=run.rho, slowest_decay_rate_per_s=-run.rate,
-                single_record=single_record,
-                integrator="RK4 (order 4)" if u_eta else "exact periodic discretization (Magnus 4, FOH input)")
-    g = lambda j, a=var: np.maximum(a[:, j], 0.0)  # noqa: E731 - rounding can give -1e-30
-    sv = (lambda j: None) if se is None else (lambda j: se[:, j])
-    return VarianceResult(method="onera-mc (RK4, u_eta)" if u_eta else "onera-mc", psi_over_pi=psi,
-                          var_w=g(0), var_phi=g(1), stderr_var_w=sv(0), stderr_var_phi=sv(1), var_wdot=g(2),
-                          var_phidot=g(3), mean_w=mean[:, 0], mean_phi=mean[:, 1], info=info)
+    return variance_result(
+        "onera-mc (RK4, u_eta)" if u_eta else "onera-mc", state, grid, run, nbins, psi,
+        with_stderr=not single_record, realizations=state.count, seed=seed, dt_s=dt, duration_s=duration,
+        single_record=single_record,
+        integrator="RK4 (order 4)" if u_eta else "exact periodic discretization (Magnus 4, FOH input)")

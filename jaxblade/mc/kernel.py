@@ -49,16 +49,17 @@ from ..integrate.lifted import lifted_blocks, lifted_cycles, periodic_table
 from ..integrate.rk4 import rk4_cycles
 from ..integrate.timegrid import case_time_grid
 from ..params import Case, Flow, pytree_dataclass, static_field
+from ..results import VarianceResult
 from ..periodic.floquet import check_stable, growth_rate, multipliers_of_maps
 from ..systems.onera import OneraSystem, onera_system
 from ..systems.resolvent import with_mass_resolvent
 from ..turbulence.spectra import PsdBins, bins_from_gust
 from ..turbulence.synthesis import STREAM_ALPHA_G, STREAM_U_ETA, realization_phases
 from .sharding import gather, sharded_chunk_sums
-from .sums import Accumulator
+from .sums import Accumulator, bin_samples
 from .table import periodic_grid, shinozuka_table
 
-__all__ = ["LiftedPlan", "Rk4Plan", "RunGrid", "Run", "run_grid", "make_plan", "init", "step", "gust_table",
+__all__ = ["LiftedPlan", "Rk4Plan", "RunGrid", "Run", "run_grid", "make_plan", "init", "step", "variance_result", "gust_table",
            "lifted_lanes", "rk4_lanes", "lane_sums", "block_length", "settle_cycles", "LANES", "N_OUT",
            "SETTLE_TOL", "GROWTH_FACTOR"]
 
@@ -346,3 +347,27 @@ def _check_growth(finite: bool, dln, dt_span):
         rate = worst / max(dt_span, 1e-12)
         raise UnstableSystemError(f"onera-mc: the u_eta run grows: state norm x{math.exp(worst):.3g} after the "
                                   f"transient, growth rate {rate:.4g} 1/s", growth_rate=rate)
+
+
+def variance_result(method: str, acc: Accumulator, grid: RunGrid, run: Run, nbins: int, psi, *,
+                    with_stderr: bool = True, **info) -> VarianceResult:
+    """The VarianceResult of a Monte Carlo's sums ``acc`` (onera-mc and onera-superposed
+    alike): mean, variance and its standard error per sample of the cycle, averaged
+    into ``nbins`` azimuth bins at ``psi`` (in pi); the error of a bin is the mean of
+    its samples' errors, an upper bound. with_stderr False: no error (a single record,
+    whose cycles are correlated). info: the method's own entries, after the run's."""
+    mean, var, se = acc.finalize()
+    if not with_stderr:
+        se = None
+    mean, var = bin_samples(mean, nbins), bin_samples(var, nbins)
+    if se is not None:
+        se = bin_samples(se, nbins)
+    T = grid.T
+    info = dict(steps_per_cycle=grid.P, cycles=grid.n_cycles, settle_cycles=run.c_settle,
+                settle_time_s=run.c_settle * T, stat_cycles=run.n_stat, floquet_max_modulus=run.rho,
+                slowest_decay_rate_per_s=-run.rate, **info)
+    g = lambda j: np.maximum(var[:, j], 0.0)  # noqa: E731 - rounding can give -1e-30
+    sv = (lambda j: None) if se is None else (lambda j: se[:, j])
+    return VarianceResult(method=method, psi_over_pi=psi, var_w=g(0), var_phi=g(1), stderr_var_w=sv(0),
+                          stderr_var_phi=sv(1), var_wdot=g(2), var_phidot=g(3), mean_w=mean[:, 0],
+                          mean_phi=mean[:, 1], info=info)

@@ -40,8 +40,8 @@ from ..integrate.lifted import lifted_outputs, periodic_table
 from ..params import Case
 from ..results import VarianceResult
 from ..turbulence.synthesis import STREAM_ALPHA_G, realization_phases
-from .kernel import N_OUT, LiftedPlan, make_plan, run_grid
-from .sums import Accumulator, azimuth_grid, bin_samples, unit_sums
+from .kernel import N_OUT, LiftedPlan, make_plan, run_grid, variance_result
+from .sums import Accumulator, azimuth_grid, unit_sums
 from .table import fft_table
 
 __all__ = ["superposed_variance", "default_groups", "MAX_DEFAULT_GROUPS"]
@@ -120,20 +120,8 @@ def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, d
     per = (realizations // groups) * run.n_stat  # cycle-samples per group and azimuth step
     acc = Accumulator.empty((grid.P, N_OUT)).add(
         {f: a.reshape(grid.P, N_OUT) for f, a in unit_sums(s1 / per, s2 / per).items()}, groups)
-    mean, var, se = acc.finalize()
-    mean, var = bin_samples(mean, nbins), bin_samples(var, nbins)
-    if se is not None:
-        se = bin_samples(se, nbins)  # as onera-mc: the mean of the per-sample errors
-    T = grid.T
-    info = dict(realizations=realizations, seed=seed, dt_s=dt, duration_s=duration, steps_per_cycle=grid.P,
-                cycles=grid.n_cycles, settle_cycles=run.c_settle, settle_time_s=run.c_settle * T,
-                stat_cycles=run.n_stat, floquet_max_modulus=run.rho, slowest_decay_rate_per_s=-run.rate,
-                groups=groups, deterministic_runs=2 * int(plan.amps.shape[0]) + 1,
-                stderr=(f"batch means over {groups} groups of {realizations // groups} realizations"
-                        if se is not None else None),
-                integrator="exact periodic discretization (Magnus 4, FOH input), superposed")
-    g = lambda j, a=var: np.maximum(a[:, j], 0.0)  # noqa: E731 - rounding can give -1e-30
-    sv = (lambda j: None) if se is None else (lambda j: se[:, j])
-    return VarianceResult(method="onera-superposed", psi_over_pi=psi, var_w=g(0), var_phi=g(1),
-                          stderr_var_w=sv(0), stderr_var_phi=sv(1), var_wdot=g(2), var_phidot=g(3),
-                          mean_w=mean[:, 0], mean_phi=mean[:, 1], info=info)
+    return variance_result(
+        "onera-superposed", acc, grid, run, nbins, psi, realizations=realizations, seed=seed, dt_s=dt,
+        duration_s=duration, groups=groups, deterministic_runs=2 * int(plan.amps.shape[0]) + 1,
+        stderr=f"batch means over {groups} groups of {realizations // groups} realizations" if groups >= 2 else None,
+        integrator="exact periodic discretization (Magnus 4, FOH input), superposed")

@@ -56,7 +56,6 @@ __all__ = [
     "classical_mean_response",
     "classical_variance_curves",
     "classical_exact_variance",
-    "onera_floquet",
     "onera_exact_responses",
     "onera_mean_response",
     "onera_variance_curves",
@@ -177,13 +176,6 @@ def _onera_AB_fn(case):
         return system.AB(U, Ud)
 
     return system, AB
-
-
-def onera_floquet(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
-    """Floquet multipliers (2N + NN,) of the ONERA system (Eq. 17) and T (s). Pure."""
-    _, AB = _onera_AB_fn(case)
-    T = 2.0 * jnp.pi / case.flow.omega
-    return floquet_multipliers(monodromy(lambda t: AB(t)[0], T, n_steps, method)), T
 
 
 def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,

@@ -61,7 +61,6 @@ __all__ = [
     "classical_system",
     "bin_aero",
     "u_eta_components",
-    "no_u_eta",
     "section_jacobian",
     "section_matrices",
     "first_order",
@@ -108,11 +107,6 @@ class UEta:
         r1 = jnp.sum(self.amp * (jnp.real(self.C_own) * c - jnp.imag(self.C_own) * s))
         r2 = jnp.sum(self.amp * (jnp.real(self.C_plus) * c - jnp.imag(self.C_plus) * s))
         return u, ud, r1, r2
-
-
-def no_u_eta() -> UEta:
-    z = jnp.zeros(0)
-    return UEta(nu=z, amp=z, phase=z, C_own=z.astype(complex), C_plus=z.astype(complex))
 
 
 def section_jacobian(b, a, rho, u0, U, Udot, u_r1, u_r2, C, omega, S_g=1.0, omega_g=0.0):
