@@ -14,7 +14,7 @@ The package reads as the pipeline it computes (Tang & Dowell 1995; docs/model.md
                                the exact and time-frequency variances
     mc/                        the Monte Carlo driver, superposition, sums, lane batches
     analysis/                  flutter, sensitivities, identification of ONERA, the lift comparison
-    api                        default_case, variance(case, method=...), modes, flutter, lift,
+    api                        default_case, variance(case, method=...), modes, flutter, rotor_stability, lift,
                                fit_onera, sensitivity: the public API, re-exported here
     cli/, report/, plots/      the faces: they call the API; the core never imports them
 
@@ -30,7 +30,7 @@ _jax.config.update("jax_enable_x64", True)
 _jax.config.update("jax_cpu_enable_async_dispatch", False)
 
 from . import units  # noqa: E402
-from .api import METHODS, default_case, fan, fit_onera, flutter, lift, modes, sensitivity, variance  # noqa: E402
+from .api import METHODS, default_case, fan, fit_onera, flutter, lift, modes, rotor_stability, sensitivity, variance  # noqa: E402
 from .errors import InputError, UnstableSystemError  # noqa: E402
 from .params import Blade, Case, Classical, Flow, Gust, Onera, Rotor, Sizes, raw_blade  # noqa: E402
 from .results import Fan, LiftCycle, Modes, VarianceResult  # noqa: E402
@@ -40,7 +40,7 @@ from .structure.galerkin import natural_frequencies  # noqa: E402
 __version__ = "0.1.0"
 
 __all__ = [
-    "default_case", "variance", "METHODS", "modes", "fan", "flutter", "lift", "fit_onera", "sensitivity", "Fan",
+    "default_case", "variance", "METHODS", "modes", "fan", "flutter", "rotor_stability", "lift", "fit_onera", "sensitivity", "Fan",
     "Blade", "Case", "Classical", "Flow", "Gust", "Onera", "Rotor", "Sizes", "VarianceResult", "Modes", "LiftCycle",
     "InputError", "UnstableSystemError", "raw_blade", "calibrated_blade", "default_blade",
     "natural_frequencies", "units",

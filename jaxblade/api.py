@@ -65,6 +65,7 @@ __all__ = [
     "fit_onera",
     "sensitivity",
     "fan",
+    "rotor_stability",
 ]
 
 
@@ -471,8 +472,22 @@ def flutter(case: Case, model: str = "onera", *, u_min: float = 0.5, u_max: floa
     [u_min, u_max] where a damped branch becomes undamped, bracketed on a grid of
     ``n_grid`` speeds and refined to ``xtol`` (m/s). model: "onera" (eigenvalues of
     Eq. 17 at mu = 0) or "classical" (Theodorsen, p-k). The case's u0 and mu are
-    ignored. See :mod:`jaxblade.analysis.flutter`."""
+    ignored. See :mod:`jaxblade.analysis.flutter`. A rotor case: :func:`rotor_stability`."""
+    if _case(case).rotor is not None:
+        raise InputError("Case.rotor", "a Rotor", "None for flutter (the u0 sweep of the nonrotating blade); a "
+                         "rotor's stability against its rotation speed is jaxblade.rotor_stability")
     return flutter_speed(_case(case), model, u_min=u_min, u_max=u_max, n_grid=n_grid, xtol=xtol)
+
+
+def rotor_stability(case: Case, speed_min: float, speed_max: float, *, n_grid: int = 40, xtol: float = 1e-6):
+    """The stability of a rotor case against its rotation speed: the Floquet growth rate
+    of the ONERA forward-flight system at ``n_grid`` speeds Omega_R in [speed_min,
+    speed_max] (rad/s; the case's advance ratio, inflow, pitch and hub held), every
+    sign change refined to ``xtol`` (relative) and checked at half the step. See
+    :mod:`jaxblade.analysis.rotor_stability`."""
+    from .analysis.rotor_stability import rotor_stability as sweep
+
+    return sweep(_case(case), speed_min, speed_max, n_grid=n_grid, xtol=xtol)
 
 
 def lift(*, model: str = "onera", onera: Onera | None = None, u0: float = 20.0, mu: float = 0.1,
@@ -562,9 +577,9 @@ def fit_onera(target: str = "lift", *, fit=("lam",), start: Onera | None = None,
 def sensitivity(case: Case, method: str = "onera-exact", *, n_azimuth: int = 100) -> dict:
     """Values, gradients and elasticities of the exact tip variances (peak and cycle
     mean of sigma_w^2 and sigma_phi^2) with respect to every physical leaf of ``case``
-    (reverse mode, one pass). method: "onera-exact" or "classical-exact". Checks
-    stability first. See :mod:`jaxblade.analysis.sensitivity`."""
+    (reverse mode, one pass). method: "onera-exact" or "classical-exact". A rotor
+    case adds the rotor's leaves (its flow's u0, mu, omega, theta0 then have zero
+    derivatives: the stream is the rotor's). Checks stability first. See :mod:`jaxblade.analysis.sensitivity`."""
     checks.choice("method", method, ("onera-exact", "classical-exact"))
     checks.integer("n_azimuth", n_azimuth, lo=4, hi=100_000)
-    rotor.not_for_rotor(_case(case), "sensitivity (differentiate jaxblade.variance of a rotor case with jax.grad)")
     return sensitivities(_case(case), method, n_azimuth=n_azimuth)

@@ -61,3 +61,27 @@ def test_a_second_case_of_the_same_sizes_compiles_nothing(case):
         s = sensitivities(replace(case, flow=replace(case.flow, u0=21.0)), "classical-exact", n_azimuth=20)
     assert n() == 0, f"{n()} compilation(s) on the second call"
     assert s["parameters"]["flow.u0"] == 21.0
+
+
+@pytest.mark.slow
+def test_rotor_case_sensitivities_against_central_differences():
+    # a rotor in forward flight: the rotor's leaves get derivatives like any other; the
+    # case's own Flow is replaced by the rotor's reference stream (only rho is read), so
+    # d/d flow.u0 is exactly zero
+    import math
+
+    from jaxblade.params import Rotor
+
+    rot = Rotor(speed=2 * math.pi * 8.0, hub_radius=0.25, advance_ratio=0.2, inflow_ratio=0.03,
+                collective=math.radians(4.0))
+    c = replace(Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=6, f_hi_hz=12.0), sizes=SIZES), rotor=rot)
+    s = sensitivities(c, "onera-exact", n_azimuth=20)
+    f = jax.jit(lambda cc: variance_summary(cc, "onera-exact", n_azimuth=20))
+    for name, h in (("speed", 1e-4), ("advance_ratio", 1e-6), ("hub_radius", 1e-6)):
+        p = float(getattr(rot, name))
+        at = lambda x: replace(c, rotor=replace(rot, **{name: x}))  # noqa: E731
+        fd = (np.asarray(f(at(p + h))) - np.asarray(f(at(p - h)))) / (2 * h)
+        ad = np.array([s["derivatives"][k][f"rotor.{name}"] for k in s["derivatives"]])
+        np.testing.assert_allclose(ad, fd, rtol=1e-5, atol=1e-7 * np.max(np.abs(fd)))
+    assert s["derivatives"]["peak_var_w"]["flow.u0"] == 0.0
+    assert s["derivatives"]["peak_var_w"]["rotor.speed"] != 0.0

@@ -16,6 +16,11 @@ d ln sigma^2 / d ln p = (p / sigma^2) d sigma^2/dp (-; zero for a parameter at 0
 The calibrated blade's EI and K_phi are leaves like any other (the derivative holds
 the other leaves fixed, i.e. it does not re-calibrate). Parameters that do not enter
 a model (ONERA's for classical-exact; theta0 and u_eta at u_eta = 0) get zero.
+
+A rotor case (``Case.rotor``, docs/model.md "Forward flight") adds the rotor's leaves
+(rotor.speed, hub_radius, advance_ratio, inflow_ratio, collective, cyclic, ...); its
+stream is the rotor's (``aero.rotor.rotor_flow``: only flow.rho is read), so the
+derivatives with respect to flow.u0, mu, omega and theta0 are zero there.
 """
 
 from __future__ import annotations

@@ -1,7 +1,11 @@
 """``jaxblade flutter``: the flutter (or divergence) speed of the blade at mu = 0
-(:func:`jaxblade.flutter`)."""
+(:func:`jaxblade.flutter`); with a rotor case (``--case`` with a [rotor] table) the
+rotation speed at which the forward-flight rotor turns unstable
+(:func:`jaxblade.rotor_stability`)."""
 
 from __future__ import annotations
+
+import math
 
 from .. import api
 from ..checks import choice, integer, number
@@ -15,7 +19,12 @@ def register(sub) -> None:
     add_blade_options(p)
     p.add_argument("--u-max", type=float, default=100.0, metavar="M_S", help="top of the search, m/s (default 100)")
     p.add_argument("--u-min", type=float, default=0.5, metavar="M_S", help="bottom of the search, m/s (default 0.5)")
-    p.add_argument("--grid", type=int, default=200, help="speeds on the bracketing grid (default 200)")
+    p.add_argument("--grid", type=int, default=None,
+                   help="speeds on the bracketing grid (default 200; a rotor case: 40 rotation speeds)")
+    p.add_argument("--speed-min", type=float, default=None, metavar="RAD_S",
+                   help="a rotor case: the lowest rotation speed of the sweep, rad/s (default 0.1 x the case's)")
+    p.add_argument("--speed-max", type=float, default=None, metavar="RAD_S",
+                   help="a rotor case: the highest rotation speed of the sweep, rad/s (default 4 x the case's)")
     p.add_argument("--lambda", dest="lam", type=float, default=0.15, metavar="LAM",
                    help="ONERA lag coefficient lambda_l (default 0.15)")
     add_apparent_mass_option(p)
@@ -32,14 +41,24 @@ def _check(args):
         number(name, v, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
     if not args.u_max > args.u_min:
         raise InputError("--u-max", args.u_max, f"a speed above --u-min = {args.u_min} m/s")
-    integer("--grid", args.grid, lo=4, hi=100_000)
+    if args.grid is not None:
+        integer("--grid", args.grid, lo=4, hi=100_000)
+    for name, v in (("--speed-min", args.speed_min), ("--speed-max", args.speed_max)):
+        if v is not None:
+            number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
     number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
 
 
 def run(args) -> int:
     _check(args)  # before anything is built or compiled
     case = case_from_args(args, n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
-    r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid)
+    if case.rotor is not None:
+        return _rotor(args, case)
+    for name in ("--speed-min", "--speed-max"):
+        if getattr(args, name[2:].replace("-", "_")) is not None:
+            raise InputError(name, getattr(args, name[2:].replace("-", "_")), "only with a rotor case (--case with a "
+                             "[rotor] table)")
+    r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid or 200)
     payload = r.to_json()
     payload["blade"] = blade_label(args)
     payload["centroid"] = args.centroid
@@ -53,4 +72,23 @@ def run(args) -> int:
                 f"u0 = {r.flutter_speed_m_s:.6f} m/s, {r.flutter_frequency_hz:.4f} Hz, mode {r.mode}")
         if r.note:
             text += f"\n  note: {r.note}"
+    return emit(args, payload, text, case=case)
+
+
+def _rotor(args, case) -> int:
+    """The rotor's stability sweep over its rotation speed (the ONERA forward-flight
+    system; --model classical has none)."""
+    if args.model != "onera":
+        raise InputError("--model", args.model, "onera for a rotor case (the Floquet sweep of the ONERA "
+                         "forward-flight system)")
+    w = float(case.rotor.speed)
+    lo = args.speed_min if args.speed_min is not None else 0.1 * w
+    hi = args.speed_max if args.speed_max is not None else 4.0 * w
+    if not hi > lo:
+        raise InputError("--speed-max", hi, f"a rotation speed above --speed-min = {lo:g} rad/s")
+    r = api.rotor_stability(case, lo, hi, n_grid=args.grid or 40)
+    payload = dict(model="onera", kind="rotor stability", **r.to_json())
+    if r.instability_speed_rad_s is not None:
+        payload["instability_speed_rpm"] = r.instability_speed_rad_s * 30.0 / math.pi
+    text = f"onera rotor (Floquet sweep of Omega_R over [{lo:g}, {hi:g}] rad/s): {r.note}"
     return emit(args, payload, text, case=case)
