@@ -150,3 +150,51 @@ def test_subprocess_end_to_end(tmp_path):
     r = subprocess.run([sys.executable, "-m", "jaxblade", "gust", "--realizations", "0"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "realizations" in r.stderr
+
+
+ROTOR_CASE = ('[blade]\npreset = "tang-dowell-1995"\nn_flap = 2\nn_torsion = 1\nn_elements = 3\n\n'
+              '[rotor]\nspeed_rad_s = 50.0\nadvance_ratio = 0.1\nturbulence = "rotational"\n'
+              'sigma_m_s = 0.5\nlength_scale_m = 30.0\n')
+
+
+def test_rotor_case_records_are_the_solvers_field(tmp_path, capsys):
+    # gust --case ROTOR: the hub's and the elements' records are turbulence.rotational's
+    # (the same key, realizations and field grid); over 400 realizations the variance at
+    # an instant is the field's kept variance within its sampling error
+    import jax
+
+    from jaxblade import casefile
+    from jaxblade.aero.rotor import element_radii, tip_radius
+    from jaxblade.cli.main import main
+    from jaxblade.cli.output import KEYS
+    from jaxblade.turbulence.rotational import body_fixed_gust, grid_for_rotor, sample_gusts
+
+    f = tmp_path / "rotor.toml"
+    f.write_text(ROTOR_CASE)
+    out = tmp_path / "g.csv"
+    assert main(["gust", "--case", str(f), "--duration", "0.01", "--realizations", "400", "--seed", "3",
+                 "--out", str(out), "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert not set(r) - set(KEYS["gust"]) - {"case", "options"}
+    case = casefile.to_case(casefile.load_case(str(f), figure=False))
+    R = float(tip_radius(case))
+    V = 0.1 * 50.0 * R
+    field = grid_for_rotor(case.rotor, R, 1.0 / 800.0)
+    t = np.asarray(r["t_s"])
+    key = jax.random.PRNGKey(3)
+    el = np.asarray(sample_gusts(key, np.arange(400), field, np.asarray(element_radii(case)), t, 50.0, V))
+    hub = np.asarray(body_fixed_gust(key, np.arange(400), field, t, V))
+    np.testing.assert_array_equal(np.asarray(r["element_records"]), np.transpose(el, (0, 2, 1)))
+    np.testing.assert_array_equal(np.asarray(r["records"]), hub)
+    assert r["target_variance"] == pytest.approx(float(field.variance()), rel=1e-15)
+    for v in (np.var(hub[:, 0]), *np.var(el[:, 0, :], axis=0)):
+        assert abs(v / r["target_variance"] - 1) < 4 * math.sqrt(2 / 400)  # 4 standard errors
+    rows = out.read_text().splitlines()
+    assert rows[0].split(",")[:5] == ["t_s", "r0_hub_m_s", "r0_element1_m_s", "r0_element2_m_s", "r0_element3_m_s"]
+    # the file's field, not the options'; a case without a rotor is refused by name
+    assert main(["gust", "--case", str(f), "--sigma", "2"]) == 2
+    assert "--sigma" in capsys.readouterr().err
+    plain = tmp_path / "plain.toml"
+    plain.write_text('[blade]\npreset = "tang-dowell-1995"\n')
+    assert main(["gust", "--case", str(plain)]) == 2
+    assert "[rotor]" in capsys.readouterr().err

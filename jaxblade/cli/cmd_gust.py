@@ -22,6 +22,13 @@ JSON's ``resolution`` says so and stderr carries a warning.
 von Karman forms are physical (from sigma) and take the default only.
 
 Realization r (0..N-1) uses jax.random.fold_in(PRNGKey(seed), r), stream 0 (alpha_G).
+
+``--case ROTOR.toml`` (a case file with a [rotor] table): the rotor's own turbulence
+instead, the frozen two-dimensional field of vertical gust velocity (m/s) of its
+[rotor] sigma, length scale and field spectrum (turbulence.rotational), sampled at the
+hub (body-fixed, Taylor's frozen turbulence at the forward speed) and at each ONERA
+element's moving midpoint (rotationally sampled), the phases those of the solvers'
+realizations (stream 2, the field). The spectrum options are then the file's.
 """
 
 from __future__ import annotations
@@ -39,7 +46,7 @@ from ..turbulence.spectra import read_table
 from ..turbulence.sweep import sweep_for_band
 from ..turbulence.synthesis import TimeGrid, check_nyquist, choose_method, synthesize_records
 from ..units import DEG
-from .common import add_json_flag, add_psd_convention_option, add_spectrum_options, emit, warn_unresolved
+from .common import add_case_option, add_json_flag, add_psd_convention_option, add_spectrum_options, emit, warn_unresolved
 
 
 def register(sub) -> None:
@@ -67,6 +74,7 @@ def register(sub) -> None:
     p.add_argument("--component", choices=["longitudinal", "lateral"], default="longitudinal",
                    help="dryden/von-karman: longitudinal (u) or lateral (v, w) form")
     add_psd_convention_option(p)
+    add_case_option(p)
     p.add_argument("--out", default=None, metavar="FILE.csv",
                    help="write t_s and one column per realization to this CSV (atomically)")
     add_json_flag(p)
@@ -140,6 +148,8 @@ def run(args) -> int:
     if args.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
         raise InputError("--out", args.out, "a file in an existing directory")
     grid = TimeGrid.from_duration(args.duration, args.dt)
+    if args.case is not None:
+        return _rotor_records(args, grid)
     bins, scale, unit = bins_from_args(args)
     check_nyquist(bins, grid, name="--band-hz")
     t = grid.t()
@@ -195,3 +205,67 @@ def run(args) -> int:
             f"  target variance {target:.6g} {u2}, sample variance {sample:.6g} {u2}"
             + (f"\n  written to {args.out}" if args.out else ""))
     return emit(args, payload, text)
+
+
+#: gust's spectrum options: a --case file's own with --case
+_SPECTRUM_DESTS = ("spectrum", "sigma", "length_scale", "table", "band_hz", "bins", "psd_deg2_hz", "sweep_s",
+                   "airspeed", "component", "psd_convention", "method")
+
+
+def _rotor_records(args, grid) -> int:
+    """``gust --case ROTOR.toml``: the rotor field's records at the hub and the elements."""
+    from .. import casefile, limits
+    from ..aero.rotor import element_radii, tip_radius
+    from ..turbulence.rotational import body_fixed_gust, grid_for_rotor, sample_gusts
+
+    written = getattr(args, "_given", None) or ()
+    for dest in _SPECTRUM_DESTS:
+        if dest in written:
+            raise InputError(f"--{dest.replace('_', '-')}", getattr(args, dest),
+                             "not given with --case (the rotor's field is the case file's [rotor] table)")
+    case = casefile.to_case(casefile.load_case(args.case, figure=False))
+    rot = case.rotor
+    if rot is None:
+        raise InputError("--case", args.case, "a case file with a [rotor] table (its turbulence field); the paper's "
+                         "alpha_G records: --spectrum flat --psd-deg2-hz L")
+    R_tip = float(tip_radius(case))
+    V = float(rot.advance_ratio) * float(rot.speed) * R_tip
+    field = grid_for_rotor(rot, R_tip, grid.dt_s)
+    radii = np.asarray(element_radii(case))
+    n_real, n_t = args.realizations, grid.n_t
+    limits.check_resources("--realizations", n_real, memory_bytes=48.0 * n_real * n_t * (radii.size + 1),
+                           work=2.0 * n_real * n_t * (radii.size + 1) * field.n,
+                           what=f"rotor gust records ({n_real} x {n_t} samples x {radii.size + 1} points, "
+                           f"{field.n} field components)")
+    key = jax.random.PRNGKey(args.seed)
+    t = grid.t()
+    rs = np.arange(n_real)
+    el = np.asarray(sample_gusts(key, rs, field, radii, t, float(rot.speed), V))  # (n_real, n_t, NN)
+    hub = np.asarray(body_fixed_gust(key, rs, field, t, V))  # (n_real, n_t)
+    kept = float(field.variance())
+    if args.out is not None:
+        cols = ["t_s"]
+        data = [t]
+        for r in range(n_real):
+            cols += [f"r{r}_hub_m_s"] + [f"r{r}_element{j + 1}_m_s" for j in range(radii.size)]
+            data += [hub[r]] + [el[r, :, j] for j in range(radii.size)]
+        atomic_write_csv(args.out, cols, np.column_stack(data).tolist())
+    payload = {
+        "spectrum": rot.field_spectrum, "units": "m/s", "turbulence": rot.turbulence,
+        "sigma_w_m_s": float(rot.sigma_w), "length_scale_m": float(rot.length_scale),
+        "forward_speed_m_s": V, "rotor_speed_rad_s": float(rot.speed), "element_radii_m": radii,
+        "field_components": field.n, "kappa_max_rad_per_m": float(field.kappa_max),
+        "dt_s": grid.dt_s, "seed": args.seed, "target_variance": kept,
+        "sample_variance": float(np.var(hub)), "element_sample_variance": np.var(el, axis=(0, 1)),
+        "t_s": t, "records": hub, "element_records": np.transpose(el, (0, 2, 1)),
+    }
+    if args.out is not None:
+        payload["out"] = args.out
+    text = (f"{n_real} record(s) of {n_t} samples (dt = {grid.dt_s:g} s) of the rotor's {rot.field_spectrum} field "
+            f"(sigma_w = {float(rot.sigma_w):g} m/s, L = {float(rot.length_scale):g} m, {field.n} components): the "
+            f"hub (body-fixed at V = {V:.4g} m/s) and {radii.size} element(s) at r = "
+            + ", ".join(f"{r:.4g}" for r in radii) + " m (rotationally sampled); units m/s\n"
+            f"  field variance kept {kept:.6g} (m/s)^2 of sigma_w^2 = {float(rot.sigma_w) ** 2:.6g}; sample variance "
+            f"hub {float(np.var(hub)):.6g}, elements " + ", ".join(f"{v:.4g}" for v in np.var(el, axis=(0, 1)))
+            + (f"\n  written to {args.out}" if args.out else ""))
+    return emit(args, payload, text, case=case)

@@ -182,6 +182,10 @@ _GUST = {
     "spectrum": "", "units": "", "psd_units": "", "f_lo_hz": "Hz", "f_hi_hz": "Hz", "df_hz": "Hz", "n_bins": "",
     "dt_s": "s", "seed": "", "method": "", "target_variance": "record units^2", "sample_variance": "record units^2",
     "t_s": "s", "records": "record units", "out": "", "psd_convention": "",
+    # --case ROTOR: the rotor's field at the hub and the elements (m/s)
+    "turbulence": "", "sigma_w_m_s": "m/s", "length_scale_m": "m", "forward_speed_m_s": "m/s",
+    "rotor_speed_rad_s": "rad/s", "element_radii_m": "m", "field_components": "", "kappa_max_rad_per_m": "rad/m",
+    "element_sample_variance": "(m/s)^2", "element_records": "m/s",
 }
 
 _FLUTTER = {
