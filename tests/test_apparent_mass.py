@@ -136,6 +136,21 @@ def test_cli_option_on_every_onera_command():
     assert exc.value.code == 2
 
 
+def test_cli_option_over_a_case_file(tmp_path):
+    # --apparent-mass-at given beside --case writes over the file's [onera] value
+    from jaxblade.cli.common import case_from_args
+    from jaxblade.cli.main import build_parser, given_options
+
+    f = tmp_path / "c.toml"
+    f.write_text('[blade]\npreset = "tang-dowell-1995"\n\n[onera]\napparent_mass_at = "quarter-chord"\n')
+    parser = build_parser()
+    for argv, want in ((["flutter", "--case", str(f), "--apparent-mass-at", "midchord"], "midchord"),
+                       (["flutter", "--case", str(f)], "quarter-chord")):
+        args = parser.parse_args(argv)
+        args._given = given_options(parser, argv)
+        assert case_from_args(args).onera.apparent_mass_at == want, argv
+
+
 # --- flutter: the typical section and two wings ------------------------------------------
 
 

@@ -64,7 +64,7 @@ CASE_KEYS = {"u0": ("flow", "u0_m_s"), "mu": ("flow", "mu"), "omega_hz": ("flow"
              "n_torsion": ("blade", "n_torsion"), "n_elements": ("blade", "n_elements"),
              "raw": ("blade", "raw"), "centroid": ("blade", "centroid"),
              "psd_deg2_hz": ("gust", "psd_deg2_hz"), "band_hz": ("gust", "band_hz"),
-             "u_eta_rms_ratio": ("gust", "u_eta_rms_ratio")}
+             "u_eta_rms_ratio": ("gust", "u_eta_rms_ratio"), "apparent_mass_at": ("onera", "apparent_mass_at")}
 
 
 def given(args, dest: str) -> bool:
