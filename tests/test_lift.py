@@ -207,3 +207,26 @@ def test_cli_lift_json(capsys):
 def test_cli_lift_bad_input(argv, capsys):
     assert main(["lift", *argv]) == 2
     assert "not allowed" in capsys.readouterr().err
+
+
+def test_lift_of_a_rotor_case_is_its_reference_station(tmp_path, capsys):
+    # `lift --case ROTOR`: the rotor's reference stream (aero.rotor.rotor_flow), the pitch
+    # from the collective or --theta0-deg; the stream's own options are refused
+    import json
+    import math
+
+    from jaxblade.cli.main import main
+
+    f = tmp_path / "rotor.toml"
+    f.write_text('[blade]\npreset = "tang-dowell-1995"\n\n[rotor]\nspeed_rad_s = 40.0\nhub_radius_m = 0.1\n'
+                 'advance_ratio = 0.1\ncollective_deg = 4.0\n')
+    assert main(["lift", "--case", str(f), "--n-steps", "64", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    R_tip = 0.1 + 0.5  # the paper's blade, R = 0.5 m (to rounding of the preset's span)
+    assert r["flow_of"].startswith("the rotor's reference station")
+    assert r["omega_hz"] == pytest.approx(40.0 / (2 * math.pi), rel=1e-12)
+    assert r["case"]["flow"]["u0_m_s"] == pytest.approx(40.0 * 0.75 * R_tip, rel=1e-3)
+    assert r["case"]["flow"]["mu"] == pytest.approx(0.1 / 0.75, rel=1e-12)
+    assert r["case"]["flow"]["theta0_rad"] == pytest.approx(math.radians(4.0), rel=1e-12)
+    assert main(["lift", "--case", str(f), "--u0", "3"]) == 2
+    assert "--u0" in capsys.readouterr().err

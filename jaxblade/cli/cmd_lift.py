@@ -43,20 +43,33 @@ def run(args) -> int:
     section = {}
     if args.case:  # the file's flow, ONERA coefficients, semichord and air, the options given over them
         c = case_from_args(args)
+        if c.rotor is not None:  # a rotor: its reference station's stream (aero.rotor.rotor_flow)
+            from ..aero.rotor import rotor_case
+
+            for dest in ("u0", "mu", "omega_hz", "k_omega"):
+                if given(args, dest) and getattr(args, "_given", None) is not None:
+                    raise InputError(f"--{dest.replace('_', '-')}", getattr(args, dest), "not given with a rotor "
+                                     "case (its stream is its rotation's, at the reference station)")
+            c = rotor_case(c)
+            section["_rotor"] = True
+        theta_given = given(args, "theta0_deg") and getattr(args, "_given", None) is not None
         args.u0, args.mu, args.lam = float(c.flow.u0), float(c.flow.mu), float(c.onera.lam)
-        args.theta0_deg = math.degrees(float(c.flow.theta0))
+        if not (section.get("_rotor") and theta_given):
+            args.theta0_deg = math.degrees(float(c.flow.theta0))
         if not given(args, "omega_hz") and args.k_omega is None:
             args.omega_hz = float(c.flow.omega) / (2 * math.pi)
         if np.ndim(c.blade.b) != 0:  # a table of b: lift is one section's
             raise InputError("blade.stations.semichord_m", np.asarray(c.blade.b).tolist(),
                              "one semichord (a number, blade.semichord_m): `jaxblade lift` computes one section",
                              args.case)
+        rotor_flow = section.pop("_rotor", False)
         section = dict(b=float(c.blade.b), rho=float(c.flow.rho))
         onera = c.onera
         if args.theta0_deg == 0:
-            raise InputError("flow.theta0_deg", 0.0, f"a nonzero pitch in {args.case} or --theta0-deg (L0 = rho b "
-                             "a0 theta0 u0^2)")
+            raise InputError("rotor.collective_deg" if rotor_flow else "flow.theta0_deg", 0.0,
+                             f"a nonzero pitch in {args.case} or --theta0-deg (L0 = rho b a0 theta0 u0^2)")
     else:
+        rotor_flow = False
         onera = Onera(lam=args.lam, apparent_mass_at=args.apparent_mass_at)
     r = api.lift(model=args.model, onera=onera, u0=args.u0, mu=args.mu,
                  omega=None if args.k_omega is not None else 2 * math.pi * args.omega_hz, k_omega=args.k_omega,
@@ -73,11 +86,16 @@ def run(args) -> int:
     }
     if r.settle is not None:
         payload["settle"] = r.settle
+    if rotor_flow:
+        payload["flow_of"] = ("the rotor's reference station r_ref = 0.75 R_tip: u0 = Omega_R r_ref, mu = mu_R R_tip / "
+                              "r_ref, Omega = Omega_R, theta0 = the collective")
     lines = [f"{args.model}: u0 = {args.u0:g} m/s, Omega = {payload['omega_hz']:.4g} Hz, k_Omega = {r.k_omega:.4g}, "
              f"mu = {args.mu:g}, theta0 = {args.theta0_deg:g} deg"
              + (f", lambda = {args.lam:g}" if args.model == "onera" else ""),
              f"  L/L0: mean {stats['mean']:.6f}  rms {stats['rms']:.6f}  amplitude {stats['amplitude']:.6f}"
              f"  (rms_total {stats['rms_total']:.6f})"]
+    if rotor_flow:
+        lines.append("  (the rotor's reference station, 0.75 R_tip: its mean speed, pulsation and collective)")
     if r.settle is not None:
         lines.append(f"  settled after {r.settle['cycles']} cycles (cycle change {r.settle['cycle_change']:.2e})")
     flow = Flow(u0=args.u0, mu=args.mu, omega=r.omega, theta0=math.radians(args.theta0_deg))

@@ -175,7 +175,7 @@ _LIFT = {
     "model": "", "omega_hz": "Hz", "k_omega": "-", "t_s": "s", "psi_over_pi": "pi", "lift_ratio": "-",
     "mean": "-", "rms": "-", "amplitude": "-", "rms_total": "-", "rms_definition": "", "settle": "",
     "settle.cycles": "", "settle.cycle_change": "-", "settle.tol": "-", "settle.max_cycles": "",
-    "settle.n_steps": "", "theta0_deg": "deg",
+    "settle.n_steps": "", "theta0_deg": "deg", "flow_of": "",
 }
 
 _GUST = {
