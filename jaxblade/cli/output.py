@@ -49,7 +49,7 @@ SUFFIX_UNITS = {
     "_lb_in2": "lb in^2", "_lb_in_per_rad": "lb in/rad", "_semichords": "semichords",
     "_m2_per_s2": "m^2/s^2", "_rad2_per_s2": "rad^2/s^2", "_m2_per_s": "m^2/s", "_rad2_per_s": "rad^2/s",
     "_kg": "kg", "_kg_m": "kg m", "_kg_m2": "kg m^2", "_N": "N", "_N_m": "N m", "_N_per_m": "N/m",
-    "_over_pi": "pi", "_si": "SI",
+    "_over_pi": "pi", "_si": "SI", "_rad_per_m": "rad/m",
 }
 
 #: Field-name endings that already say the unit or that the value has none.
