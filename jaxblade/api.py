@@ -368,6 +368,8 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
 
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
 ROTOR_METHODS = ("onera-exact", "onera-mc")
+#: The rotor methods that take Rotor.turbulence = "rotational" (the rotationally sampled field).
+ROTATIONAL_METHODS = ("onera-mc",)
 
 
 def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
@@ -376,7 +378,7 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     reference stream), with the rotor's readings in info["rotor"]."""
     if method not in ROTOR_METHODS:
         raise InputError("method", method, f"one of {', '.join(ROTOR_METHODS)} for a rotor case (Case.rotor set)")
-    rotor.check_rotor(case)
+    rotor.check_rotor(case, rotational=method in ROTATIONAL_METHODS)
     rc = rotor.rotor_case(case)
     traced = checks.traced(case)
     if traced:
@@ -387,6 +389,10 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     info = dict(inflow="given (Rotor.inflow_ratio)" if rot.thrust_coefficient is None else
                 "momentum theory from Rotor.thrust_coefficient (disk at zero incidence)",
                 turbulence=rot.turbulence, gust="body-fixed w_G = U_ref alpha_G, alpha_G the case's Gust spectrum")
+    if rot.turbulence == "rotational":
+        rinfo = dict(result.info)
+        info["gust"] = rinfo.pop("field", "rotationally sampled field")
+        result = dataclasses.replace(result, info=rinfo)
     if not traced:  # (info is static metadata: no tracers in it)
         info.update(inflow_ratio=float(rotor.inflow_ratio(rot)),
                     reference_radius_m=float(rotor.R_REF_FRACTION * rotor.tip_radius(case)),
@@ -396,7 +402,8 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
                         "onera-exact's mean")
     result = dataclasses.replace(result, info=dict(result.info, rotor=info))
     result = _echo(result, case, method)
-    return result if traced else _with_gust_resolution(result, case)
+    # (the rotational field is not the case's Gust spectrum: no alpha_G resolution to report)
+    return result if traced or rot.turbulence == "rotational" else _with_gust_resolution(result, case)
 
 
 def _echo(result: VarianceResult, case: Case, method: str) -> VarianceResult:

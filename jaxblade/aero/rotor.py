@@ -24,9 +24,10 @@ flow at an element midpoint (U_l > 0 at psi = 270 deg: mu_R R_tip < r_l); mu_R a
 most MAX_ADVANCE_RATIO (uniform inflow, attached linear aerodynamics, small flap
 angles: the classical range of validity, e.g. Johnson, Rotorcraft Aeromechanics,
 ch. 5, where the uniform-inflow flap response holds to mu ~ 0.3); body-fixed
-turbulence only (the rotationally sampled field enters through the per-element
-upwash columns of the load Jacobian, ``systems.onera.forward_flight_jacobian``);
-no random parametric u_eta.
+turbulence, or for onera-mc the rotationally sampled field (``check_rotor(...,
+rotational=True)``: it enters through the per-element upwash columns of the load
+Jacobian, ``systems.onera.forward_flight_jacobian``; ``mc.rotational``); no random
+parametric u_eta.
 """
 
 from __future__ import annotations
@@ -140,15 +141,17 @@ def not_for_rotor(case: Case, what: str) -> None:
                          "methods are onera-exact and onera-mc)")
 
 
-def check_rotor(case: Case) -> None:
+def check_rotor(case: Case, *, rotational: bool = False) -> None:
     """The limits of the forward-flight model (module docstring), host side, on
-    concrete values (traced leaves pass). InputError naming the parameter."""
+    concrete values (traced leaves pass). InputError naming the parameter.
+    rotational: whether the caller takes Rotor.turbulence = "rotational" (onera-mc,
+    ``mc.rotational``); the others take "body-fixed" only."""
     rot = case.rotor
     if rot is None:
         return
-    if rot.turbulence != "body-fixed":
-        raise InputError("Rotor.turbulence", rot.turbulence, "'body-fixed' for now (the rotationally sampled "
-                         "field is not yet connected to the ONERA forward-flight system)")
+    if rot.turbulence != "body-fixed" and not (rotational and rot.turbulence == "rotational"):
+        raise InputError("Rotor.turbulence", rot.turbulence, "'body-fixed' for this method (the rotationally "
+                         "sampled field is taken by onera-mc)")
     u = concrete(case.gust.u_eta_rms_ratio)
     if u is not None and np.any(u != 0):
         raise InputError("u_eta_rms_ratio", float(np.max(u)), "0 for a rotor case (the stream is the rotor's)")

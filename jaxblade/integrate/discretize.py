@@ -38,6 +38,8 @@ __all__ = [
     "steps_per_cycle",
     "PeriodicMap",
     "discretize_periodic",
+    "PeriodicInputMap",
+    "discretize_periodic_inputs",
 ]
 
 MAGNUS_SUBSTEPS = 8
@@ -108,3 +110,49 @@ def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
     return PeriodicMap(Phi=Phi, G0=G0, G1=G1, dt=dt)
 
 
+
+
+@pytree_dataclass
+class PeriodicInputMap:
+    """Per-step-in-cycle maps of a system with m inputs: Phi (P, n, n), G0 (P, n, m),
+    G1 (P, n, m); dt (s). x_{k+1} = Phi_k x_k + G0_k u_k + G1_k u_{k+1}."""
+
+    Phi: jax.Array
+    G0: jax.Array
+    G1: jax.Array
+    dt: float
+
+
+def discretize_periodic_inputs(system: OneraSystem, flow: Flow, dt: float, P: int, first: int, m: int,
+                               substeps: int = MAGNUS_SUBSTEPS) -> PeriodicInputMap:
+    """:func:`discretize_periodic` for the m extra inputs ``first .. first + m - 1`` of a
+    forward-flight system (``OneraSystem.input_matrix``: e.g. the NN element upwashes
+    w_l, m/s, from ``systems.onera.FF_UPWASH``), each held first-order between samples.
+    The augmented generator is [[A, B, 0, 0], [0, 0, -I/dt, I/dt], 0, 0] over
+    [x; z; v0; v1] (z, v0, v1 of size m), integrated by the same Magnus-4 substeps."""
+    n = system.layout.n
+    h = dt / substeps
+    c = jnp.array(GAUSS_POINTS)
+    eye = jnp.eye(m)
+
+    def aug(t):
+        U, Ud = pulsating_stream(flow, t)
+        A, _ = system.AB(U, Ud)
+        B = system.input_matrix(U, Ud)[:, first: first + m]
+        G = jnp.zeros((n + 3 * m, n + 3 * m))
+        G = G.at[:n, :n].set(A).at[:n, n: n + m].set(B)
+        return G.at[n: n + m, n + m: n + 2 * m].set(-eye / dt).at[n: n + m, n + 2 * m:].set(eye / dt)
+
+    def one_step(k):
+        t0 = k * dt
+
+        def sub(E, j):
+            s1, s2 = (j + c) * h
+            return jax.scipy.linalg.expm(magnus4_exponent(aug(t0 + s1), aug(t0 + s2), h)) @ E, None
+
+        E, _ = jax.lax.scan(sub, jnp.eye(n + 3 * m), jnp.arange(substeps, dtype=jnp.float64))
+        # z(0) = v0: the x-response to v0 is E[:n, z] + E[:n, v0]
+        return E[:n, :n], E[:n, n: n + m] + E[:n, n + m: n + 2 * m], E[:n, n + 2 * m:]
+
+    Phi, G0, G1 = jax.lax.map(one_step, jnp.arange(P, dtype=jnp.float64))  # lax.map: see discretize_periodic
+    return PeriodicInputMap(Phi=Phi, G0=G0, G1=G1, dt=dt)

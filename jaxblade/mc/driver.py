@@ -81,7 +81,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     Raises InputError (bad input, before compiling), UnstableSystemError and
     DistributedError (a lost process).
     """
-    check_rotor(case)
+    check_rotor(case, rotational=True)
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     integer("realizations", realizations, lo=1, hi=10_000_000)
     seed = check_seed(seed, "seed")
@@ -108,7 +108,11 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     if single_record:
         realizations = 1
 
-    plan, run = make_plan(case, grid, seed=seed, settle_time=settle_time)
+    rotational = case.rotor is not None and case.rotor.turbulence == "rotational"
+    if rotational:  # the rotationally sampled field (mc.rotational), its resources checked first
+        plan, run, field = _rotational_plan(case, grid, realizations, seed, settle_time, devs)
+    else:
+        plan, run = make_plan(case, grid, seed=seed, settle_time=settle_time)
     u_eta = grid.u_eta is not None
     B = -(-min(chunk or DEFAULT_CHUNK, realizations) // LANES) * LANES  # whole lane batches
     fp = ckpt.fingerprint(case, seed=seed, dt=dt, duration=duration, single_record=single_record,
@@ -139,15 +143,48 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
             return None
 
     extra = {}
+    if rotational:
+        extra = dict(field=_field_note(case, field))
     if target_stderr is not None:
-        extra = dict(target_stderr=target_stderr, target_reached=bool(reached),
+        extra.update(target_stderr=target_stderr, target_reached=bool(reached),
                      peak_var_w_rel_stderr=_finite_or_none(peak_rel_stderr(state, nbins)),
                      realizations_max=realizations)
     return variance_result(
         "onera-mc (RK4, u_eta)" if u_eta else "onera-mc", state, grid, run, nbins, psi,
         with_stderr=not single_record, realizations=state.count, seed=seed, dt_s=dt, duration_s=duration,
         single_record=single_record,
-        integrator="RK4 (order 4)" if u_eta else "exact periodic discretization (Magnus 4, FOH input)", **extra)
+        integrator="RK4 (order 4)" if u_eta else "exact periodic discretization (Magnus 4, FOH input)"
+        + (", per-element upwash inputs" if rotational else ""), **extra)
+
+
+def _rotational_plan(case, grid, realizations, seed, settle_time, devs):
+    """(plan, Run, FieldGrid) of a rotationally sampled run (``mc.rotational``), after
+    its resource estimate (``mc.rotational.rotational_estimate``): InputError naming the
+    size furthest above its default before anything is compiled."""
+    from .. import limits
+    from .rotational import field_grid_of, rotational_estimate, rotational_plan
+
+    if settle_time is not None:
+        settle_time = number("settle_time", settle_time, lo=0.0, allowed="a time >= 0 (s)")
+    field = field_grid_of(case, grid.dt)
+    s = case.sizes
+    sizes = {"realizations": (realizations, realizations / 256), "duration": (grid.duration, grid.duration / 15.0),
+             "dt": (grid.dt, (1 / 800) / grid.dt), "n_elements": (s.n_elements, s.n_elements / 4),
+             "Rotor.length_scale": (float(case.rotor.length_scale), field.n / 1200.0)}
+    limits.check_resources(*limits.blame(sizes), **rotational_estimate(
+        realizations, grid.n_cycles, grid.P, s.n_state, s.n_elements, field.n, LANES, len(devs)))
+    return rotational_plan(case, grid, seed=seed, settle_time=settle_time, field=field)
+
+
+def _field_note(case, field) -> str:
+    """info["rotor"]["gust"] of a rotationally sampled run: the field and its grid."""
+    rot = case.rotor
+    sig2 = float(rot.sigma_w) ** 2
+    kept = float(field.variance())
+    share = f"{kept / sig2:.4g} of sigma_w^2" if sig2 > 0 else "sigma_w = 0"
+    return (f"rotationally sampled {rot.field_spectrum} field (sigma_w {float(rot.sigma_w):.4g} m/s, L "
+            f"{float(rot.length_scale):.4g} m) at each element midpoint: {field.n} components, variance "
+            f"{kept:.4g} (m/s)^2 ({share}; kappa_max {field.kappa_max:.4g} rad/m, the record's Nyquist limit)")
 
 
 def peak_rel_stderr(acc, nbins: int) -> float:

@@ -60,7 +60,7 @@ from .sums import Accumulator, bin_samples
 from .table import periodic_grid, shinozuka_table
 
 __all__ = ["LiftedPlan", "Rk4Plan", "RunGrid", "Run", "run_grid", "make_plan", "init", "step", "variance_result", "gust_table",
-           "lifted_lanes", "rk4_lanes", "lane_sums", "block_length", "settle_cycles", "LANES", "N_OUT",
+           "lifted_lanes", "rk4_lanes", "lane_sums", "plan_run", "block_length", "settle_cycles", "LANES", "N_OUT",
            "SETTLE_TOL", "GROWTH_FACTOR"]
 
 #: Relative size of the initial-condition part of the covariance left at the start
@@ -219,17 +219,11 @@ def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None
     Rk4Plan."""
     if settle_time is not None:
         settle_time = number("settle_time", settle_time, lo=0.0, allowed="a time >= 0 (s)")
-    flow, dt, P, T = case.flow, grid.dt, grid.P, grid.T
+    flow, dt, P = case.flow, grid.dt, grid.P
     system = _system_j(case)
     pm = _disc_j(system, flow, float(dt), P)
-    mult = multipliers_of_maps(pm.Phi)
-    rho = check_stable(mult, T, f"{what}: the periodic ONERA system")
-    rate = growth_rate(rho, T)
-    c_settle = settle_cycles(rate, T) if settle_time is None else int(math.ceil(settle_time / T - 1e-9))
-    if grid.n_cycles - c_settle < 1:
-        raise InputError("duration", grid.duration, f"a record longer than the transient, {c_settle * T:.3g} s "
-                         f"(slowest Floquet decay rate {-rate:.4g} 1/s), by at least one cycle")
-    run = Run(grid=grid, c_settle=c_settle, multiplier=complex(mult[0]), rho=rho, rate=rate)
+    run = plan_run(grid, pm.Phi, settle_time, what)
+    c_settle = run.c_settle
     amps = grid.alpha.amplitudes()
     key = jax.random.PRNGKey(seed)
     cs = jnp.asarray(c_settle, jnp.int32)
@@ -246,6 +240,22 @@ def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None
                        k_idx=grid.k_idx, n_table=grid.n_table, ku_idx=grid.ku_idx, nu_table=grid.nu_table, P=P,
                        n_cycles=grid.n_cycles, dt=float(dt))
     return plan, run
+
+
+def plan_run(grid: RunGrid, Phi, settle_time: float | None, what: str) -> Run:
+    """The Run of a plan whose per-step maps over a cycle are Phi (P, n, n): the Floquet
+    multipliers (UnstableSystemError if one is on or outside the unit circle) and the
+    transient (settle_time in s, checked by the caller, rounded up to cycles; default
+    from the slowest Floquet rate). InputError if the record is not longer than it."""
+    T = grid.T
+    mult = multipliers_of_maps(Phi)
+    rho = check_stable(mult, T, f"{what}: the periodic ONERA system")
+    rate = growth_rate(rho, T)
+    c_settle = settle_cycles(rate, T) if settle_time is None else int(math.ceil(settle_time / T - 1e-9))
+    if grid.n_cycles - c_settle < 1:
+        raise InputError("duration", grid.duration, f"a record longer than the transient, {c_settle * T:.3g} s "
+                         f"(slowest Floquet decay rate {-rate:.4g} 1/s), by at least one cycle")
+    return Run(grid=grid, c_settle=c_settle, multiplier=complex(mult[0]), rho=rho, rate=rate)
 
 
 # ------------------------------------------------------------------ device side: one lane batch
@@ -330,7 +340,13 @@ def step(plan, state: Accumulator, start: int, count: int, devices=None, stop=No
         raise InputError("start", start, f"the realizations already added, {state.count}, a multiple of {LANES}")
     integer("count", count, lo=1)
     rk4 = isinstance(plan, Rk4Plan)
-    out = process_chunk_sums(rk4_lanes if rk4 else lifted_lanes, plan, count, LANES, devices=devices, start=start)
+    if rk4:
+        fn = rk4_lanes
+    elif isinstance(plan, LiftedPlan):
+        fn = lifted_lanes
+    else:  # a RotationalPlan (mc.rotational: per-element gust inputs)
+        from .rotational import rotational_lanes as fn
+    out = process_chunk_sums(fn, plan, count, LANES, devices=devices, start=start)
     c_settle = int(plan.c_settle)
     n_stat = plan.n_cycles - c_settle
     scale = dict(m=n_stat, z=n_stat, mm=n_stat**2, zz=n_stat**2, zm=n_stat**2)
