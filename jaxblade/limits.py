@@ -20,7 +20,8 @@ import os
 from .errors import InputError
 
 __all__ = ["MEMORY_FRACTION", "WORK_BUDGET", "MAX_PSD", "MAX_SIGMA", "machine_memory_bytes", "memory_limit_bytes", "work_limit",
-           "check_resources", "within", "blame", "gust_records_estimate", "monte_carlo_estimate"]
+           "check_resources", "within", "blame", "gust_records_estimate", "monte_carlo_estimate",
+           "rotational_mc_estimate"]
 
 #: Share of the machine's physical memory one run may plan for.
 MEMORY_FRACTION = 0.5
@@ -128,3 +129,25 @@ def monte_carlo_estimate(n_realizations, n_t, n_state, lanes) -> dict:
     return dict(memory_bytes=8.0 * lanes * n_t * 4 + 8.0 * n * n * min(n_t, 1e6),
                 work=math.ceil(R / lanes) * lanes * n_t * (2.0 * n * n + 8.0 * n),
                 what=f"Monte Carlo ({R:.6g} realizations of {n_t:.3g} steps, {n:g} states)")
+
+
+def rotational_mc_estimate(n_realizations, n_cycles, P, n_state, n_elements, n_components, lanes,
+                           n_devices=1) -> dict:
+    """The resources of an onera-mc run in the rotationally sampled field
+    (:mod:`jaxblade.mc.rotational`: ``n_cycles`` cycles of P steps, NN = ``n_elements``
+    upwash inputs, M = ``n_components`` field components, lane batches of ``lanes`` on
+    ``n_devices``): memory, the trig table 16 (P + 1) NN M bytes (and its argument while
+    made), each device's lane batch's records, phase matrix and sums, the lifted step
+    maps; work, per realization and cycle the records' GEMM 4 (P + 1) NN M, the phase
+    matrix's 2 M trig (about 20 operations each) and the block maps, plus the table's
+    (P + 1) NN M trig once. Keyword arguments of :func:`check_resources`."""
+    R, C, P, n, NN, M = (float(v) for v in (n_realizations, n_cycles, P, n_state, n_elements, n_components))
+    L, K, n_out = float(lanes), 10.0, 4.0
+    runs = math.ceil(R / L) * L
+    mem = (24.0 * (P + 1) * NN * M + n_devices * 8.0 * L * (2 * (P + 1) * NN + 3 * M + 4 * P * n_out)
+           + 8.0 * P * (n_out * K + n) * (n + (K + 1) * NN) / K)
+    work = (runs * C * (4.0 * (P + 1) * NN * M + 40.0 * M + 2.0 * P * (n_out + n / K) * (n + (K + 1) * NN / K))
+            + 40.0 * (P + 1) * NN * M)
+    return dict(memory_bytes=mem, work=work,
+                what=f"rotationally sampled Monte Carlo ({R:.6g} realizations of {C:.6g} cycles, {M:.6g} field "
+                     f"components, {NN:g} elements)")

@@ -35,7 +35,6 @@ realization order): results bit-identical in any chunking, device count or resum
 
 from __future__ import annotations
 
-import math
 
 import jax
 import jax.numpy as jnp
@@ -49,7 +48,7 @@ from ..turbulence.synthesis import realization_phases
 from .kernel import N_OUT, RunGrid, _system_j, block_length, lane_sums, plan_run
 
 __all__ = ["RotationalPlan", "field_grid_of", "forward_speed", "rotational_plan", "lifted_input_blocks",
-           "trig_table", "cycle_records", "rotational_lanes", "rotational_outputs", "rotational_estimate"]
+           "trig_table", "cycle_records", "rotational_lanes", "rotational_outputs"]
 
 _disc_j = jax.jit(discretize_periodic_inputs, static_argnums=(2, 3, 4, 5))
 
@@ -208,26 +207,3 @@ def rotational_outputs(plan: RotationalPlan, r):
         return x, y.reshape(plan.P, N_OUT, r.shape[0])
 
     return jax.lax.scan(cycle, jnp.zeros((plan.n, r.shape[0])), jnp.arange(plan.n_cycles))[1]
-
-
-# ------------------------------------------------------------------ resources
-
-
-def rotational_estimate(n_realizations, n_cycles, P, n_state, n_elements, n_components, lanes, n_devices=1) -> dict:
-    """The resources of a rotationally sampled run (keyword arguments of
-    ``limits.check_resources``): memory, the trig table 16 (P + 1) NN M bytes (and its
-    argument, once more while made), each device's lane batch's records, phase matrix
-    and sums, the step maps; work, per realization and cycle the records' GEMM
-    4 (P + 1) NN M, the phase matrix's 2 M trig (~20 flops each), the block maps
-    2 P (N_OUT + n/K)(n + (K + 1) NN / K), plus the table's (P + 1) NN M trig once."""
-    R, C, P, n, NN, M = (float(v) for v in (n_realizations, n_cycles, P, n_state, n_elements, n_components))
-    L = float(lanes)
-    K = 10.0
-    runs = math.ceil(R / L) * L
-    mem = (24.0 * (P + 1) * NN * M + n_devices * 8.0 * L * (2 * (P + 1) * NN + 3 * M + 4 * P * N_OUT)
-           + 8.0 * P * (N_OUT * K + n) * (n + (K + 1) * NN) / K)
-    work = (runs * C * (4.0 * (P + 1) * NN * M + 40.0 * M + 2.0 * P * (N_OUT + n / K) * (n + (K + 1) * NN / K))
-            + 40.0 * (P + 1) * NN * M)
-    return dict(memory_bytes=mem, work=work,
-                what=f"rotationally sampled Monte Carlo ({R:.6g} realizations of {C:.6g} cycles, {M:.6g} field "
-                     f"components, {NN:g} elements)")
