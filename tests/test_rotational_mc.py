@@ -215,3 +215,41 @@ def test_large_field_is_a_constant_body_fixed_gust():
     assert np.max(np.abs(ratio - 1)) < 1e-2, ratio
     z = (res.var_w - float(field.variance()) * h[:, 0] ** 2) / res.stderr_var_w
     assert np.max(np.abs(z)) < 4.0
+
+
+ROT_TOML = """
+[blade]
+preset = "tang-dowell-1995"
+n_flap = 2
+n_torsion = 1
+n_elements = 3
+
+[rotor]
+speed_rad_s = 50.26548245743669
+hub_radius_m = 0.25
+advance_ratio = 0.1
+inflow_ratio = 0.03
+turbulence = "rotational"
+sigma_m_s = 1.0
+length_scale_m = 10.0
+"""
+
+
+@pytest.mark.slow
+def test_cli_variance_rotational_case(tmp_path, capsys):
+    # jaxblade variance --case X.toml --method onera-mc with [rotor] turbulence = "rotational":
+    # the JSON of the body-fixed result, the field in info.rotor.gust; onera-exact refuses it
+    import json
+
+    from jaxblade.cli.main import main
+
+    p = tmp_path / "rot.toml"
+    p.write_text(ROT_TOML)
+    argv = ["variance", "--case", str(p), "--realizations", "128", "--dt", "0.0025", "--azimuth-bins", "10",
+            "--no-progress", "--json"]
+    assert main([*argv, "--method", "onera-exact"]) == 2
+    assert "Rotor.turbulence" in capsys.readouterr().err
+    assert main([*argv, "--method", "onera-mc", "--duration", "3.5"]) == 0  # the transient is 3.25 s
+    d = json.loads(capsys.readouterr().out)
+    assert d["info"]["rotor"]["turbulence"] == "rotational" and "components" in d["info"]["rotor"]["gust"]
+    assert len(d["var_w_tip_m2"]) == 10 and min(d["var_w_tip_m2"]) > 0
