@@ -169,6 +169,7 @@ def test_hover_variance_independent_of_azimuth():
     # the ensemble variance is the same at every azimuth (within its standard errors)
     case = small_case(mu=0.0)
     res = onera_mc_variance(case, realizations=256, seed=2, dt=DT, duration=3.0, settle_time=2.5, azimuth_bins=10)
+    # measured: max |var - mean| / stderr 0.55 (w), 1.0 (phi); stderr 10-11 % of the mean
     for v, se in ((res.var_w, res.stderr_var_w), (res.var_phi, res.stderr_var_phi)):
         m = v.mean()
         assert np.all(np.abs(v - m) < 4 * se), (v, se)
@@ -211,8 +212,11 @@ def test_large_field_is_a_constant_body_fixed_gust():
     field = MR.field_grid_of(rc, DT)
     W = np.asarray(body_fixed_gust(jax.random.PRNGKey(seed), np.arange(R), field, np.array([0.0]), 0.0))[:, 0]
     s2 = W.var()
+    # measured max |ratio - 1| 2.7e-3 (w and phi): the transient left after 6 s, about
+    # 2 exp(-sigma 6 s) = 3e-3 at the slowest Floquet rate sigma = 1.08 1/s; the field's
+    # variation over the disk, (1.5 m / L)^(2/3) ~ 6e-4, is below it. max |z| 0.34.
     ratio = res.var_w / (h[:, 0] ** 2 * s2)
-    assert np.max(np.abs(ratio - 1)) < 1e-2, ratio
+    assert np.max(np.abs(ratio - 1)) < 5e-3, ratio
     z = (res.var_w - float(field.variance()) * h[:, 0] ** 2) / res.stderr_var_w
     assert np.max(np.abs(z)) < 4.0
 
