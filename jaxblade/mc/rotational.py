@@ -35,7 +35,6 @@ realization order): results bit-identical in any chunking, device count or resum
 
 from __future__ import annotations
 
-
 import jax
 import jax.numpy as jnp
 
