@@ -376,9 +376,14 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     reference stream), with the rotor's readings in info["rotor"]."""
     if method not in ROTOR_METHODS:
         raise InputError("method", method, f"one of {', '.join(ROTOR_METHODS)} for a rotor case (Case.rotor set)")
-    rotor.check_rotor(case)
+    rotational = case.rotor.turbulence == "rotational"
+    rotor.check_rotor(case, rotational=method == "onera-exact")
     rc = rotor.rotor_case(case)
     traced = checks.traced(case)
+    if traced and rotational:
+        raise InputError("case", "traced leaves", "concrete values for the rotationally sampled field (its grid "
+                         "and Bessel table are built on the host): differentiate "
+                         "jaxblade.periodic.rotational.rotational_variance_curves with a rotational_plan")
     if traced:
         result = spec.traced(rc, **opts)
     else:
@@ -386,7 +391,9 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     rot = case.rotor
     info = dict(inflow="given (Rotor.inflow_ratio)" if rot.thrust_coefficient is None else
                 "momentum theory from Rotor.thrust_coefficient (disk at zero incidence)",
-                turbulence=rot.turbulence, gust="body-fixed w_G = U_ref alpha_G, alpha_G the case's Gust spectrum")
+                turbulence=rot.turbulence, gust=("rotationally sampled field of Rotor.sigma_w, length_scale, "
+                                                 "field_spectrum (info.rotational)" if rotational else
+                                                 "body-fixed w_G = U_ref alpha_G, alpha_G the case's Gust spectrum"))
     if not traced:  # (info is static metadata: no tracers in it)
         info.update(inflow_ratio=float(rotor.inflow_ratio(rot)),
                     reference_radius_m=float(rotor.R_REF_FRACTION * rotor.tip_radius(case)),
@@ -396,7 +403,7 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
                         "onera-exact's mean")
     result = dataclasses.replace(result, info=dict(result.info, rotor=info))
     result = _echo(result, case, method)
-    return result if traced else _with_gust_resolution(result, case)
+    return result if traced or rotational else _with_gust_resolution(result, case)
 
 
 def _echo(result: VarianceResult, case: Case, method: str) -> VarianceResult:

@@ -23,10 +23,11 @@ Limits (``check_rotor``, host side, before any compile): Omega_R > 0; no reverse
 flow at an element midpoint (U_l > 0 at psi = 270 deg: mu_R R_tip < r_l); mu_R at
 most MAX_ADVANCE_RATIO (uniform inflow, attached linear aerodynamics, small flap
 angles: the classical range of validity, e.g. Johnson, Rotorcraft Aeromechanics,
-ch. 5, where the uniform-inflow flap response holds to mu ~ 0.3); body-fixed
-turbulence only (the rotationally sampled field enters through the per-element
-upwash columns of the load Jacobian, ``systems.onera.forward_flight_jacobian``);
-no random parametric u_eta.
+ch. 5, where the uniform-inflow flap response holds to mu ~ 0.3); rotationally
+sampled turbulence (Rotor.turbulence = "rotational") only for the methods that take
+it (``check_rotor(case, rotational=True)``: onera-exact, ``periodic.rotational``; the
+field enters through the per-element upwash columns of the load Jacobian,
+``systems.onera.forward_flight_jacobian``); no random parametric u_eta.
 """
 
 from __future__ import annotations
@@ -140,15 +141,16 @@ def not_for_rotor(case: Case, what: str) -> None:
                          "methods are onera-exact and onera-mc)")
 
 
-def check_rotor(case: Case) -> None:
+def check_rotor(case: Case, rotational: bool = False) -> None:
     """The limits of the forward-flight model (module docstring), host side, on
-    concrete values (traced leaves pass). InputError naming the parameter."""
+    concrete values (traced leaves pass). InputError naming the parameter.
+    rotational: the caller takes Rotor.turbulence = "rotational" (onera-exact)."""
     rot = case.rotor
     if rot is None:
         return
-    if rot.turbulence != "body-fixed":
-        raise InputError("Rotor.turbulence", rot.turbulence, "'body-fixed' for now (the rotationally sampled "
-                         "field is not yet connected to the ONERA forward-flight system)")
+    if rot.turbulence != "body-fixed" and not rotational:
+        raise InputError("Rotor.turbulence", rot.turbulence, "'body-fixed' for this method (the rotationally "
+                         "sampled field is connected to onera-exact only)")
     u = concrete(case.gust.u_eta_rms_ratio)
     if u is not None and np.any(u != 0):
         raise InputError("u_eta_rms_ratio", float(np.max(u)), "0 for a rotor case (the stream is the rotor's)")

@@ -338,7 +338,13 @@ def onera_exact_variance(case, *, n_azimuth: int | None = None,
     that step instead (method 'onera-exact-discrete'), at n_azimuth instants among the
     P = T/dt steps of a cycle (n_azimuth must divide P; default P; steps_per_azimuth
     and method are then unused). u_eta must be 0. Raises UnstableSystemError if a
-    Floquet multiplier is on or outside the unit circle."""
+    Floquet multiplier is on or outside the unit circle. A rotor case with
+    Rotor.turbulence = "rotational": :func:`jaxblade.periodic.rotational.onera_rotational_variance`."""
+    if case.rotor is not None and case.rotor.turbulence == "rotational":
+        from .rotational import onera_rotational_variance
+
+        return onera_rotational_variance(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
+                                         method=method, discrete_dt=discrete_dt)
     check_rotor(case)
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     _check_periodic(case, "onera-exact", "onera-mc")

@@ -1,0 +1,207 @@
+"""The exact periodic variance of the forward-flight ONERA blade under the rotationally
+sampled field (jaxblade.periodic.rotational; docs/model.md "Forward flight:
+rotationally sampled turbulence, exact").
+
+Second methods: a direct RK4 integration from rest of qdot = A(t) q + B_e(t) w(t) with
+w from turbulence.rotational.sample_gusts (the Monte Carlo's synthesis, same phases);
+hover's azimuth independence; the body-fixed route on the same field components in the
+limit L >> R_tip; central finite differences for a gradient.
+"""
+
+import dataclasses
+import math
+import tomllib
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxblade as jb
+from jaxblade._jit import jitted
+from jaxblade.aero.rotor import R_REF_FRACTION, element_radii, rotor_case, tip_radius
+from jaxblade.aero.stream import pulsating_stream
+from jaxblade.casefile import parse_case, to_case
+from jaxblade.errors import InputError
+from jaxblade.periodic.exact import onera_exact_responses, onera_multipliers
+from jaxblade.periodic.rotational import _weights, rotational_plan, rotational_responses, rotational_variance_curves
+from jaxblade.systems.onera import FF_UPWASH, onera_system
+from jaxblade.turbulence.rotational import STREAM_FIELD, field_grid, sample_gusts
+from jaxblade.turbulence.synthesis import realization_phases
+
+EXAMPLE = "examples/rotor_rotational.toml"
+
+
+def small_case(mu=0.2, **rotor):
+    """The example's blade with 2 flap, 1 torsion modes and 2 elements (n = 8 states)."""
+    with open(EXAMPLE, "rb") as f:
+        data = tomllib.load(f)
+    data["blade"].update(n_flap=2, n_torsion=1, n_elements=2)
+    data["rotor"].update(advance_ratio=mu, **rotor)
+    return rotor_case(to_case(parse_case(data, EXAMPLE, figure=False)))
+
+
+def few_shells(L, n_theta=6, n_shells=4):
+    """A handful of components: shells log-spaced around 1 / L (rad/m), n_theta angles each."""
+    e = np.concatenate([[0.0], np.geomspace(0.3 / L, 30.0 / L, n_shells)])
+    return dict(edges=e, kappa=0.5 * (e[1:] + e[:-1]), n_theta=np.full(n_shells, n_theta), kappa_max=float(e[-1]))
+
+
+def test_harmonic_series_equals_direct_integration_of_one_realization():
+    """One realization: sum_m Re[sqrt(2 G_m) e^{i Phi_m} y_m(t)] against RK4 from rest
+    (twice the steps a period) with w_j(t) from sample_gusts; the transient is let decay
+    to |rho|^C < 1e-8 of its start."""
+    case = small_case(mu=0.2, length_scale_m=3.0)  # L of the disk's size: the element radii matter
+    rot = case.rotor
+    plan = rotational_plan(case, shells=few_shells(3.0), harmonic_tol=1e-12)
+    n_az, spa = 8, 40
+    y, G, mult = jitted(rotational_responses, plan=plan, n_azimuth=n_az, steps_per_azimuth=spa)(case,
+                                                                                               jnp.asarray(plan.H))
+    rho = float(np.max(np.abs(mult)))
+    C = int(math.ceil(math.log(1e-8) / math.log(rho))) + 1
+    Om, T = float(rot.speed), 2 * math.pi / float(rot.speed)
+    V = float(rot.advance_ratio) * Om * float(tip_radius(case))
+    grid = field_grid(rot.sigma_w, rot.length_scale, rot.field_spectrum, max_separation=plan.max_separation,
+                      shells=plan.shells)
+    np.testing.assert_array_equal(np.asarray(grid.k1), plan.k1)
+    key = jax.random.PRNGKey(7)
+    ph = realization_phases(key, 0, grid.n, STREAM_FIELD)
+    omega0 = -plan.k1 * V
+    amp = np.sqrt(2 * np.asarray(G)) * np.exp(1j * np.asarray(ph)) * np.exp(1j * omega0 * (C - 1) * T)
+    series = np.real(np.einsum("m,mki->ki", amp, np.asarray(y)))  # the last cycle's t_k
+
+    # the direct integration: RK4, S2 steps a period, w at every half step
+    S2 = 2 * n_az * spa
+    h = T / S2
+    tq = 0.5 * h * np.arange(2 * S2 * C + 1)
+    w = np.asarray(sample_gusts(key, [0], grid, np.asarray(element_radii(case)), tq, Om, V))[0]
+    system = onera_system(case)
+    NN = case.sizes.n_elements
+    U, Ud = pulsating_stream(case.flow, jnp.asarray(tq[: 2 * S2 + 1]))
+    A = jax.vmap(lambda u, ud: system.AB(u, ud)[0])(U, Ud)
+    Be = jax.vmap(lambda u, ud: system.input_matrix(u, ud)[:, FF_UPWASH: FF_UPWASH + NN])(U, Ud)
+    wq = jnp.asarray(w)
+
+    def step(q, k):
+        i = 2 * (k % S2)
+        f = lambda j, x: A[i + j] @ x + Be[i + j] @ wq[2 * k + j]  # noqa: E731
+        k1 = f(0, q)
+        k2 = f(1, q + 0.5 * h * k1)
+        k3 = f(1, q + 0.5 * h * k2)
+        k4 = f(2, q + h * k3)
+        return q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), q
+
+    _, qs = jax.jit(lambda: jax.lax.scan(step, jnp.zeros(system.layout.n), jnp.arange(S2 * C)))()
+    last = np.asarray(qs[(C - 1) * S2::S2 // n_az]) @ np.asarray(system.outputs).T  # (n_az, 4)
+    for i in (0, 1):  # w_tip, phi_tip
+        scale = np.max(np.abs(series[:, i]))
+        assert np.max(np.abs(last[:, i] - series[:, i])) < 1e-5 * scale, (i, last[:, i], series[:, i])
+    assert plan.n_harmonics >= 3  # the elements see the field's harmonics, not the hub's gust
+
+
+def test_step_doubling_and_floquet_multipliers():
+    """The curves at 320 and 640 steps a period agree to RK4's accuracy, and the
+    multipliers are the body-fixed route's (one homogeneous system)."""
+    case = small_case(mu=0.2, length_scale_m=3.0)
+    plan = rotational_plan(case, shells=few_shells(3.0), harmonic_tol=1e-6)
+    H = jnp.asarray(plan.H)
+    v1 = jitted(rotational_variance_curves, plan=plan, n_azimuth=8, steps_per_azimuth=40)(case, H)
+    v2 = jitted(rotational_variance_curves, plan=plan, n_azimuth=8, steps_per_azimuth=80)(case, H)
+    for k in ("var_w", "var_phi"):
+        rel = np.max(np.abs(v1[k] - v2[k]) / v2[k])
+        assert rel < 1e-5, (k, rel)
+    m = np.asarray(jitted(onera_multipliers, n_steps=640)(case))
+    np.testing.assert_allclose(np.sort(np.abs(np.asarray(v2["multipliers"]))), np.sort(np.abs(m)), rtol=1e-10)
+
+
+def test_hover_variance_does_not_depend_on_azimuth():
+    """Hover: A is constant and the sampled field stationary, so the variance is flat in
+    azimuth; with more angles a shell than harmonics (n_theta > N) the angular sums of
+    the grid are exact and it is flat to rounding."""
+    case = small_case(mu=0.0, length_scale_m=3.0)
+    plan = rotational_plan(case, shells=few_shells(3.0, n_theta=4), harmonic_tol=1e-4)
+    N = plan.n_harmonics
+    plan = rotational_plan(case, shells=few_shells(3.0, n_theta=N + 1), harmonic_tol=1e-4)
+    assert plan.n_harmonics == N and N >= 2
+    v = jitted(rotational_variance_curves, plan=plan, n_azimuth=12, steps_per_azimuth=30)(case, jnp.asarray(plan.H))
+    for k in ("var_w", "var_phi", "var_wdot", "var_phidot"):
+        x = np.asarray(v[k])
+        assert np.ptp(x) < 1e-11 * np.mean(x), (k, np.ptp(x) / np.mean(x))
+    # forward flight on the same grid: the azimuth does matter
+    ff = small_case(mu=0.2, length_scale_m=3.0)
+    vf = jitted(rotational_variance_curves, plan=plan, n_azimuth=12, steps_per_azimuth=30)(ff, jnp.asarray(plan.H))
+    assert np.ptp(np.asarray(vf["var_w"])) > 1e-2 * np.mean(np.asarray(vf["var_w"]))
+
+
+def test_gradient_matches_central_differences():
+    """d(mean var_w + var_phi scaled) / d(sigma_w, length_scale, speed, advance_ratio) by
+    jax.grad against central differences (the grid geometry and H held fixed)."""
+    case = small_case(mu=0.2, length_scale_m=3.0)
+    plan = rotational_plan(case, shells=few_shells(3.0), harmonic_tol=1e-4)
+    H = jnp.asarray(plan.H)
+    x0 = np.array([case.rotor.sigma_w, case.rotor.length_scale, case.rotor.speed, case.rotor.advance_ratio])
+
+    def f(x):
+        rot = dataclasses.replace(case.rotor, sigma_w=x[0], length_scale=x[1], speed=x[2], advance_ratio=x[3])
+        c = rotor_case(dataclasses.replace(case, rotor=rot))
+        v = rotational_variance_curves(c, H, plan=plan, n_azimuth=4, steps_per_azimuth=80)
+        return jnp.mean(v["var_w"]) * 1e6 + jnp.mean(v["var_phi"]) * 1e6
+
+    g = np.asarray(jax.jit(jax.grad(f))(jnp.asarray(x0)))
+    fj = jax.jit(f)
+    for i in range(4):
+        d = 1e-5 * abs(x0[i])
+        e = np.zeros(4)
+        e[i] = d
+        fd = (float(fj(jnp.asarray(x0 + e))) - float(fj(jnp.asarray(x0 - e)))) / (2 * d)
+        assert abs(g[i] - fd) <= 1e-6 * max(abs(fd), 1e-3 * abs(float(fj(jnp.asarray(x0))) / x0[i])), (i, g[i], fd)
+    assert g[0] > 0  # the variance grows with sigma_w (as sigma_w^2)
+    np.testing.assert_allclose(g[0] * x0[0], 2 * float(fj(jnp.asarray(x0))), rtol=1e-10)
+
+
+def test_methods_that_do_not_take_the_field_refuse_it():
+    case = small_case()
+    with pytest.raises(InputError, match="Rotor.turbulence"):
+        jb.variance(case, "onera-mc", realizations=2, duration=0.5)
+    with pytest.raises(InputError, match="discrete_dt"):
+        jb.variance(case, "onera-exact", discrete_dt=1 / 800)
+    with pytest.raises(InputError, match="integrator"):
+        jb.variance(case, "onera-exact", integrator="magnus4")
+
+
+@pytest.mark.slow
+def test_variance_api_and_cli_run_the_rotational_field(capsys):
+    """jb.variance of a rotational rotor case (a coarse field, the small blade) is the
+    rotational route, with its truncations in info; the example runs by the CLI."""
+    case = small_case(mu=0.1)
+    r = jb.variance(case, "onera-exact", n_azimuth=10)
+    rot = r.info["rotational"]
+    assert rot["components"] > 100 and rot["harmonic_dropped_fraction_max"] <= 1e-3
+    assert abs(rot["field_dropped_fraction"] - 0.005) < 1e-9  # the grid's tail_tol
+    assert r.info["rotor"]["turbulence"] == "rotational" and "gust_spectrum" not in r.info
+    assert np.all(r.var_w > 0) and np.all(r.var_phi > 0) and r.mean_w is not None
+
+
+@pytest.mark.slow
+def test_large_length_scale_approaches_the_body_fixed_route_on_the_same_components():
+    """L >> R_tip: the elements sample nearly the hub's gust w(-V t, 0), so the rotational
+    variance approaches the body-fixed route's driven by the same components (each at
+    f_m = |k1_m| V / 2 pi with variance G_m, alpha_G = w_G / U_ref). The difference is the
+    rotational sampling's redistribution of input variance to the 1/rev harmonics, of the
+    order of the structure function 1 - g(R)/sigma^2 ~ (R / L)^(2/3) (von Karman)."""
+    diffs = []
+    for L in (100.0, 1000.0):
+        case = small_case(mu=0.1, length_scale_m=L)
+        plan = rotational_plan(case, shells=few_shells(L, n_theta=8, n_shells=6), harmonic_tol=1e-8)
+        v = jitted(rotational_variance_curves, plan=plan, n_azimuth=8, steps_per_azimuth=40)(case,
+                                                                                         jnp.asarray(plan.H))
+        V = float(case.rotor.advance_ratio) * float(case.rotor.speed) * float(tip_radius(case))
+        f = np.abs(plan.k1) * V / (2 * math.pi)
+        y, _ = jitted(onera_exact_responses, n_azimuth=8, steps_per_azimuth=40)(case, f_hz=jnp.asarray(f))
+        Gm = np.asarray(_weights(case.rotor, plan))
+        u_ref = R_REF_FRACTION * float(tip_radius(case)) * float(case.rotor.speed)
+        bf_w = np.einsum("m,mk->k", Gm, np.abs(np.asarray(y)[:, :, 0]) ** 2) / u_ref**2
+        rel = np.max(np.abs(np.asarray(v["var_w"]) - bf_w) / bf_w)
+        diffs.append(rel)
+    print("relative differences (L = 100, 1000 m):", diffs)
+    assert diffs[1] < diffs[0] and diffs[1] < 0.05
