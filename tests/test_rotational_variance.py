@@ -78,20 +78,22 @@ def test_harmonic_series_equals_direct_integration_of_one_realization():
     system = onera_system(case)
     NN = case.sizes.n_elements
     U, Ud = pulsating_stream(case.flow, jnp.asarray(tq[: 2 * S2 + 1]))
-    A = jax.vmap(lambda u, ud: system.AB(u, ud)[0])(U, Ud)
-    Be = jax.vmap(lambda u, ud: system.input_matrix(u, ud)[:, FF_UPWASH: FF_UPWASH + NN])(U, Ud)
-    wq = jnp.asarray(w)
+    A, Be = jax.jit(jax.vmap(lambda u, ud: (system.AB(u, ud)[0],
+                                            system.input_matrix(u, ud)[:, FF_UPWASH: FF_UPWASH + NN])))(U, Ud)
 
-    def step(q, k):
-        i = 2 * (k % S2)
-        f = lambda j, x: A[i + j] @ x + Be[i + j] @ wq[2 * k + j]  # noqa: E731
-        k1 = f(0, q)
-        k2 = f(1, q + 0.5 * h * k1)
-        k3 = f(1, q + 0.5 * h * k2)
-        k4 = f(2, q + h * k3)
-        return q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), q
+    def run(A, Be, wq):  # the arrays as arguments (not constants folded into the program)
+        def step(q, k):
+            i = 2 * (k % S2)
+            f = lambda j, x: A[i + j] @ x + Be[i + j] @ wq[2 * k + j]  # noqa: E731
+            k1 = f(0, q)
+            k2 = f(1, q + 0.5 * h * k1)
+            k3 = f(1, q + 0.5 * h * k2)
+            k4 = f(2, q + h * k3)
+            return q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), q
 
-    _, qs = jax.jit(lambda: jax.lax.scan(step, jnp.zeros(system.layout.n), jnp.arange(S2 * C)))()
+        return jax.lax.scan(step, jnp.zeros(system.layout.n), jnp.arange(S2 * C))[1]
+
+    qs = jax.jit(run)(A, Be, jnp.asarray(w))
     last = np.asarray(qs[(C - 1) * S2::S2 // n_az]) @ np.asarray(system.outputs).T  # (n_az, 4)
     for i in (0, 1):  # w_tip, phi_tip
         scale = np.max(np.abs(series[:, i]))

@@ -157,6 +157,14 @@ _VARIANCE = {
     "info.rotor": "", "info.rotor.inflow_ratio": "-", "info.rotor.inflow": "", "info.rotor.reference_radius_m": "m",
     "info.rotor.reference_speed_m_s": "m/s", "info.rotor.turbulence": "", "info.rotor.gust": "",
     "info.rotor.mean": "",
+    "info.rotational": "", "info.rotational.field": "", "info.rotational.spectrum": "",
+    "info.rotational.components": "", "info.rotational.harmonics": "", "info.rotational.max_separation_m": "m",
+    "info.rotational.memory_time_s": "s", "info.rotational.memory_separation_m": "m",
+    "info.rotational.correlation_error_memory": "-", "info.rotational.sigma_w2_m2_per_s2": "m^2/s^2",
+    "info.rotational.grid_variance_m2_per_s2": "m^2/s^2", "info.rotational.field_dropped_m2_per_s2": "m^2/s^2",
+    "info.rotational.field_dropped_fraction": "-", "info.rotational.harmonic_dropped_fraction_max": "-",
+    "info.rotational.harmonic_dropped_fraction": "-", "info.rotational.element_radii_m": "m",
+    "info.rotational.max_input_frequency_rad_s": "rad/s",
 }
 
 _MODES = {

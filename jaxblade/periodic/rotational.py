@@ -328,8 +328,8 @@ def onera_rotational_variance(case, *, n_azimuth: int | None = None, steps_per_a
                     max_separation_m=plan.max_separation, memory_time_s=tau_mem,
                     memory_separation_m=plan.memory_separation,
                     correlation_error_memory=plan.correlation_error_memory,
-                    sigma_w2_m2_s2=sw2, grid_variance_m2_s2=plan.grid_variance,
-                    field_dropped_m2_s2=sw2 - plan.grid_variance,
+                    sigma_w2_m2_per_s2=sw2, grid_variance_m2_per_s2=plan.grid_variance,
+                    field_dropped_m2_per_s2=sw2 - plan.grid_variance,
                     field_dropped_fraction=rel(sw2 - plan.grid_variance),
                     harmonic_dropped_fraction_max=(float(np.max(plan.dropped)) / plan.grid_variance
                                                    if plan.grid_variance > 0 else 0.0),
