@@ -189,8 +189,11 @@ def test_large_length_scale_approaches_the_body_fixed_route_on_the_same_componen
     """L >> R_tip: the elements sample nearly the hub's gust w(-V t, 0), so the rotational
     variance approaches the body-fixed route's driven by the same components (each at
     f_m = |k1_m| V / 2 pi with variance G_m, alpha_G = w_G / U_ref). The difference is the
-    rotational sampling's redistribution of input variance to the 1/rev harmonics, of the
-    order of the structure function 1 - g(R)/sigma^2 ~ (R / L)^(2/3) (von Karman)."""
+    rotational sampling's move of input variance from n = 0 to the 1/rev harmonics,
+    1 - J_0^2(kappa r) ~ (kappa r)^2 / 2 for components with kappa r << 1 (these shells
+    end at 30 / L): it falls as (R / L)^2, a factor 100 from L = 100 m to 1000 m (measured:
+    5.0e-4 and 5.0e-6 of the flap variance). (With the full grid's tail, up to
+    kappa ~ 1 / R, the von Karman structure function's (R / L)^(2/3) would take over.)"""
     diffs = []
     for L in (100.0, 1000.0):
         case = small_case(mu=0.1, length_scale_m=L)
@@ -206,4 +209,4 @@ def test_large_length_scale_approaches_the_body_fixed_route_on_the_same_componen
         rel = np.max(np.abs(np.asarray(v["var_w"]) - bf_w) / bf_w)
         diffs.append(rel)
     print("relative differences (L = 100, 1000 m):", diffs)
-    assert diffs[1] < diffs[0] and diffs[1] < 0.05
+    assert 50 < diffs[0] / diffs[1] < 200 and diffs[0] < 2e-3
