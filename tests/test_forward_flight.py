@@ -213,8 +213,8 @@ def test_limits_refused_before_compile():
         jb.sensitivity(rotor_case_of())
     with pytest.raises(InputError, match="Case.rotor.*classical-exact"):
         classical_exact_variance(rotor_case_of())
-    with pytest.raises(InputError, match="Rotor.turbulence"):
-        jb.variance(rotor_case_of(turbulence="rotational"), "onera-exact")
+    with pytest.raises(InputError, match="discrete_dt"):  # the rotational field: onera-exact's continuous route
+        jb.variance(rotor_case_of(turbulence="rotational"), "onera-exact", discrete_dt=1 / 800)
     with pytest.raises(InputError, match="u_eta_rms_ratio"):
         jb.variance(rotor_case_of(case=dict(u_eta_rms_ratio=0.05)), "onera-mc")
     # the reference stream of the matched nonrotating simulation

@@ -172,9 +172,9 @@ def test_methods_that_do_not_take_the_field_refuse_it():
 
 
 @pytest.mark.slow
-def test_variance_api_and_cli_run_the_rotational_field(capsys):
-    """jb.variance of a rotational rotor case (a coarse field, the small blade) is the
-    rotational route, with its truncations in info; the example runs by the CLI."""
+def test_variance_api_and_cli_run_the_rotational_field(capsys, tmp_path):
+    """jb.variance of a rotational rotor case (the small blade) is the rotational route,
+    with its truncations in info; the CLI runs the same from a case file's [rotor]."""
     case = small_case(mu=0.1)
     r = jb.variance(case, "onera-exact", n_azimuth=10)
     rot = r.info["rotational"]
@@ -182,6 +182,20 @@ def test_variance_api_and_cli_run_the_rotational_field(capsys):
     assert abs(rot["field_dropped_fraction"] - 0.005) < 1e-9  # the grid's tail_tol
     assert r.info["rotor"]["turbulence"] == "rotational" and "gust_spectrum" not in r.info
     assert np.all(r.var_w > 0) and np.all(r.var_phi > 0) and r.mean_w is not None
+    with open(EXAMPLE) as f:
+        text = f.read().replace("n_torsion = 2", "n_torsion = 1\nn_elements = 2").replace(
+            "n_flap = 4", "n_flap = 2").replace("advance_ratio = 0.1", "advance_ratio = 0.1")
+    path = tmp_path / "small.toml"
+    path.write_text(text)
+    from jaxblade.cli.main import main
+
+    capsys.readouterr()
+    assert main(["variance", "--case", str(path), "--method", "onera-exact", "--azimuth-bins", "10", "--json"]) == 0
+    import json
+
+    d = json.loads(capsys.readouterr().out)
+    assert d["info"]["rotational"]["components"] == rot["components"]
+    np.testing.assert_allclose(d["var_w_tip_m2"], r.var_w, rtol=1e-12)
 
 
 @pytest.mark.slow
