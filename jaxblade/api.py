@@ -333,7 +333,9 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
     - ``classical-exact``, ``onera-exact`` (the periodic steady state of Eq. 16 /
       Eq. 17 from the monodromy matrix): n_azimuth, steps_per_azimuth, integrator
       ("rk4" or "magnus4"); onera-exact also discrete_dt (s: the exact variance of the
-      Monte Carlo's discrete-time system at that step);
+      Monte Carlo's discrete-time system at that step); a rotor case with
+      Rotor.turbulence = "rotational" takes onera-exact only, by RK4 without discrete_dt
+      (:func:`jaxblade.periodic.rotational.onera_rotational_variance`);
     - ``onera-mc`` (direct time-domain Monte Carlo of Eq. 17): realizations (256), seed,
       dt (1/800 s), duration (15 s), azimuth_bins, chunk, single_record, settle_time,
       checkpoint, resume, progress, stop_after_chunks, devices, target_stderr (stop
