@@ -97,6 +97,7 @@ def test_harmonic_series_equals_direct_integration_of_one_realization():
     last = np.asarray(qs[(C - 1) * S2::S2 // n_az]) @ np.asarray(system.outputs).T  # (n_az, 4)
     for i in (0, 1):  # w_tip, phi_tip
         scale = np.max(np.abs(series[:, i]))
+        print("direct vs series, row", i, np.max(np.abs(last[:, i] - series[:, i])) / scale, "cycles", C)
         assert np.max(np.abs(last[:, i] - series[:, i])) < 1e-5 * scale, (i, last[:, i], series[:, i])
     assert plan.n_harmonics >= 3  # the elements see the field's harmonics, not the hub's gust
 
@@ -111,6 +112,7 @@ def test_step_doubling_and_floquet_multipliers():
     v2 = jitted(rotational_variance_curves, plan=plan, n_azimuth=8, steps_per_azimuth=80)(case, H)
     for k in ("var_w", "var_phi"):
         rel = np.max(np.abs(v1[k] - v2[k]) / v2[k])
+        print("step doubling", k, rel)
         assert rel < 1e-5, (k, rel)
     m = np.asarray(jitted(onera_multipliers, n_steps=640)(case))
     np.testing.assert_allclose(np.sort(np.abs(np.asarray(v2["multipliers"]))), np.sort(np.abs(m)), rtol=1e-10)
@@ -128,6 +130,7 @@ def test_hover_variance_does_not_depend_on_azimuth():
     v = jitted(rotational_variance_curves, plan=plan, n_azimuth=12, steps_per_azimuth=30)(case, jnp.asarray(plan.H))
     for k in ("var_w", "var_phi", "var_wdot", "var_phidot"):
         x = np.asarray(v[k])
+        print("hover", k, np.ptp(x) / np.mean(x))
         assert np.ptp(x) < 1e-11 * np.mean(x), (k, np.ptp(x) / np.mean(x))
     # forward flight on the same grid: the azimuth does matter
     ff = small_case(mu=0.2, length_scale_m=3.0)
@@ -156,6 +159,7 @@ def test_gradient_matches_central_differences():
         e = np.zeros(4)
         e[i] = d
         fd = (float(fj(jnp.asarray(x0 + e))) - float(fj(jnp.asarray(x0 - e)))) / (2 * d)
+        print("gradient", i, g[i], fd, abs(g[i] - fd) / abs(fd))
         assert abs(g[i] - fd) <= 1e-6 * max(abs(fd), 1e-3 * abs(float(fj(jnp.asarray(x0))) / x0[i])), (i, g[i], fd)
     assert g[0] > 0  # the variance grows with sigma_w (as sigma_w^2)
     np.testing.assert_allclose(g[0] * x0[0], 2 * float(fj(jnp.asarray(x0))), rtol=1e-10)
