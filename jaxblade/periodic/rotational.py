@@ -36,9 +36,9 @@ Truncations (each reported in the result's info["rotational"]):
   depends on the inputs over the memory tau_mem = ln(1e3) / |Floquet growth rate| before
   it, i.e. on the correlation at separations up to s_mem = 2 R_tip + V tau_mem: the
   grid's own correlation error there, max |sum_m G_m cos(k_m . s) - g(s)| / sigma_w^2
-  over s <= s_mem in four directions, is reported (``correlation_error_memory``; about
-  0.04 for the paper's rotating blade, from the coarse low-wavenumber shells; a grid
-  built for s_mem gives the same error within a factor 1.5 at 20 times the components);
+  over s <= s_mem in four directions, is reported (``correlation_error_memory``; 0.037
+  for the paper's rotating blade at s_mem = 53 m, from the coarse low-wavenumber shells;
+  a grid built for 53 m, 20 times the components, changed its variances by 1e-5 relative);
 - the harmonics |n| <= N (``turbulence.rotational.harmonic_order``): by Neumann's
   identity element j loses exactly sum_m G_m (1 - sum_{|n|<=N} J_n^2(kappa_m r_j)) of
   its input variance (``dropped``), kept below harmonic_tol of the grid's variance;
