@@ -334,7 +334,9 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
     - ``classical-exact``, ``onera-exact`` (the periodic steady state of Eq. 16 /
       Eq. 17 from the monodromy matrix): n_azimuth, steps_per_azimuth, integrator
       ("rk4" or "magnus4"); onera-exact also discrete_dt (s: the exact variance of the
-      Monte Carlo's discrete-time system at that step);
+      Monte Carlo's discrete-time system at that step); a rotor case with
+      Rotor.turbulence = "rotational" takes onera-exact only, by RK4 without discrete_dt
+      (:func:`jaxblade.periodic.rotational.onera_rotational_variance`);
     - ``onera-mc`` (direct time-domain Monte Carlo of Eq. 17): realizations (256), seed,
       dt (1/800 s), duration (15 s), azimuth_bins, chunk, single_record, settle_time,
       checkpoint, resume, progress, stop_after_chunks, devices, target_stderr (stop
@@ -370,7 +372,7 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
 ROTOR_METHODS = ("onera-exact", "onera-mc")
 #: The rotor methods that take Rotor.turbulence = "rotational" (the rotationally sampled field).
-ROTATIONAL_METHODS = ("onera-mc",)
+ROTATIONAL_METHODS = ("onera-exact", "onera-mc")
 
 
 def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
@@ -379,9 +381,14 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     reference stream), with the rotor's readings in info["rotor"]."""
     if method not in ROTOR_METHODS:
         raise InputError("method", method, f"one of {', '.join(ROTOR_METHODS)} for a rotor case (Case.rotor set)")
+    rotational = case.rotor.turbulence == "rotational"
     rotor.check_rotor(case, rotational=method in ROTATIONAL_METHODS)
     rc = rotor.rotor_case(case)
     traced = checks.traced(case)
+    if traced and rotational:
+        raise InputError("case", "traced leaves", "concrete values for the rotationally sampled field (its grid "
+                         "and Bessel table are built on the host): differentiate "
+                         "jaxblade.periodic.rotational.rotational_variance_curves with a rotational_plan")
     if traced:
         result = spec.traced(rc, **opts)
     else:
@@ -390,9 +397,10 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     info = dict(inflow="given (Rotor.inflow_ratio)" if rot.thrust_coefficient is None else
                 "momentum theory from Rotor.thrust_coefficient (disk at zero incidence)",
                 turbulence=rot.turbulence, gust="body-fixed w_G = U_ref alpha_G, alpha_G the case's Gust spectrum")
-    if rot.turbulence == "rotational":
+    if rotational:
         rinfo = dict(result.info)
-        info["gust"] = rinfo.pop("field", "rotationally sampled field")
+        info["gust"] = rinfo.pop("field", "rotationally sampled field of Rotor.sigma_w, length_scale, "
+                                 "field_spectrum (info.rotational)")
         result = dataclasses.replace(result, info=rinfo)
     if not traced:  # (info is static metadata: no tracers in it)
         info.update(inflow_ratio=float(rotor.inflow_ratio(rot)),
@@ -404,7 +412,7 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     result = dataclasses.replace(result, info=dict(result.info, rotor=info))
     result = _echo(result, case, method)
     # (the rotational field is not the case's Gust spectrum: no alpha_G resolution to report)
-    return result if traced or rot.turbulence == "rotational" else _with_gust_resolution(result, case)
+    return result if traced or rotational else _with_gust_resolution(result, case)
 
 
 def _echo(result: VarianceResult, case: Case, method: str) -> VarianceResult:

@@ -153,8 +153,10 @@ def test_result_keys_match_body_fixed():
 
 
 def test_other_methods_refuse_rotational():
-    with pytest.raises(InputError, match="Rotor.turbulence.*onera-mc"):
-        jb.variance(small_case(), "onera-exact")
+    # the classical methods' C(k), S(k) act per input frequency: the field is not theirs
+    for method in ("classical-exact", "classical-tf"):
+        with pytest.raises(InputError, match="Rotor.turbulence"):
+            jb.variance(small_case(), method)
 
 
 def test_resources_refused_before_compile(monkeypatch):
