@@ -85,3 +85,35 @@ def test_rotor_case_sensitivities_against_central_differences():
         np.testing.assert_allclose(ad, fd, rtol=1e-5, atol=1e-7 * np.max(np.abs(fd)))
     assert s["derivatives"]["peak_var_w"]["flow.u0"] == 0.0
     assert s["derivatives"]["peak_var_w"]["rotor.speed"] != 0.0
+
+
+@pytest.mark.slow
+def test_rotational_field_sensitivities_against_central_differences():
+    # the rotationally sampled field: d/d sigma_w is exactly 2 var / sigma_w (the variance
+    # is quadratic in it); d/d length_scale against a central difference through the same plan
+    import math
+
+    from jaxblade.params import Rotor
+    from jaxblade.periodic.rotational import onera_rotational_variance
+
+    rot = Rotor(speed=2 * math.pi * 8.0, hub_radius=0.25, advance_ratio=0.2, inflow_ratio=0.03, sigma_w=1.0,
+                length_scale=10.0, turbulence="rotational")
+    c = replace(Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=6, f_hi_hz=12.0), sizes=SIZES), rotor=rot)
+    s = sensitivities(c, "onera-exact", n_azimuth=8)
+    direct = onera_rotational_variance(c, n_azimuth=8)
+    assert s["values"]["peak_var_w"] == pytest.approx(float(np.max(direct.var_w)), rel=1e-12)
+    for k, v in s["values"].items():
+        assert s["derivatives"][k]["rotor.sigma_w"] == pytest.approx(2 * v / 1.0, rel=1e-9)
+        assert s["elasticities"][k]["rotor.sigma_w"] == pytest.approx(2.0, rel=1e-9)
+    # the length scale: the same grid geometry on both sides (the plan's shells are fixed)
+    from jaxblade.aero.rotor import rotor_case
+    from jaxblade.periodic.rotational import rotational_plan, rotational_variance_curves
+
+    plan = rotational_plan(rotor_case(c), memory_time_s=direct.info["rotational"]["memory_time_s"])
+    spa = direct.info["steps_per_cycle"] // 8
+    f = jax.jit(lambda cc: jax.numpy.max(rotational_variance_curves(cc, jax.numpy.asarray(plan.H), plan=plan,
+                                                                     n_azimuth=8, steps_per_azimuth=spa)["var_w"]))
+    h = 1e-4
+    at = lambda L: rotor_case(replace(c, rotor=replace(rot, length_scale=L)))  # noqa: E731
+    fd = (float(f(at(10.0 + h))) - float(f(at(10.0 - h)))) / (2 * h)
+    assert s["derivatives"]["peak_var_w"]["rotor.length_scale"] == pytest.approx(fd, rel=1e-5)

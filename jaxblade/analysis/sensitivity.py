@@ -20,7 +20,10 @@ a model (ONERA's for classical-exact; theta0 and u_eta at u_eta = 0) get zero.
 A rotor case (``Case.rotor``, docs/model.md "Forward flight") adds the rotor's leaves
 (rotor.speed, hub_radius, advance_ratio, inflow_ratio, collective, cyclic, ...); its
 stream is the rotor's (``aero.rotor.rotor_flow``: only flow.rho is read), so the
-derivatives with respect to flow.u0, mu, omega and theta0 are zero there.
+derivatives with respect to flow.u0, mu, omega and theta0 are zero there. In the
+rotationally sampled field (onera-exact only) the field's leaves (rotor.sigma_w,
+length_scale) are in too, on the grid and Bessel table of the run (the element radii
+of the field sampling are held: ``periodic.rotational``).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import numpy as np
 
 from .._jit import jitted
 from ..checks import choice
+from ..errors import InputError
 from ..periodic.exact import (
     classical_exact_variance,
     classical_variance_curves,
@@ -58,9 +62,7 @@ def _method(method):
 def variance_summary(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     """(4,) array: [peak var_w (m^2), mean var_w (m^2), peak var_phi (rad^2),
     mean var_phi (rad^2)]. Differentiable (peak: envelope theorem, see module doc)."""
-    v = _method(method)[0](case, n_azimuth=n_azimuth)
-    vw, vp = v["var_w"], v["var_phi"]
-    return jnp.stack([jnp.max(vw), jnp.mean(vw), jnp.max(vp), jnp.mean(vp)])
+    return _summary(_method(method)[0](case, n_azimuth=n_azimuth))
 
 
 SUMMARY_NAMES = ("peak_var_w", "mean_var_w", "peak_var_phi", "mean_var_phi")
@@ -81,6 +83,37 @@ def _summary_jacobian(case, method: str = "onera-exact", *, n_azimuth: int = 100
     return jax.jacrev(functools.partial(variance_summary, method=method, n_azimuth=n_azimuth))(case)
 
 
+def _summary(v):
+    vw, vp = v["var_w"], v["var_phi"]
+    return jnp.stack([jnp.max(vw), jnp.mean(vw), jnp.max(vp), jnp.mean(vp)])
+
+
+def _rotational_summary(case, H, **kw):
+    """:func:`variance_summary` of the rotationally sampled field
+    (``periodic.rotational.rotational_variance_curves``; kw: its plan and grid)."""
+    from ..periodic.rotational import rotational_variance_curves
+
+    return _summary(rotational_variance_curves(case, H, **kw))
+
+
+def _rotational_jacobian(case, H, **kw):
+    return jax.jacrev(lambda c: _rotational_summary(c, H, **kw))(case)
+
+
+def _rotational(case, n_azimuth):
+    """(values, jacobian) of a rotor case in the rotationally sampled field, on the plan
+    and step grid that ``onera-exact`` takes for it (checked and stable first)."""
+    from ..aero.rotor import rotor_case
+    from ..periodic.rotational import rotational_plan
+
+    r = onera_exact_variance(case, n_azimuth=n_azimuth)
+    rc = _float_case(rotor_case(case))
+    plan = rotational_plan(rotor_case(case), memory_time_s=r.info["rotational"]["memory_time_s"])
+    kw = dict(plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=r.info["steps_per_cycle"] // n_azimuth)
+    H = jnp.asarray(plan.H)
+    return rc, np.asarray(jitted(_rotational_summary, **kw)(rc, H)), jitted(_rotational_jacobian, **kw)(rc, H)
+
+
 def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     """Value and gradient of :func:`variance_summary` w.r.t. every leaf.
 
@@ -88,12 +121,18 @@ def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     derivatives={summary: {leaf: d/dp}}, elasticities={summary: {leaf: dln/dln p}}).
     Checks stability first (UnstableSystemError if the system has no variance).
     """
-    # bad input and stability first, host-side (the checked variance raises)
-    _method(method)[1](case, n_azimuth=n_azimuth)
-    fc = _float_case(case)
-    # compiled once per (method, n_azimuth): the case is an argument, not a closure
-    vals = np.asarray(jitted(variance_summary, method=method, n_azimuth=n_azimuth)(fc))
-    jac = jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth)(fc)
+    if case.rotor is not None and case.rotor.turbulence == "rotational":
+        _method(method)
+        if method != "onera-exact":
+            raise InputError("method", method, "onera-exact for a rotor case in the rotationally sampled field")
+        fc, vals, jac = _rotational(case, n_azimuth)
+    else:
+        # bad input and stability first, host-side (the checked variance raises)
+        _method(method)[1](case, n_azimuth=n_azimuth)
+        fc = _float_case(case)
+        # compiled once per (method, n_azimuth): the case is an argument, not a closure
+        vals = np.asarray(jitted(variance_summary, method=method, n_azimuth=n_azimuth)(fc))
+        jac = jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth)(fc)
     # a table (a blade's station values) gives one entry per station: 'blade.EI[0]', ...
     names, leaves, jl = [], [], []
     for n, x, j in zip(leaf_names(fc), jax.tree.leaves(fc), jax.tree.leaves(jac)):

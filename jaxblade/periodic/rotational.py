@@ -215,10 +215,13 @@ def rotational_responses(case, H, *, plan: RotationalPlan, n_azimuth: int = 100,
     tq = 0.5 * h * jnp.arange(2 * S + 1)  # the step grid's half steps
     U, Ud = pulsating_stream(case.flow, tq)
 
-    def mats(u, ud):
-        return system.AB(u, ud)[0], system.input_matrix(u, ud)[:, FF_UPWASH: FF_UPWASH + NN]
+    def mats(uu):
+        A, _, Be = system.AB_inputs(uu[0], uu[1])
+        return A, Be[:, FF_UPWASH: FF_UPWASH + NN]
 
-    Aq, Bq = jax.vmap(mats)(U, Ud)  # (2S+1, n, n), (2S+1, n, NN)
+    # one small solve a half step, in a loop: batched LAPACK solves (a vmap) were seen to
+    # deadlock XLA's 2-thread CPU pool here
+    Aq, Bq = jax.lax.map(mats, (U, Ud))  # (2S+1, n, n), (2S+1, n, NN)
     A3 = _stage(Aq, S)
     n = Aq.shape[-1]
     c = system.outputs
@@ -264,11 +267,16 @@ def rotational_responses(case, H, *, plan: RotationalPlan, n_azimuth: int = 100,
             return z1, z
 
         zT, zk = jax.lax.scan(outer, jnp.zeros((B, n), complex), (A_out, g3))  # (B, n), (n_az, B, n)
-        lhs = jnp.exp(1j * w0 * T)[:, None, None] * jnp.eye(n) - Phi_T[None]
-        z0 = jnp.linalg.solve(lhs, zT[..., None])[..., 0]  # (B, n)
-        return jnp.einsum("kij,bj->bki", cPhi, z0) + jnp.einsum("ij,kbj->bki", c.astype(complex), zk)
+        return zT, jnp.einsum("ij,kbj->bki", c.astype(complex), zk)
 
-    y = jax.lax.map(chunk, (Hp, w0p)).reshape((n_chunks * B, n_azimuth, 4))[:ncomp]
+    # the particular solutions chunk by chunk; the periodic condition's solves after the
+    # loop, in one batch (a batched LAPACK call inside a loop can deadlock XLA's CPU pool)
+    zT, cz = jax.lax.map(chunk, (Hp, w0p))
+    zT = zT.reshape((n_chunks * B, n))[:ncomp]
+    cz = cz.reshape((n_chunks * B, n_azimuth, 4))[:ncomp]
+    lhs = jnp.exp(1j * omega0 * T)[:, None, None] * jnp.eye(n) - Phi_T[None]
+    z0 = jnp.linalg.solve(lhs, zT[..., None])[..., 0]  # (ncomp, n)
+    y = jnp.einsum("kij,bj->bki", cPhi, z0) + cz
     return y, G, floquet_multipliers(Phi_T)
 
 

@@ -161,20 +161,32 @@ class OneraSystem:
             return J
         return J + Udot * self.J4
 
+    def _extra_F(self, U, Udot):
+        """Fhat_e (n, n_extra_inputs): the extra inputs' columns of J placed as Fhat."""
+        lay = self.layout
+        n, nf, nt = lay.n, lay.n_flap, lay.n_torsion
+        nd = nf + nt
+        Ju = self.jacobian(U, Udot)[:, n + nf: n + nf + self.n_extra_inputs]
+        acc = jnp.r_[jnp.arange(lay.wdot.start, lay.wdot.stop), jnp.arange(lay.phidot.start, lay.phidot.stop)]
+        return jnp.zeros((n, self.n_extra_inputs), Ju.dtype).at[acc].set(Ju[:nd]).at[lay.gamma].set(Ju[nd:])
+
     def input_matrix(self, U, Udot):
         """Mhat^-1 Fhat_e (n, n_extra_inputs): the state rates per unit of a
         forward-flight system's extra inputs at the stream (U, Udot), from the J columns
         n + nf .. n + nf + n_extra_inputs - 1 (``FF_THETA`` rad, ``FF_THETADOT`` rad/s,
         then the NN element upwashes ``FF_UPWASH`` m/s: the hook of a per-element
         gust field, e.g. rotationally sampled), placed as Fhat is from the last one."""
-        lay = self.layout
-        n, nf, nt = lay.n, lay.n_flap, lay.n_torsion
-        nd = nf + nt
         Mhat, _, _ = self.matrices(U, Udot)
-        Ju = self.jacobian(U, Udot)[:, n + nf: n + nf + self.n_extra_inputs]
-        acc = jnp.r_[jnp.arange(lay.wdot.start, lay.wdot.stop), jnp.arange(lay.phidot.start, lay.phidot.stop)]
-        F = jnp.zeros((n, self.n_extra_inputs), Ju.dtype).at[acc].set(Ju[:nd]).at[lay.gamma].set(Ju[nd:])
-        return jnp.linalg.solve(Mhat, F)
+        return jnp.linalg.solve(Mhat, self._extra_F(U, Udot))
+
+    def AB_inputs(self, U, Udot):
+        """(A, B, Mhat^-1 Fhat_e) of ``AB`` and ``input_matrix`` by ONE linear solve (so a
+        loop over the stream holds one LAPACK call a step, not two that XLA may run at
+        once: two batched solves side by side were seen to deadlock its 2-thread CPU pool)."""
+        Mhat, Khat, Fhat = self.matrices(U, Udot)
+        n = Khat.shape[0]
+        sol = jnp.linalg.solve(Mhat, jnp.concatenate([Khat, Fhat[:, None], self._extra_F(U, Udot)], axis=1))
+        return sol[:, :n], sol[:, n], sol[:, n + 1:]
 
     def input_rhs(self, U, Udot, d):
         """``input_matrix(U, Udot) @ d``: the rate (state units/s) the extra inputs d
