@@ -367,7 +367,7 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
 
 
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
-ROTOR_METHODS = ("onera-exact", "onera-mc")
+ROTOR_METHODS = ("onera-exact", "onera-mc", "classical-exact", "classical-tf")
 
 
 def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:

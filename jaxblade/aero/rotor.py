@@ -136,8 +136,8 @@ def not_for_rotor(case: Case, what: str) -> None:
     """InputError naming Case.rotor if ``case`` has a rotor: ``what`` (a method or
     analysis) has no forward flight."""
     if case.rotor is not None:
-        raise InputError("Case.rotor", "a Rotor", f"None for {what} (its forward flight is not built; the rotor "
-                         "methods are onera-exact and onera-mc)")
+        raise InputError("Case.rotor", "a Rotor", f"None for {what} (its forward flight is not built; see "
+                         "api.ROTOR_METHODS for the rotor methods)")
 
 
 def check_rotor(case: Case) -> None:

@@ -29,13 +29,14 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import check_rotor, inflow_ratio, not_for_rotor, pitch, rotor_case, tip_radius
+from ..aero.rotor import check_rotor, inflow_ratio, pitch, rotor_case, tip_radius
 from ..aero.stream import pulsating_stream
 from ..checks import choice
 from ..errors import InputError
 from ..integrate.discretize import MAGNUS_SUBSTEPS, discretize_periodic, steps_per_cycle
 from ..integrate.maps import METHODS
 from ..systems.classical import bin_aero, classical_system
+from ..systems.classical_rotor import check_classical_rotor
 from ..systems.onera import onera_system
 from .floquet import check_stable, confirmed_stable, floquet_multipliers, growth_rate, maps_monodromy, monodromy
 from .responses import (
@@ -84,6 +85,7 @@ def _check_periodic(case, method_name, instead):
 def classical_multipliers(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """Floquet multipliers (n_bins, 2N) of every gust bin's homogeneous system (with C
     at the bin's frequency the homogeneous system differs from bin to bin). Pure."""
+    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     sys = classical_system(case)
     return jax.vmap(lambda bi: floquet_multipliers(
         monodromy(lambda t: sys.A(t, bi.C, bi.omega), sys.T, n_steps, method)))(bin_aero(case))
@@ -91,6 +93,7 @@ def classical_multipliers(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, meth
 
 def classical_floquet(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """:func:`classical_multipliers` (jitted) and the period T (s), host side."""
+    case = rotor_case(case)
     return jitted(classical_multipliers, n_steps=n_steps, method=method)(case), 2 * np.pi / float(case.flow.omega)
 
 
@@ -100,6 +103,7 @@ def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: 
     steady state at psi_k = 2 pi k / n (the one azimuth grid, :func:`sample_grid_over_pi`),
     and the multipliers (n_bins, 2N).
     Traceable (no checks on values)."""
+    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     sys = classical_system(case)
     T = sys.T
@@ -119,13 +123,21 @@ def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: in
                             method: str = DEFAULT_METHOD):
     """The periodic mean response to theta0 (w_tip in m, phi_tip in rad, each
     (n_azimuth,)) at psi_k = 2 pi k / n, with Theodorsen's C on the motion taken
-    at k_Omega (the forcing's fundamental). Zero when theta0 = 0 (linear model). Pure."""
+    at k_Omega (the forcing's fundamental). Zero when theta0 = 0 (linear model). A rotor
+    case: the response to its pitch, pitch rates and inflow
+    (``systems.classical_rotor.RotorClassicalSystem.b_mean``). Pure."""
+    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     sys = classical_system(case)
     T = sys.T
     t0 = 0.0  # the one azimuth grid: t_k = k T / n (docs/model.md, section 9)
-    ss = periodic_steady_state(lambda t: sys.A(t, sys.C_Om, sys.Om),
-                               lambda t: (sys.theta0 * sys.b_theta(t, sys.C_Om, sys.Om)).astype(complex), 0.0, T,
+    if case.rotor is None:
+        def b_mean(t):
+            return (sys.theta0 * sys.b_theta(t, sys.C_Om, sys.Om)).astype(complex)
+    else:
+        def b_mean(t):
+            return sys.b_mean(t).astype(complex)
+    ss = periodic_steady_state(lambda t: sys.A(t, sys.C_Om, sys.Om), b_mean, 0.0, T,
                                n_azimuth * steps_per_azimuth, n_out=n_azimuth, t0=t0, method=method,
                                multipliers=False)
     y = jnp.real(ss.p @ sys.outputs.T)
@@ -151,7 +163,8 @@ def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: i
     and ln|rho|/T) if any bin's system has a Floquet multiplier on or outside the
     unit circle. u_eta must be 0 (the system is then periodic)."""
     choice("method", method, METHODS)
-    not_for_rotor(case, "classical-exact")
+    check_classical_rotor(case)
+    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     _check_periodic(case, "classical-exact", "classical-tf")
     steps_per_azimuth = periodic_grid(case, n_azimuth, steps_per_azimuth, state_size=2 * case.sizes.n_dof)
 

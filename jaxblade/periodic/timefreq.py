@@ -31,11 +31,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import not_for_rotor
+from ..aero.rotor import rotor_case
 from ..checks import integer, number, optional_integer, seed as check_seed
 from ..errors import UnstableSystemError
 from ..integrate.rk4 import harmonic_rk4_cycle
 from ..systems.classical import bin_aero, classical_system, u_eta_components
+from ..systems.classical_rotor import check_classical_rotor
 from .exact import classical_floquet, classical_mean_response, classical_multipliers
 from .floquet import confirmed_stable, growth_rate
 from .responses import (
@@ -79,6 +80,7 @@ def classical_tf_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int
     u_eta: a :class:`jaxblade.systems.classical.UEta` realization or None. Pure
     (traceable; forward-mode differentiable only, see the module docstring).
     """
+    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     sys = classical_system(case)
     T = sys.T
@@ -154,7 +156,8 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     average of :func:`classical_tf_u_eta` with ``n_realizations`` (an integer in
     [2, MAX_REALIZATIONS]) and ``seed`` (used only then). InputError on bad input.
     """
-    not_for_rotor(case, "classical-tf")
+    check_classical_rotor(case)
+    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     _check_settling(tol, max_cycles)
     if case.gust.u_eta_rms_ratio != 0:
         return classical_tf_u_eta(case, n_realizations=n_realizations, seed=seed, n_azimuth=n_azimuth,

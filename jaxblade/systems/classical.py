@@ -297,7 +297,12 @@ def assemble_classical(strip: Strip, flow: Flow, gust_force: str = "u-u0") -> Cl
 
 def classical_system(case: Case) -> ClassicalSystem:
     """Assemble the constant pieces of Eq. 16 for ``case`` (differentiable in every
-    physical leaf of blade and flow), with case.classical's gust force."""
+    physical leaf of blade and flow), with case.classical's gust force. A rotor case
+    (``case.rotor`` set): :func:`jaxblade.systems.classical_rotor.classical_rotor_system`."""
+    if case.rotor is not None:
+        from .classical_rotor import classical_rotor_system
+
+        return classical_rotor_system(case)
     return assemble_classical(blade_strip(case), case.flow, case.classical.gust_force)
 
 
@@ -306,6 +311,10 @@ def bin_aero(case: Case, f_hz=None) -> BinAero:
     k_i = 2 pi f_i b / u0. Fields have shape (n_bins,); C and S (n_bins, nq) where the
     section varies along the span (b at the quadrature stations,
     ``systems.strip.section_stations``)."""
+    if case.rotor is not None:  # each station's own mean speed (systems.classical_rotor)
+        from .classical_rotor import rotor_bin_aero
+
+        return rotor_bin_aero(case, f_hz)
     f_hz = case.gust.bin_centres_hz() if f_hz is None else f_hz
     omega = 2.0 * jnp.pi * jnp.asarray(f_hz)
     b = _quadrature_semichord(case)
