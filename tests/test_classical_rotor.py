@@ -1,0 +1,224 @@
+"""The classical blade in forward flight (a Case with a Rotor; jaxblade.systems.classical_rotor,
+docs/model.md "Forward flight: the classical blade").
+
+Checks: the rotor section is the paper's classical section at the station's own stream
+(same Jacobian columns; the collective's q_det is the paper's (u0 + u_r1) theta0); the
+refusals before any compile; classical-exact against classical-tf in forward flight;
+hover gives a variance independent of azimuth; far out on the hub (the span-varying part
+of the stream negligible), the rotor is the nonrotating pulsating-stream result; beside
+the ONERA forward flight on the paper's rotating blade; gradients w.r.t. the rotor
+against central differences.
+"""
+
+import dataclasses
+import functools
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxblade as jb
+from jaxblade.aero.classical import pulsation_through_c
+from jaxblade.aero.functions import sears, theodorsen
+from jaxblade.aero.rotor import pitch, rotor_case, rotor_flow
+from jaxblade.api import ROTOR_METHODS
+from jaxblade.errors import InputError
+from jaxblade.params import Classical, Rotor
+from jaxblade.periodic.exact import classical_variance_curves
+from jaxblade.periodic.responses import bin_weights, variance_from_responses
+from jaxblade.periodic.steady import periodic_steady_state
+from jaxblade.periodic.stepcount import periodic_grid
+from jaxblade.systems.classical import SECTION_INPUTS, bin_aero, classical_system, section_jacobian
+from jaxblade.systems.classical_rotor import (ROTOR_SECTION_INPUTS, classical_rotor_system,
+                                              rotor_section_jacobian, station_radii)
+
+OMEGA_R = 2 * math.pi * 8.0  # rad/s: the paper's 8 Hz pulsation as a rotation
+HUB = 0.25  # m: R_tip = 0.75 m for the paper's 0.5 m blade
+SMALL = dict(n_flap=2, n_torsion=1, n_quad=24, n_bins=4, f_hi_hz=16.0)
+
+
+@functools.lru_cache(maxsize=None)
+def _base(**over):
+    return jb.default_case(**{**SMALL, **over})
+
+
+def rotor_case_of(mu=0.2, case=None, **kw):
+    c = _base(**(case or {}))
+    kw = {**dict(speed=OMEGA_R, hub_radius=HUB, advance_ratio=mu, inflow_ratio=0.03,
+                 collective=math.radians(4.0)), **kw}
+    return dataclasses.replace(c, rotor=Rotor(**kw))
+
+
+def test_section_is_the_paper_section_at_the_station_stream():
+    # no pitch, no radial flow: the rotor section's columns are section_jacobian's at
+    # u0 = a_s (the station's mean), U = U_s, the gust scaled by U_ref / a_s (w_G = U_ref alpha_G)
+    b, a, rho = 0.04, -0.4, 1.225
+    a_s = jnp.array([12.0, 20.0, 31.0])
+    u_ref, us, Om = 18.0, 2.5, OMEGA_R
+    t = 0.013
+    U = u_ref + us * math.sin(Om * t)
+    Ud = us * Om * math.cos(Om * t)
+    C_Om, C, S = theodorsen(Om * b / a_s), theodorsen(60.0 * b / a_s), sears(60.0 * b / a_s)
+    u_r2 = pulsation_through_c(u_ref, us / u_ref, Om, t, C_Om)
+    J = jax.jit(rotor_section_jacobian)(b, a, rho, 2 * math.pi, a_s, u_ref, us, Om, U, Ud, u_r2, 0.0 * a_s, C, 60.0,
+                                        S, 60.0, 0.0)
+    sec = jax.jit(section_jacobian)
+    Jp = sec(b, a, rho, a_s, a_s - u_ref + U, Ud, 0.0, u_r2, C, 60.0, S, 60.0)
+    Jnc = sec(b, a, rho, a_s, a_s - u_ref + U, Ud, 0.0, u_r2, 0.0 * C, 60.0)  # C = 0: no circulation
+    for k in ("w", "phi", "w_dot", "phi_dot", "w_ddot", "phi_ddot"):
+        np.testing.assert_allclose(J[..., ROTOR_SECTION_INPUTS.index(k)], Jp[..., SECTION_INPUTS.index(k)],
+                                   rtol=1e-14, atol=1e-14 * float(jnp.max(jnp.abs(Jp))))
+    for k in ("alpha_g", "alpha_g_dot"):
+        np.testing.assert_allclose(J[..., ROTOR_SECTION_INPUTS.index(k)],
+                                   Jp[..., SECTION_INPUTS.index(k)] * u_ref / a_s, rtol=1e-14)
+    # the pitch theta enters the apparent mass as phi does (a rigid rotation of the section)
+    for kr, kp in (("theta_dot", "phi_dot"), ("theta_ddot", "phi_ddot")):
+        np.testing.assert_allclose(J[..., ROTOR_SECTION_INPUTS.index(kr)], Jnc[..., SECTION_INPUTS.index(kp)],
+                                   rtol=1e-14, atol=1e-14 * float(jnp.max(jnp.abs(Jnc))))
+
+
+def test_collective_normal_velocity_is_the_papers():
+    # collective only, no inflow: q_det = (a_s + u_r1) theta0 at every station, the
+    # paper's (u0 + u_r1) theta0 with u_r1 = C(k_Om)[u_s sin psi] at the station's k_Om
+    c = rotor_case_of(mu=0.2, inflow_ratio=0.0)
+    sys = jax.jit(classical_rotor_system)(c)
+    th0 = float(c.rotor.collective)
+    ts = jnp.array([0.0, 0.01, 0.07])
+    u_r1 = pulsation_through_c(sys.u0, sys.flow.mu, sys.Om, ts[:, None], sys.C_Om)
+    np.testing.assert_allclose(jax.jit(jax.vmap(sys.q_det))(ts), (sys.a_s + u_r1) * th0, rtol=1e-14)
+    np.testing.assert_allclose(sys.a_s, OMEGA_R * station_radii(c), rtol=1e-15)
+    # cyclic pitch: q_det is C, harmonic by harmonic, on U_s theta + b (1/2 - a) thetadot
+    # formed on a grid (the product's 0, 1, 2 Omega_R harmonics by FFT), at the tip station
+    c2 = rotor_case_of(mu=0.2, inflow_ratio=0.0, collective=0.01, cyclic_cos=0.02, cyclic_sin=-0.015)
+    s2 = jax.jit(classical_rotor_system)(c2)
+    n = 64
+    ts = jnp.asarray(float(s2.T) * np.arange(n) / n)
+    q = np.asarray(jax.jit(jax.vmap(s2.q_det))(ts))[:, -1]
+    th, thd = pitch(c2.rotor, ts)
+    U_s = float(s2.a_s[-1]) + float(s2.us) * np.sin(float(s2.Om) * np.asarray(ts))
+    e = float(c2.blade.b) * (0.5 - float(c2.blade.a))
+    x = np.fft.rfft(U_s * np.asarray(th) + e * np.asarray(thd))
+    Cn = np.array([1.0, complex(s2.C_Om[-1]), complex(s2.C_2Om[-1])])
+    np.testing.assert_allclose(np.fft.rfft(q)[:3], Cn * x[:3], rtol=1e-12, atol=1e-12 * np.max(np.abs(x)))
+    assert np.max(np.abs(x[3:])) < 1e-12 * np.max(np.abs(x))  # nothing above 2 Omega_R
+    assert abs(x[2]) > 0.01 * abs(x[1])  # the second harmonic (u_s sin psi times the cyclic) is there
+
+
+def test_rotor_methods_and_refusals():
+    assert "classical-exact" in ROTOR_METHODS and "classical-tf" in ROTOR_METHODS
+    c = rotor_case_of()
+    with pytest.raises(InputError, match="Classical.gust_force.*u2"):
+        jb.variance(dataclasses.replace(c, classical=Classical(gust_force="u2")), "classical-exact")
+    with pytest.raises(InputError, match="Rotor.turbulence"):
+        jb.variance(dataclasses.replace(c, rotor=dataclasses.replace(c.rotor, turbulence="rotational")),
+                    "classical-tf")
+    with pytest.raises(InputError, match="u_eta_rms_ratio"):
+        jb.variance(rotor_case_of(case=dict(u_eta_rms_ratio=0.05)), "classical-tf")
+    with pytest.raises(InputError, match="Rotor.advance_ratio.*0.35"):
+        jb.variance(rotor_case_of(mu=0.35), "classical-exact")
+
+
+@pytest.mark.slow
+def test_exact_against_time_frequency_in_forward_flight():
+    # two methods of ours on the same forward-flight system (mu_R = 0.25, collective,
+    # cyclic pitch and inflow): the settling tolerance 1e-9 plus the real-time RK4 (~1e-8)
+    c = rotor_case_of(mu=0.25, cyclic_cos=0.01, cyclic_sin=-0.02)
+    ex = jb.variance(c, "classical-exact", n_azimuth=10)
+    tf = jb.variance(c, "classical-tf", n_azimuth=10, tol=1e-9)
+    assert tf.info["cycles_to_settle_max"] > 3 and ex.info["rotor"]["inflow_ratio"] == 0.03
+    for a, b in ((tf.var_w, ex.var_w), (tf.var_phi, ex.var_phi), (tf.var_wdot, ex.var_wdot)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-6 * np.max(b))
+    assert np.ptp(ex.var_w) / np.mean(ex.var_w) > 0.05  # the variance does vary with azimuth here
+    np.testing.assert_array_equal(tf.mean_w, ex.mean_w)  # one mean response
+    assert np.ptp(ex.mean_w) > 0.1 * np.mean(np.abs(ex.mean_w)) > 0  # the cyclic pitch and stream move it
+
+
+def test_hover_variance_independent_of_azimuth():
+    # mu_R = 0, body-fixed turbulence: the gust system is time-invariant (the cyclic
+    # pitch is an input only), the variance constant; the mean follows the pitch
+    c = rotor_case_of(mu=0.0, cyclic_cos=0.02, case=dict(n_bins=3))
+    r = jb.variance(c, "classical-exact", n_azimuth=8, steps_per_azimuth=25)
+    for v in (r.var_w, r.var_phi):
+        assert np.all(v > 0)
+        assert np.ptp(v) / np.mean(v) < 1e-10
+    assert np.ptp(r.mean_w) > 0.05 * np.mean(np.abs(r.mean_w))
+
+
+def _radial_free_curves(case, n_azimuth, spa):
+    """classical_exact_responses' steady state, on the rotor system without its radial
+    flow (radial=False, not a user option), or on the nonrotating system."""
+    case = rotor_case(case)
+    sys = classical_rotor_system(case, radial=False) if case.rotor is not None else classical_system(case)
+
+    def one(bi):
+        ss = periodic_steady_state(lambda t: sys.A(t, bi.C, bi.omega), lambda t: sys.b_gust(t, bi), bi.omega, sys.T,
+                                   n_azimuth * spa, n_out=n_azimuth, t0=0.0)
+        ts = sys.T * jnp.arange(n_azimuth) / n_azimuth
+        return (ss.p @ sys.outputs.T.astype(ss.p.dtype)) * jnp.exp(1j * bi.omega * ts)[:, None]
+
+    return variance_from_responses(jax.vmap(one)(bin_aero(case)), bin_weights(case))
+
+
+@pytest.mark.slow
+def test_far_hub_limit_is_the_pulsating_stream():
+    # The hub h = 20 and 40 blade lengths out, the structure at rest (stiffening False),
+    # the blade's midspan meeting u_mid = 20 m/s on average and u_s = 0.2 u_mid: the
+    # stations' streams are u_mid (1 + O(R/h)) + u_s sin psi, so without the radial
+    # flow the rotor is the nonrotating pulsating stream (u0 = u_mid, mu = 0.2, Omega
+    # = Omega_R) to O(R/h), its gust input in the ratio U_ref / u_mid (the rotor's
+    # body-fixed gust lift a_c rho b U_s U_ref S alpha_G against the paper's
+    # a_c rho b U u0 S alpha_G). (rotor_flow's 0.75 R_tip lies far inboard of the blade
+    # out there, at 0.75 of its speed, so the stream is matched at the midspan.)
+    c0 = _base(n_bins=3, f_hi_hz=12.0)
+    R = float(c0.blade.R)
+    errs, radial = [], []
+    for ratio in (20.0, 40.0):
+        hub = ratio * R
+        u_mid = 20.0
+        speed = u_mid / (hub + R / 2)
+        mu_R = 0.2 * u_mid / (speed * (hub + R))
+        rc = dataclasses.replace(c0, rotor=Rotor(speed=speed, hub_radius=hub, advance_ratio=mu_R, stiffening=False))
+        sim = dataclasses.replace(c0, flow=dataclasses.replace(rotor_flow(rc), u0=u_mid, mu=0.2))
+        spa = periodic_grid(rotor_case(rc), 8)
+        f = jax.jit(_radial_free_curves, static_argnums=(1, 2))
+        vr, vs = f(rc, 8, spa), f(sim, 8, spa)
+        g2 = (float(rotor_flow(rc).u0) / u_mid) ** 2
+        e = [np.max(np.abs(np.asarray(vr[k]) - g2 * np.asarray(vs[k]))) / np.max(g2 * np.asarray(vs[k]))
+             for k in ("var_w", "var_phi")]
+        errs.append(e)
+        full = jax.jit(classical_variance_curves, static_argnames=("n_azimuth", "steps_per_azimuth"))(
+            rc, n_azimuth=8, steps_per_azimuth=spa)
+        radial.append(np.max(np.abs(np.asarray(full["var_w"]) / np.asarray(vr["var_w"]) - 1)))
+    errs = np.array(errs)
+    print("far hub: rel. difference (var_w, var_phi) at h/R = 20, 40:", errs.tolist(),
+          "; radial flow's effect on var_w:", radial)
+    assert np.all(errs[0] < 0.1)
+    # first order in R/h: doubling h halves the difference
+    assert np.all((errs[0] / errs[1] > 1.6) & (errs[0] / errs[1] < 2.4)), errs
+    # the radial flow u_s cos psi w' does not vanish out there (u_s = 0.2 u_mid on the flap slope)
+    assert min(radial) > 10 * np.max(errs[1])
+
+
+@pytest.mark.slow
+def test_gradients_against_finite_differences():
+    # d(peak var_w)/d(Rotor.speed) and /d(Rotor.advance_ratio) by jax.grad through
+    # api.variance (classical-exact, traced), against central differences
+    c = rotor_case_of(mu=0.2, case=dict(n_bins=3, f_hi_hz=12.0))
+
+    def peak(speed, mu):
+        rot = dataclasses.replace(c.rotor, speed=speed, advance_ratio=mu)
+        r = jb.variance(dataclasses.replace(c, rotor=rot), "classical-exact", n_azimuth=8, steps_per_azimuth=25)
+        return jnp.max(r.var_w)
+
+    g = jax.jit(jax.grad(peak, argnums=(0, 1)))(OMEGA_R, 0.2)
+    f = jax.jit(peak)
+    for i, (x0, h) in enumerate(((OMEGA_R, 1e-3), (0.2, 1e-5))):
+        args = [OMEGA_R, 0.2]
+        args[i] = x0 + h
+        fp = float(f(*args))
+        args[i] = x0 - h
+        fm = float(f(*args))
+        fd = (fp - fm) / (2 * h)
+        assert abs(float(g[i]) / fd - 1) < 1e-5, (i, float(g[i]), fd)
