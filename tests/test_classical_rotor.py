@@ -222,3 +222,31 @@ def test_gradients_against_finite_differences():
         fm = float(f(*args))
         fd = (fp - fm) / (2 * h)
         assert abs(float(g[i]) / fd - 1) < 1e-5, (i, float(g[i]), fd)
+
+
+@pytest.mark.slow
+def test_beside_onera_on_the_paper_rotating_blade():
+    # The paper's blade rotating (examples/rotating_paper_blade.toml, mu_R = 0.1) and its
+    # matched nonrotating simulation (rotor_flow), each by both models. The ONERA
+    # coefficients were fitted to the classical lift of the nonrotating section, and the
+    # forward-flight machinery (stream, radial flow, rotating structure, body-fixed gust)
+    # is the same for both models; so the rotor's effect on each variance (rotor over
+    # simulation) must agree between the models to within the models' own gap on the
+    # nonrotating simulation (ONERA over classical, minus 1), measured here, not chosen.
+    # (Full size, 40 bins: docs/model.md "The classical blade in forward flight".)
+    from jaxblade.casefile import load_case, to_case
+    from jaxblade.report.rotor_comparison import EXAMPLES, matched_simulation
+
+    c = to_case(load_case(EXAMPLES / "rotating_paper_blade.toml", figure=False))
+    c = dataclasses.replace(c, gust=dataclasses.replace(c.gust, n_bins=10))
+    runs = {(k, m): jb.variance(cc, m, n_azimuth=20) for k, cc in (("rotor", c), ("sim", matched_simulation(c)))
+            for m in ("classical-exact", "onera-exact")}
+    rows = []
+    for q in ("var_w", "var_phi"):
+        for stat in (np.max, np.mean):
+            v = {key: float(stat(getattr(r, q))) for key, r in runs.items()}
+            gap_sim = v["sim", "onera-exact"] / v["sim", "classical-exact"] - 1
+            effect = [v["rotor", m] / v["sim", m] for m in ("classical-exact", "onera-exact")]
+            rows.append((q, stat.__name__, v["rotor", "classical-exact"], v["rotor", "onera-exact"], gap_sim, effect))
+            assert abs(effect[0] / effect[1] - 1) < abs(gap_sim), rows[-1]
+    print(*rows, sep="\n")

@@ -207,12 +207,12 @@ def test_limits_refused_before_compile():
         jb.variance(rotor_case_of(mu=0.35), "onera-exact")
     with pytest.raises(InputError, match="Rotor.speed"):
         jb.variance(dataclasses.replace(c, rotor=Rotor(speed=0.0)), "onera-exact")
-    with pytest.raises(InputError, match="method.*classical-exact"):
-        jb.variance(rotor_case_of(), "classical-exact")
+    with pytest.raises(InputError, match="method.*onera-superposed"):
+        jb.variance(rotor_case_of(), "onera-superposed")
     with pytest.raises(InputError, match="Case.rotor.*sensitivity"):
         jb.sensitivity(rotor_case_of())
-    with pytest.raises(InputError, match="Case.rotor.*classical-exact"):
-        classical_exact_variance(rotor_case_of())
+    with pytest.raises(InputError, match="Classical.gust_force"):  # the classical forward flight's own limit
+        classical_exact_variance(dataclasses.replace(rotor_case_of(), classical=jb.Classical(gust_force="u2")))
     with pytest.raises(InputError, match="Rotor.turbulence"):
         jb.variance(rotor_case_of(turbulence="rotational"), "onera-exact")
     with pytest.raises(InputError, match="u_eta_rms_ratio"):
