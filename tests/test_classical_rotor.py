@@ -123,10 +123,14 @@ def test_rotor_methods_and_refusals():
 @pytest.mark.slow
 def test_exact_against_time_frequency_in_forward_flight():
     # two methods of ours on the same forward-flight system (mu_R = 0.25, collective,
-    # cyclic pitch and inflow): the settling tolerance 1e-9 plus the real-time RK4 (~1e-8)
+    # cyclic pitch and inflow): the settling tolerance 1e-9 plus the error of the
+    # time-frequency method's real-time RK4. Measured: at the default 200 steps a
+    # period the largest difference is 2.8e-7 (var_w), 1.5e-6 (var_phi) of the peak; at
+    # 400 steps 1.9e-8 and 9.4e-8 (15.4 times less: RK4's fourth order), where the exact
+    # method moves by 4e-9. So at 400 steps, the bound of the nonrotating check (1e-6).
     c = rotor_case_of(mu=0.25, cyclic_cos=0.01, cyclic_sin=-0.02)
-    ex = jb.variance(c, "classical-exact", n_azimuth=10)
-    tf = jb.variance(c, "classical-tf", n_azimuth=10, tol=1e-9)
+    ex = jb.variance(c, "classical-exact", n_azimuth=10, steps_per_azimuth=40)
+    tf = jb.variance(c, "classical-tf", n_azimuth=10, tol=1e-9, steps_per_azimuth=40)
     assert tf.info["cycles_to_settle_max"] > 3 and ex.info["rotor"]["inflow_ratio"] == 0.03
     for a, b in ((tf.var_w, ex.var_w), (tf.var_phi, ex.var_phi), (tf.var_wdot, ex.var_wdot)):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-6 * np.max(b))
