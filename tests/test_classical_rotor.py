@@ -242,7 +242,9 @@ def test_beside_onera_on_the_paper_rotating_blade():
     from jaxblade.report.rotor_comparison import EXAMPLES, matched_simulation
 
     c = to_case(load_case(EXAMPLES / "rotating_paper_blade.toml", figure=False))
-    c = dataclasses.replace(c, gust=dataclasses.replace(c.gust, n_bins=10))
+    # 1 Hz bins (the paper's) on 0-25 Hz: the first flap and torsion resonances resolved
+    # (with 4 Hz bins the bins' own error dominates: the simulation's gap grows to 0.5-0.9)
+    c = dataclasses.replace(c, gust=dataclasses.replace(c.gust, n_bins=25, f_hi_hz=25.0))
     runs = {(k, m): jb.variance(cc, m, n_azimuth=20) for k, cc in (("rotor", c), ("sim", matched_simulation(c)))
             for m in ("classical-exact", "onera-exact")}
     rows = []
@@ -254,3 +256,20 @@ def test_beside_onera_on_the_paper_rotating_blade():
             rows.append((q, stat.__name__, v["rotor", "classical-exact"], v["rotor", "onera-exact"], gap_sim, effect))
             assert abs(effect[0] / effect[1] - 1) < abs(gap_sim), rows[-1]
     print(*rows, sep="\n")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["classical-exact", "classical-tf"])
+def test_cli_rotor_case(method, capsys):
+    # jaxblade variance --case examples/rotating_paper_blade.toml --method classical-*
+    import json
+
+    from jaxblade.cli.main import main
+    from jaxblade.report.rotor_comparison import EXAMPLES
+
+    rc = main(["variance", "--case", str(EXAMPLES / "rotating_paper_blade.toml"), "--method", method, "--bins", "4",
+               "--n-flap", "2", "--n-torsion", "1", "--azimuth-bins", "10", "--json"])
+    assert rc == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["method"] == method and len(d["sigma_w_tip_in"]) == 10
+    assert 0 < d["peak_sigma_w_tip_in"] < 1

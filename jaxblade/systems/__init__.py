@@ -5,6 +5,8 @@ matrices / state space.
   2-DOF typical section), and the span Gram matrices;
 - :mod:`.classical`: the classical model's Eq. 16 per input bin (``ClassicalSystem``),
   its section matrices from ``aero.classical.classical_loads``, the first-order form;
+- :mod:`.classical_rotor`: the classical model of a rotor blade in forward flight
+  (``RotorClassicalSystem``; ``classical_system`` of a rotor case returns it);
 - :mod:`.onera`: the 4N + NN ONERA state space of Eq. 17 (``OneraSystem``);
 - :mod:`.resolvent`: the closed-form inverse of the ONERA dof mass (the u_eta Monte
   Carlo's right-hand side without a solve).
