@@ -273,3 +273,28 @@ def test_cli_rotor_case(method, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["method"] == method and len(d["sigma_w_tip_in"]) == 10
     assert 0 < d["peak_sigma_w_tip_in"] < 1
+
+
+@pytest.mark.slow
+def test_hover_mean_beside_onera_static():
+    # Hover, collective 4 deg and inflow lambda = 0.03, torsion 100 times stiffer and
+    # e = 0 (the twist's feedback small), Classical.lift_slope = Onera.a0 = 5.9: the
+    # mean response is static, and both models' static lift is a0 rho b U (U theta0 -
+    # lambda Omega_R R_tip) (ONERA: Gamma = a0 w_n; classical: C(0) = 1 on q_det). So
+    # the classical mean tip flap (96 Gauss stations) is the ONERA one's limit in its
+    # elements' midpoint rule (second order in NN). Measured: 8.9e-3 (NN = 8),
+    # 2.0e-3 (16), 3.4e-4 (32) relative.
+    from jaxblade.periodic.exact import classical_mean_response, onera_mean_response
+
+    jit = functools.partial(jax.jit, static_argnames=("n_azimuth", "steps_per_azimuth"))
+    d = []
+    for NN in (16, 32):
+        c = jb.default_case(n_flap=2, n_torsion=1, n_elements=NN, lift_slope=5.9)
+        bl = dataclasses.replace(c.blade, GJ=c.blade.GJ * 100, K_phi=c.blade.K_phi * 100, e=0.0)
+        rc = rotor_case(dataclasses.replace(c, blade=bl, rotor=Rotor(speed=OMEGA_R, hub_radius=HUB, inflow_ratio=0.03,
+                                                                      collective=math.radians(4.0))))
+        wc = np.asarray(jit(classical_mean_response)(rc, n_azimuth=4, steps_per_azimuth=50)[0])
+        wo = np.asarray(jit(onera_mean_response)(rc, n_azimuth=4, steps_per_azimuth=50)[0])
+        assert np.ptp(wc) < 1e-12 * abs(wc[0]) and wc[0] > 0  # static, up
+        d.append(abs(wc[0] / wo[0] - 1))
+    assert d[1] < 1e-3 and d[1] < d[0] / 3, d
