@@ -1,15 +1,157 @@
 """One compiled function per (function, static options): calling a method twice with
-the same sizes must not compile twice (a fresh ``jax.jit(lambda ...)`` per call would)."""
+the same sizes must not compile twice (a fresh ``jax.jit(lambda ...)`` per call would).
+
+And, when the program cache is on (:func:`jaxblade._cache.use_program_cache`, which the
+``jaxblade`` command turns on beside XLA's persistent compilation cache), the traced and
+lowered program itself is kept on disk (``jax.export``), so that a new process skips
+the Python tracing and the lowering to StableHLO too; XLA's cache then skips the
+compile. The exported program is the same StableHLO the plain ``jax.jit`` path lowers,
+and its results are the same bits (tests/test_program_cache.py). Calls under a JAX
+trace (``jax.grad``, ``jax.vmap``, an outer ``jax.jit``) always take the plain path.
+"""
 
 from __future__ import annotations
 
 import functools
+import threading
 
 import jax
+import numpy as np
+
+from . import _cache
+
+#: keys whose function could not be exported or stored (a host callback, an output
+#: that is not a pytree of arrays, ...): they stay on the plain jit path in this process
+_UNCACHEABLE: set = set()
+#: key -> the jitted call of the deserialized program (one per process)
+_LOADED: dict = {}
+_LOCK = threading.Lock()
+
+
+def _static_text(v) -> str | None:
+    """A text that names the static value ``v`` the same way in every process, or None
+    where there is none (an object whose repr carries an address)."""
+    if callable(v) and hasattr(v, "__qualname__") and hasattr(v, "__module__"):
+        if "<locals>" in v.__qualname__ or "<lambda>" in v.__qualname__:
+            return None
+        return f"{v.__module__}.{v.__qualname__}"
+    if isinstance(v, (tuple, list)):
+        parts = [_static_text(x) for x in v]
+        return None if any(p is None for p in parts) else f"{type(v).__name__}({','.join(parts)})"
+    if isinstance(v, dict):
+        parts = [(repr(k), _static_text(x)) for k, x in sorted(v.items(), key=lambda kv: repr(kv[0]))]
+        return None if any(p is None for _, p in parts) else "{" + ",".join(f"{k}:{p}" for k, p in parts) + "}"
+    text = f"{type(v).__name__}:{v!r}"
+    return None if " at 0x" in text or "object at" in text else text
+
+
+def _leaf_text(x) -> str | None:
+    """dtype, shape and weak type of one argument leaf, or None (not an array, or an
+    array spread over several devices)."""
+    if isinstance(x, jax.Array):
+        if len(x.sharding.device_set) != 1:
+            return None
+        aval = jax.typeof(x)
+        return f"{aval.dtype}{list(aval.shape)}{'w' if aval.weak_type else ''}"
+    if isinstance(x, (bool, int, float, complex, np.number, np.bool_, np.ndarray)):
+        a = jax.typeof(x)
+        return f"{a.dtype}{list(a.shape)}{'w' if a.weak_type else ''}"
+    return None
+
+
+class Program:
+    """``jax.jit(functools.partial(fn, **static))`` that, with the program cache on and
+    outside any trace, runs the exported program kept on disk for this argument
+    structure (exporting and storing it on the first call)."""
+
+    def __init__(self, fn, static: dict):
+        self.fn, self.static = fn, static
+        self.jit = jax.jit(functools.partial(fn, **static))
+        st = _static_text(static)
+        name = _static_text(fn)
+        self._name = None if st is None or name is None else f"{name}|{st}"
+
+    def __getattr__(self, name):  # lower, eval_shape, trace, ... of the plain jit
+        return getattr(self.jit, name)
+
+    def __call__(self, *args):
+        if self._name is not None and _cache.program_dir() is not None:
+            out = self._cached_call(args)
+            if out is not _PLAIN:
+                return out
+        return self.jit(*args)
+
+    def _cached_call(self, args):
+        leaves, treedef = jax.tree_util.tree_flatten(args)
+        texts = [_leaf_text(x) for x in leaves]
+        if any(t is None for t in texts):
+            return _PLAIN
+        key = f"{self._name}|{treedef}|{';'.join(texts)}"
+        if key in _UNCACHEABLE:
+            return _PLAIN
+        call = _LOADED.get(key)
+        if call is None:
+            with _LOCK:
+                call = _LOADED.get(key) or self._load_or_export(key, leaves, treedef)
+            if call is None:
+                _UNCACHEABLE.add(key)
+                return _PLAIN
+            _LOADED[key] = call
+        return call(*leaves)
+
+    def _load_or_export(self, key, leaves, treedef):
+        entry = _cache.read_program(key)
+        if entry is None:
+            entry = self._export(leaves, treedef)
+            if entry is None:
+                return None
+            _cache.write_program(key, entry)
+        try:
+            out_tree, blob = entry
+            exp = jax.export.deserialize(bytearray(blob))
+        except Exception:  # noqa: BLE001 - a damaged or foreign entry: export again
+            entry = self._export(leaves, treedef)
+            if entry is None:
+                return None
+            _cache.write_program(key, entry)
+            out_tree, blob = entry
+            exp = jax.export.deserialize(bytearray(blob))
+        run = jax.jit(exp.call)
+        return lambda *flat: jax.tree_util.tree_unflatten(out_tree, run(*flat))
+
+    def _export(self, leaves, treedef):
+        """(output treedef, serialized program) of the function of the flat leaves, or
+        None where it cannot be exported (a host callback, a non-array output, ...)."""
+        box = []
+        fn, static = self.fn, self.static
+
+        def flat(*xs):
+            out = fn(*jax.tree_util.tree_unflatten(treedef, xs), **static)
+            ys, tree = jax.tree_util.tree_flatten(out)
+            box.append(tree)
+            return ys
+
+        try:
+            exp = jax.export.export(jax.jit(flat))(*leaves)
+            return box[-1], bytes(exp.serialize())
+        except Exception:  # noqa: BLE001 - not exportable: the plain path
+            return None
+
+
+_PLAIN = object()
 
 
 @functools.lru_cache(maxsize=512)
 def jitted(fn, **static):
     """``jax.jit`` of ``fn`` with the keyword options ``static`` bound; cached on both,
-    so the same (fn, options) reuses one compiled executable per argument structure."""
-    return jax.jit(functools.partial(fn, **static))
+    so the same (fn, options) reuses one compiled executable per argument structure
+    (and, with the program cache on, one exported program on disk: :class:`Program`)."""
+    return Program(fn, static)
+
+
+def program(fn):
+    """Decorator: ``fn`` as :func:`jitted` (no static options), for module-level jitted
+    functions that the short commands call."""
+    p = jitted(fn)
+    functools.update_wrapper(p, fn)
+    return p

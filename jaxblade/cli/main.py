@@ -31,8 +31,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"jaxblade {__version__}")
     parser.add_argument("--no-cache", action="store_true",
-                        help="do not use the persistent compilation cache (also: JAXBLADE_NO_CACHE=1); by default "
-                        "compiled programs are kept in $XDG_CACHE_HOME/jaxblade/xla (~/.cache/jaxblade/xla)")
+                        help="do not use the persistent caches (also: JAXBLADE_NO_CACHE=1); by default "
+                        "compiled programs are kept in $XDG_CACHE_HOME/jaxblade/xla (~/.cache/jaxblade/xla) and "
+                        "the traced programs beside it in .../jaxblade/programs")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     from . import __path__ as cli_path
@@ -139,18 +140,33 @@ def cache_dir() -> str:
     return os.path.join(base, "jaxblade", "xla")
 
 
+def program_dir() -> str:
+    """Where the exported programs (the traced and lowered programs, :mod:`jaxblade._jit`)
+    and small host results are kept: $XDG_CACHE_HOME/jaxblade/programs (default
+    ~/.cache/jaxblade/programs)."""
+    import os
+
+    return os.path.join(os.path.dirname(cache_dir()), "programs")
+
+
 def use_compilation_cache(argv) -> str | None:
     """JAX's persistent compilation cache in :func:`cache_dir`, so that a second command
     loads the programs the first one compiled instead of compiling them again (most of
-    a short command's time). Off with ``--no-cache`` or JAXBLADE_NO_CACHE=1; left to
+    a short command's time); and the program cache in :func:`program_dir`
+    (:mod:`jaxblade._cache`: a new process also skips the tracing and lowering). Both
+    off with ``--no-cache`` or JAXBLADE_NO_CACHE=1; XLA's cache is left to
     JAX when JAX_COMPILATION_CACHE_DIR is set; skipped when the directory cannot be
     made or written. Returns the directory in use, or None."""
     import os
 
     import jax
 
+    from .. import _cache
+
     if "--no-cache" in argv or os.environ.get(NO_CACHE_ENV, "") not in ("", "0"):
+        _cache.use_program_cache(None)
         return None
+    _cache.use_program_cache(program_dir())
     if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         return os.environ["JAX_COMPILATION_CACHE_DIR"]
     path = cache_dir()

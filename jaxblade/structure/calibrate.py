@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .. import _cache
 from ..checks import number
 from ..errors import InputError
 from ..params import Blade, Sizes, raw_blade
@@ -65,7 +66,16 @@ def calibrate(blade: Blade, sizes: Sizes = Sizes(), f_flap_hz: float = 10.0,
 
 @lru_cache(maxsize=8)
 def _calibrated_table1(sizes: Sizes) -> Blade:
-    return calibrate(raw_blade(), sizes)
+    # the calibration (a few seconds of tracing in a new process) is kept, with the
+    # program cache on, as its two floats: the same bits as computing it again
+    raw = raw_blade()
+    key = f"{sizes!r}|{raw!r}"
+    stored = _cache.read("calibration", key)
+    if stored is not None:
+        return replace(raw, EI=stored[0], K_phi=stored[1])
+    blade = calibrate(raw, sizes)
+    _cache.write("calibration", key, (blade.EI, blade.K_phi))
+    return blade
 
 
 def calibrated_blade(sizes: Sizes = Sizes()) -> Blade:
