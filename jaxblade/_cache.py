@@ -27,10 +27,10 @@ _DIR: str | None = None
 _VERSION: str | None = None
 
 
-def source_hash() -> str:
-    """SHA-256 (hex) of the jaxblade package's source: every ``.py`` file's path
-    (relative to the package) and bytes, in sorted order."""
-    root = os.path.dirname(os.path.abspath(__file__))
+def source_hash(root: str | None = None) -> str:
+    """SHA-256 (hex) of the jaxblade package's source (or of the tree at ``root``):
+    every ``.py`` file's path (relative to the package) and bytes, in sorted order."""
+    root = root or os.path.dirname(os.path.abspath(__file__))
     h = hashlib.sha256()
     for d, dirs, files in os.walk(root):
         dirs[:] = sorted(x for x in dirs if x != "__pycache__")

@@ -48,6 +48,8 @@ def _static_text(v) -> str | None:
 def _leaf_text(x) -> str | None:
     """dtype, shape and weak type of one argument leaf, or None (not an array, or an
     array spread over several devices)."""
+    if isinstance(x, jax.core.Tracer):
+        return None
     if isinstance(x, jax.Array):
         if len(x.sharding.device_set) != 1:
             return None
@@ -83,9 +85,12 @@ class Program:
 
     def _cached_call(self, args):
         leaves, treedef = jax.tree_util.tree_flatten(args)
-        texts = [_leaf_text(x) for x in leaves]
-        if any(t is None for t in texts):
-            return _PLAIN
+        texts = []
+        for x in leaves:  # under a trace, an array on several devices, not an array: plain
+            t = _leaf_text(x)
+            if t is None:
+                return _PLAIN
+            texts.append(t)
         key = f"{self._name}|{treedef}|{';'.join(texts)}"
         if key in _UNCACHEABLE:
             return _PLAIN
