@@ -1,9 +1,13 @@
-"""Latency of short commands (issue 17): the first call (empty compilation cache) and the
-second call (the persistent cache warm) of ``python -m jaxblade <command>`` as a
-subprocess, beside ``python -c "import jaxblade"``; and the exact variances' own warm
-time in-process. Each timing is the minimum of ``--repeat`` runs (default 3; the
-machine may be shared: the minimum is the least disturbed). Results:
-benchmarks/results/latency.json and a Markdown table on stdout (benchmarks/README.md).
+"""Latency of short commands (issue 17): the first call (empty caches) and the second
+call (the caches warm) of ``python -m jaxblade <command>`` as a subprocess, beside
+``python -c "import jaxblade"``; the second call twice: with the program cache
+(jaxblade._cache: the exported programs and the calibration kept) and without it
+(JAXBLADE_NO_PROGRAM_CACHE=1: XLA's compilation cache alone, the code path before the
+program cache), alternated in one run so that both see the same load; and the exact
+variances' own warm time in-process. Each timing is the minimum of ``--repeat`` runs
+(default 3; the machine may be shared: the minimum is the least disturbed). Results:
+benchmarks/results/latency.json, and a Markdown table on stdout with the ratio to the
+results file that was there before the run (benchmarks/README.md).
 
     python benchmarks/bench_latency.py [--repeat 3] [--first-repeat 3] [--only modes,lift]
 """
@@ -39,10 +43,12 @@ TARGET_OVER_IMPORT_S = 1.5
 TARGET_EXACT_WARM_S = 0.050
 
 
-def _env(cache_home):
+def _env(cache_home, program_cache: bool = True):
     env = dict(os.environ, PYTHONPATH=str(ROOT), XDG_CACHE_HOME=str(cache_home))
-    for k in ("JAXBLADE_NO_CACHE", "JAX_COMPILATION_CACHE_DIR"):
+    for k in ("JAXBLADE_NO_CACHE", "JAX_COMPILATION_CACHE_DIR", "JAXBLADE_NO_PROGRAM_CACHE"):
         env.pop(k, None)
+    if not program_cache:
+        env["JAXBLADE_NO_PROGRAM_CACHE"] = "1"
     return env
 
 
@@ -60,20 +66,23 @@ def import_time(repeat: int) -> float:
         return min(_timed([sys.executable, "-c", "import jaxblade"], _env(d)) for _ in range(repeat))
 
 
-def command_times(argv, repeat: int, first_repeat: int) -> tuple[float, float]:
-    """(first, second): the min over ``first_repeat`` fresh caches of the first call,
-    and the min of ``repeat`` calls after it (the cache warm)."""
-    firsts, seconds = [], []
+def command_times(argv, repeat: int, first_repeat: int) -> tuple[float, float, float]:
+    """(first, second, second without the program cache): the min over ``first_repeat``
+    fresh caches of the first call, and the min of ``repeat`` calls after it (the caches
+    warm), with and without the program cache alternated."""
+    firsts, seconds, plain = [], [], []
     cmd = [sys.executable, "-m", "jaxblade", *argv]
     for k in range(first_repeat):
         d = tempfile.mkdtemp(prefix="jaxblade-latency-")
         try:
             firsts.append(_timed(cmd, _env(d)))
             if k == first_repeat - 1:
-                seconds += [_timed(cmd, _env(d)) for _ in range(repeat)]
+                for _ in range(repeat):
+                    plain.append(_timed(cmd, _env(d, program_cache=False)))
+                    seconds.append(_timed(cmd, _env(d)))
         finally:
             shutil.rmtree(d, ignore_errors=True)
-    return min(firsts), min(seconds)
+    return min(firsts), min(seconds), min(plain)
 
 
 def exact_warm(repeat: int) -> dict:
@@ -103,6 +112,10 @@ def main(argv=None) -> int:
     ap.add_argument("--no-in-process", action="store_true", help="skip the in-process warm timings")
     args = ap.parse_args(argv)
     names = list(COMMANDS) if not args.only else [n.strip() for n in args.only.split(",")]
+    try:  # the results file before this run: the table puts this run beside it
+        previous = json.loads(Path(args.out).read_text())
+    except (OSError, ValueError):
+        previous = None
     load0 = os.getloadavg()
     imp = import_time(args.repeat)
     rows, warm = {}, {}
@@ -120,31 +133,47 @@ def main(argv=None) -> int:
         return result
 
     for n in names:
-        first, second = command_times(COMMANDS[n], args.repeat, args.first_repeat)
+        first, second, plain = command_times(COMMANDS[n], args.repeat, args.first_repeat)
         rows[n] = dict(argv=COMMANDS[n], first_s=first, second_s=second, second_over_import_s=second - imp,
-                       meets_target=second - imp <= TARGET_OVER_IMPORT_S)
-        print(f"{n}: first {first:.2f} s, second {second:.2f} s (import {imp:.2f} s)", file=sys.stderr, flush=True)
+                       meets_target=second - imp <= TARGET_OVER_IMPORT_S,
+                       second_without_program_cache_s=plain)
+        print(f"{n}: first {first:.2f} s, second {second:.2f} s, without the program cache {plain:.2f} s "
+              f"(import {imp:.2f} s)", file=sys.stderr, flush=True)
         save()
     if not args.no_in_process:
         warm.update(exact_warm(args.repeat))
-    print(table(save()))
+    print(table(save(), previous))
     return 0
 
 
-def table(r) -> str:
+def table(r, previous=None) -> str:
+    """The run ``r`` as Markdown, beside ``previous`` (the results file before it) where
+    there is one: its second call and the ratio (this run / previous)."""
+    prev = (previous or {}).get("commands", {})
+    prev_warm = (previous or {}).get("in_process_warm_s", {})
+    m = r["machine"]
     lines = [f"`python -c \"import jaxblade\"`: {r['import_s']:.2f} s (min of {r['repeat']}; load average "
-             f"{r['machine']['load_before'][0]:.1f} before, {r['machine']['load_after'][0]:.1f} after on "
-             f"{r['machine']['cpus']} cores); first call: min of {r['first_repeat']} fresh caches, second: min of "
-             f"{r['repeat']}", "",
-             "| command | first call (s) | second call (s) | second - import (s) | target <= 1.5 s |",
-             "|---|---|---|---|---|"]
+             f"{m['load_before'][0]:.1f} before, {m['load_after'][0]:.1f} after on {m['cpus']} cores); "
+             f"first call: min of {r['first_repeat']} fresh caches, second: min of {r['repeat']}"
+             + (f"; previous file: import {previous['import_s']:.2f} s, load average "
+                f"{previous['machine']['load_before'][0]:.1f} before" if previous else ""), "",
+             "| command | first call (s) | second call (s) | second, no program cache (s) | ratio | "
+             "second - import (s) | target <= 1.5 s | previous file's second (s) | this / previous |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for n, c in r["commands"].items():
+        plain = c.get("second_without_program_cache_s")
+        old = prev.get(n, {}).get("second_s")
         lines.append(f"| `jaxblade {' '.join(c['argv'])}` | {c['first_s']:.2f} | {c['second_s']:.2f} | "
-                     f"{c['second_over_import_s']:.2f} | {'yes' if c['meets_target'] else 'no'} |")
-    lines += ["", "| in-process, warm | time (ms) | target |", "|---|---|---|"]
-    for m, t in r["in_process_warm_s"].items():
-        tgt = "<= 50 ms" if m != "classical-tf" else "-"
-        lines.append(f"| `jaxblade.variance(default_case(), \"{m}\")` | {1e3 * t:.1f} | {tgt} |")
+                     + (f"{plain:.2f} | {c['second_s'] / plain:.2f} | " if plain else "- | - | ")
+                     + f"{c['second_over_import_s']:.2f} | {'yes' if c['meets_target'] else 'no'} | "
+                     + (f"{old:.2f} | {c['second_s'] / old:.2f} |" if old else "- | - |"))
+    lines += ["", "| in-process, warm | time (ms) | target | previous file's (ms) | this / previous |",
+              "|---|---|---|---|---|"]
+    for meth, t in r["in_process_warm_s"].items():
+        tgt = "<= 50 ms" if meth != "classical-tf" else "-"
+        old = prev_warm.get(meth)
+        lines.append(f"| `jaxblade.variance(default_case(), \"{meth}\")` | {1e3 * t:.1f} | {tgt} | "
+                     + (f"{1e3 * old:.1f} | {t / old:.2f} |" if old else "- | - |"))
     return "\n".join(lines)
 
 

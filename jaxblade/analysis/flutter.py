@@ -68,7 +68,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jit import jitted
+from .._jit import jitted, program
 from ..aero.functions import theodorsen
 from ..checks import choice, integer, number
 from ..errors import InputError
@@ -166,7 +166,7 @@ def _structural_p(strip: Strip):
     return 1j * np.sqrt(w2), v
 
 
-@jax.jit
+@program
 def _classical_scan(strip: Strip, us, p0):
     """(strip, u_grid (n_u,), p0 (N,)) -> p (n_u, N), vec (n_u, N, 2N), iters, steps:
     every branch followed in u0 by continuation (one compile per strip structure)."""
@@ -180,7 +180,7 @@ def _classical_scan(strip: Strip, us, p0):
 
 
 #: :func:`pk_branch` compiled once per strip structure (the brentq refinement's).
-_pk_branch = jax.jit(pk_branch)
+_pk_branch = program(pk_branch)
 
 
 # --- ONERA -----------------------------------------------------------------------------
@@ -198,7 +198,7 @@ def onera_section_eigenvalues(strip: Strip, onera, u0):
     return jnp.linalg.eig(_onera_A(strip, onera, u0))
 
 
-@jax.jit
+@program
 def _onera_eigenvalues_on(strip: Strip, onera, us):
     """:func:`onera_section_eigenvalues` vmapped over the speeds us (n_u,): (n_u, n) and
     (n_u, n, n); one compile per (strip structure, n_u) whatever the values."""

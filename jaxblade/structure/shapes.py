@@ -11,6 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jit import program
 from ..params import Blade, Sizes, pytree_dataclass
 
 
@@ -80,7 +81,7 @@ def _bisect_torsion_root(kappa, j):
     return 0.5 * (lo + hi)
 
 
-@jax.jit
+@program
 def _bracketed_torsion_roots(kappa, js):
     # jitted once per count: eagerly, the vmapped loop was traced again for every Case built
     return jax.vmap(lambda j: _bisect_torsion_root(kappa, j))(js)
