@@ -42,7 +42,7 @@ def _static_text(v) -> str | None:
         parts = [(repr(k), _static_text(x)) for k, x in sorted(v.items(), key=lambda kv: repr(kv[0]))]
         return None if any(p is None for _, p in parts) else "{" + ",".join(f"{k}:{p}" for k, p in parts) + "}"
     text = f"{type(v).__name__}:{v!r}"
-    return None if " at 0x" in text or "object at" in text else text
+    return None if " at 0x" in text or "object at" in text or "..." in text else text
 
 
 def _leaf_text(x) -> str | None:
@@ -91,7 +91,10 @@ class Program:
             if t is None:
                 return _PLAIN
             texts.append(t)
-        key = f"{self._name}|{treedef}|{';'.join(texts)}"
+        tree = str(treedef)
+        if "..." in tree:  # a static field whose repr NumPy shortened: no faithful key
+            return _PLAIN
+        key = f"{self._name}|{tree}|{';'.join(texts)}"
         if key in _UNCACHEABLE:
             return _PLAIN
         call = _LOADED.get(key)
