@@ -76,12 +76,12 @@ class Program:
     def __getattr__(self, name):  # lower, eval_shape, trace, ... of the plain jit
         return getattr(self.jit, name)
 
-    def __call__(self, *args):
-        if self._name is not None and _cache.program_dir() is not None:
+    def __call__(self, *args, **kwargs):
+        if not kwargs and self._name is not None and _cache.program_dir() is not None:
             out = self._cached_call(args)
             if out is not _PLAIN:
                 return out
-        return self.jit(*args)
+        return self.jit(*args, **kwargs)
 
     def _cached_call(self, args):
         leaves, treedef = jax.tree_util.tree_flatten(args)
@@ -109,9 +109,12 @@ class Program:
 
     def _load_or_export(self, key, leaves, treedef):
         entry = _cache.read_program(key)
+        if entry == _NOT_EXPORTABLE:  # an earlier process found it cannot be exported
+            return None
         if entry is None:
             entry = self._export(leaves, treedef)
-            if entry is None:
+            if entry is None:  # kept, so that the next process does not try again
+                _cache.write_program(key, _NOT_EXPORTABLE)
                 return None
             _cache.write_program(key, entry)
         try:
@@ -147,6 +150,8 @@ class Program:
 
 
 _PLAIN = object()
+#: the stored entry of a function that cannot be exported (the plain path)
+_NOT_EXPORTABLE = "not exportable"
 
 
 @functools.lru_cache(maxsize=512)

@@ -118,7 +118,7 @@ def _with_callback(x):
     return 2.0 * x
 
 
-def test_dataclass_output_and_plain_fallbacks(cache_dir):
+def test_dataclass_output_and_plain_fallbacks(cache_dir, monkeypatch):
     case = small_case()
     # an output of our pytree dataclasses (the structural matrices' Strip): stored and rebuilt
     plain = jax.jit(structural_matrices)(case.blade, case.sizes)
@@ -135,7 +135,14 @@ def test_dataclass_output_and_plain_fallbacks(cache_dir):
     assert out["label"] is None and np.array_equal(out["twice"], 2.0 * np.arange(3.0))
     # a host callback cannot be exported: the plain path, and the result all the same
     assert np.array_equal(_jit.jitted(_with_callback)(jnp.arange(3.0)), 2.0 * np.arange(3.0))
-    assert len(_entries(cache_dir)) == 1 and len(_jit._UNCACHEABLE) == 1
+    assert len(_entries(cache_dir)) == 2 and len(_jit._UNCACHEABLE) == 1
+    # the verdict is kept: a new process takes the plain path without exporting again
+    _jit._LOADED.clear()
+    _jit._UNCACHEABLE.clear()
+    monkeypatch.setattr(_jit.Program, "_export", lambda *a: pytest.fail("exported again"))
+    assert np.array_equal(_jit.jitted(_with_callback)(jnp.arange(3.0)), 2.0 * np.arange(3.0))
+    assert len(_entries(cache_dir)) == 2 and len(_jit._UNCACHEABLE) == 1
+    assert _jit._NOT_EXPORTABLE in [_cache.read_program(k) for k in _jit._UNCACHEABLE]
 
 
 def test_changed_key_misses(cache_dir, monkeypatch):
