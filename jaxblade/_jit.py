@@ -23,6 +23,9 @@ from . import _cache
 #: keys whose function could not be exported or stored (a host callback, an output
 #: that is not a pytree of arrays, ...): they stay on the plain jit path in this process
 _UNCACHEABLE: set = set()
+#: keys whose export failed in this process (stored as not exportable once the plain
+#: path has run: an error the plain path raises too is the caller's, not a verdict)
+_FAILED_EXPORT: set = set()
 #: key -> the jitted call of the deserialized program (one per process)
 _LOADED: dict = {}
 _LOCK = threading.Lock()
@@ -103,7 +106,11 @@ class Program:
                 call = _LOADED.get(key) or self._load_or_export(key, leaves, treedef)
             if call is None:
                 _UNCACHEABLE.add(key)
-                return _PLAIN
+                out = self.jit(*args)
+                if key in _FAILED_EXPORT:  # the plain path works: keep the verdict for the next process
+                    _FAILED_EXPORT.discard(key)
+                    _cache.write_program(key, _NOT_EXPORTABLE)
+                return out
             _LOADED[key] = call
         return call(*leaves)
 
@@ -113,8 +120,8 @@ class Program:
             return None
         if entry is None:
             entry = self._export(leaves, treedef)
-            if entry is None:  # kept, so that the next process does not try again
-                _cache.write_program(key, _NOT_EXPORTABLE)
+            if entry is None:
+                _FAILED_EXPORT.add(key)
                 return None
             _cache.write_program(key, entry)
         try:

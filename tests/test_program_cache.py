@@ -22,6 +22,7 @@ import pytest
 
 from jaxblade import _cache, _jit
 from jaxblade.api import default_case
+from jaxblade.errors import InputError
 from jaxblade.cli.main import use_compilation_cache
 from jaxblade.structure.galerkin import flap_energy_fraction, natural_frequencies, structural_matrices
 
@@ -34,18 +35,21 @@ def small_case():
     return default_case(raw=True, n_flap=2, n_torsion=1, n_quad=24)
 
 
+def _forget():
+    for kept in (_jit._LOADED, _jit._UNCACHEABLE, _jit._FAILED_EXPORT):
+        kept.clear()
+
+
 @pytest.fixture
 def cache_dir(tmp_path):
     """The program cache on in a fresh directory; off again (and this process's loaded
     programs forgotten) afterwards."""
     d = tmp_path / "programs"
     assert _cache.use_program_cache(str(d)) == str(d)
-    _jit._LOADED.clear()
-    _jit._UNCACHEABLE.clear()
+    _forget()
     yield d
     _cache.use_program_cache(None)
-    _jit._LOADED.clear()
-    _jit._UNCACHEABLE.clear()
+    _forget()
 
 
 def _bits(tree):
@@ -143,6 +147,19 @@ def test_dataclass_output_and_plain_fallbacks(cache_dir, monkeypatch):
     assert np.array_equal(_jit.jitted(_with_callback)(jnp.arange(3.0)), 2.0 * np.arange(3.0))
     assert len(_entries(cache_dir)) == 2 and len(_jit._UNCACHEABLE) == 1
     assert _jit._NOT_EXPORTABLE in [_cache.read_program(k) for k in _jit._UNCACHEABLE]
+
+
+def _refuses(x, *, n):
+    if n < 0:
+        raise InputError("n", n, "n >= 0")
+    return x * n
+
+
+def test_an_error_while_tracing_reaches_the_caller(cache_dir):
+    with pytest.raises(InputError, match="n >= 0"):
+        _jit.jitted(_refuses, n=-1)(jnp.ones(2))
+    assert _entries(cache_dir) == []  # the caller's error, not a verdict on the function
+    assert np.array_equal(_jit.jitted(_refuses, n=2)(jnp.ones(2)), [2.0, 2.0]) and len(_entries(cache_dir)) == 1
 
 
 def test_changed_key_misses(cache_dir, monkeypatch):
