@@ -370,7 +370,7 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
 
 
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
-ROTOR_METHODS = ("onera-exact", "onera-mc", "classical-exact", "classical-tf")
+ROTOR_METHODS = ("onera-exact", "onera-mc", "onera-superposed", "classical-exact", "classical-tf")
 #: The rotor methods that take Rotor.turbulence = "rotational" (the rotationally sampled field).
 ROTATIONAL_METHODS = ("onera-exact", "onera-mc")
 
@@ -406,7 +406,7 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
         info.update(inflow_ratio=float(rotor.inflow_ratio(rot)),
                     reference_radius_m=float(rotor.R_REF_FRACTION * rotor.tip_radius(case)),
                     reference_speed_m_s=float(rc.flow.u0))
-    if method == "onera-mc":
+    if method in ("onera-mc", "onera-superposed"):
         info["mean"] = ("the gust response's sample mean only: the deterministic (pitch, inflow) response is "
                         "onera-exact's mean")
     result = dataclasses.replace(result, info=dict(result.info, rotor=info))

@@ -164,6 +164,11 @@ def test_mc_within_standard_error_of_exact():
         assert np.all(np.abs(m - e) < 3 * se), (k, (m - e) / se)
         assert np.ptp(e) / np.mean(e) > 0.1  # the variance does vary with azimuth here
     assert "deterministic" in mc.info["rotor"]["mean"]
+    # onera-superposed: the same estimate by superposition of deterministic runs, to rounding
+    sp = jb.variance(rc, "onera-superposed", realizations=128, duration=5.0, azimuth_bins=5)
+    for k in ("var_w", "var_phi"):
+        np.testing.assert_allclose(getattr(sp, k), getattr(mc, k), rtol=1e-9)
+    assert "deterministic" in sp.info["rotor"]["mean"]
 
 
 @pytest.mark.slow
@@ -207,10 +212,8 @@ def test_limits_refused_before_compile():
         jb.variance(rotor_case_of(mu=0.35), "onera-exact")
     with pytest.raises(InputError, match="Rotor.speed"):
         jb.variance(dataclasses.replace(c, rotor=Rotor(speed=0.0)), "onera-exact")
-    with pytest.raises(InputError, match="method.*onera-superposed"):
-        jb.variance(rotor_case_of(), "onera-superposed")
-    with pytest.raises(InputError, match="Case.rotor.*sensitivity"):
-        jb.sensitivity(rotor_case_of())
+    with pytest.raises(InputError, match="Rotor.turbulence"):  # superposition: body-fixed only
+        jb.variance(rotor_case_of(turbulence="rotational"), "onera-superposed")
     with pytest.raises(InputError, match="Classical.gust_force"):  # the classical forward flight's own limit
         classical_exact_variance(dataclasses.replace(rotor_case_of(), classical=jb.Classical(gust_force="u2")))
     with pytest.raises(InputError, match="discrete_dt"):  # the rotational field: onera-exact's continuous route

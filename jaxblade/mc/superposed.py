@@ -33,7 +33,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..aero.rotor import not_for_rotor
+from ..aero.rotor import check_rotor, rotor_case
 from ..checks import integer
 from ..checks import seed as check_seed
 from ..errors import InputError
@@ -100,13 +100,16 @@ def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, d
     consecutive realizations for the batch-means standard error (a divisor of
     realizations; default the largest one <= 64; at least 2 for an error).
 
-    Returns a VarianceResult (method "onera-superposed"): the variances equal
+    A rotor case (body-fixed turbulence): the gust part, as onera-mc's (its mean is
+    onera-exact's). Returns a VarianceResult (method "onera-superposed"): the variances equal
     onera-mc's for the same arguments to rounding; their standard errors by batch
     means over the groups (of the same size as onera-mc's delta-method errors; None
     with one group). Raises InputError (bad input, u_eta != 0, before compiling) and
     UnstableSystemError.
     """
-    not_for_rotor(case, "onera-superposed")
+    if case.rotor is not None:  # body-fixed only (mc.rotational is its own kernel); the rotor's stream and period
+        check_rotor(case)
+        case = rotor_case(case)
     realizations = integer("realizations", realizations, lo=1, hi=10_000_000)
     seed = check_seed(seed, "seed")
     if float(case.gust.u_eta_rms_ratio) != 0.0:
