@@ -60,16 +60,19 @@ def use_program_cache(path: str | None) -> str | None:
     Returns the directory in use, or None."""
     global _DIR
     _DIR = None
-    if path is None or os.environ.get(NO_PROGRAM_CACHE_ENV, "") not in ("", "0"):
-        return None
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError:
-        return None
-    if not os.access(path, os.W_OK | os.X_OK):
+    if path is None or os.environ.get(NO_PROGRAM_CACHE_ENV, "") not in ("", "0") or not writable_dir(path):
         return None
     _DIR = path
     return path
+
+
+def writable_dir(path) -> bool:
+    """Whether ``path`` is (made, if need be) a directory this process may write in."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(path, os.W_OK | os.X_OK)
 
 
 def program_dir() -> str | None:

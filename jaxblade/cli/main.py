@@ -170,11 +170,7 @@ def use_compilation_cache(argv) -> str | None:
     if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         return os.environ["JAX_COMPILATION_CACHE_DIR"]
     path = cache_dir()
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError:
-        return None
-    if not os.access(path, os.W_OK | os.X_OK):
+    if not _cache.writable_dir(path):
         return None
     jax.config.update("jax_compilation_cache_dir", path)
     jax.config.update("jax_compilation_cache_max_size", CACHE_MAX_BYTES)

@@ -164,8 +164,40 @@ def first_order(M, C, K):
     return jnp.concatenate([top, -MiKC], axis=0)
 
 
+class StreamOf:
+    """The stream's numbers of a system with a ``flow`` (a :class:`Flow`): the paper's
+    pulsating stream, or a rotor's reference-station stream (``aero.rotor.rotor_flow``:
+    u0 = Omega_R r_ref, the pulsation mu_R Omega_R R_tip, Omega = Omega_R, theta0 the
+    collective)."""
+
+    @property
+    def u0(self):
+        """The mean speed (m/s)."""
+        return self.flow.u0
+
+    @property
+    def us(self):
+        """The pulsation amplitude u_s = mu u0 (m/s)."""
+        return self.flow.mu * self.flow.u0
+
+    @property
+    def Om(self):
+        """The pulsation (rotation) frequency Omega (rad/s)."""
+        return self.flow.omega
+
+    @property
+    def theta0(self):
+        """The root pitch (collective) (rad)."""
+        return self.flow.theta0
+
+    @property
+    def T(self):
+        """The period 2 pi / Omega (s)."""
+        return 2.0 * jnp.pi / self.Om
+
+
 @pytree_dataclass
-class ClassicalSystem:
+class ClassicalSystem(StreamOf):
     """Constant pieces of Eq. 16 for a strip in a pulsating stream (SI).
 
     Ms, Cs, Ks: structural (N, N); S: (2, 2, N, N) span Gram matrices
@@ -198,31 +230,6 @@ class ClassicalSystem:
     wR: jax.Array
     n_dof: int = field(default=5, metadata=dict(static=True))
     gust_force: str = field(default="u-u0", metadata=dict(static=True))
-
-    @property
-    def u0(self):
-        """The mean speed (m/s)."""
-        return self.flow.u0
-
-    @property
-    def us(self):
-        """The pulsation amplitude u_s = mu u0 (m/s)."""
-        return self.flow.mu * self.flow.u0
-
-    @property
-    def Om(self):
-        """The pulsation Omega (rad/s)."""
-        return self.flow.omega
-
-    @property
-    def theta0(self):
-        """The root pitch (rad)."""
-        return self.flow.theta0
-
-    @property
-    def T(self):
-        """The period 2 pi / Omega (s)."""
-        return 2.0 * jnp.pi / self.Om
 
     def stream(self, t, u_eta: UEta | None = None):
         """U, Udot, u_r1, u_r2 at t (m/s, m/s^2, m/s, m/s)."""

@@ -51,7 +51,7 @@ from ..aero.stream import pulsating_stream
 from ..errors import InputError
 from ..params import Case, Flow, Rotor, pytree_dataclass, static_field
 from ..structure.shapes import gauss_legendre, modal_basis
-from .classical import BinAero, first_order
+from .classical import BinAero, StreamOf, first_order
 from .strip import Strip, blade_strip, section_stations
 
 __all__ = ["ROTOR_SECTION_INPUTS", "RotorClassicalSystem", "rotor_section_jacobian", "assemble_classical_rotor",
@@ -116,7 +116,7 @@ def _harmonic(C, A, B, n, psi):
 
 
 @pytree_dataclass
-class RotorClassicalSystem:
+class RotorClassicalSystem(StreamOf):
     """Constant pieces of the classical forward-flight system (SI; a pytree).
 
     Ms, Cs, Ks (N, N): the (rotating) structure; outputs (4, 2N) as
@@ -149,31 +149,6 @@ class RotorClassicalSystem:
     v_inflow: jax.Array
     n_dof: int = static_field(5)
     radial: bool = static_field(True)
-
-    @property
-    def u0(self):
-        """U_ref (m/s), the reference station's mean stream."""
-        return self.flow.u0
-
-    @property
-    def us(self):
-        """mu_R Omega_R R_tip (m/s): the stream's sinusoid (and the radial flow's)."""
-        return self.flow.mu * self.flow.u0
-
-    @property
-    def Om(self):
-        """Omega_R (rad/s)."""
-        return self.flow.omega
-
-    @property
-    def theta0(self):
-        """The collective (rad)."""
-        return self.flow.theta0
-
-    @property
-    def T(self):
-        """The period 2 pi / Omega_R (s)."""
-        return 2.0 * jnp.pi / self.Om
 
     def section(self, t, C, omega, u_eta=None, S_g=1.0, omega_g=0.0):
         """The station Jacobians (2, nq, 14) (:func:`rotor_section_jacobian`) at t (s)."""
