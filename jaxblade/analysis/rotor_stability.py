@@ -149,7 +149,7 @@ def rotor_stability(case, speed_min: float, speed_max: float, *, n_grid: int = 4
         f0, f1 = fine(x0), fine(x1)
         check = None
         if (f0 < 0 <= f1) if up else (f1 < 0 <= f0):
-            a2, b2 = _bisect((lambda w: fine(w)) if up else (lambda w: -fine(w)), x0, x1, xtol)
+            a2, b2 = _bisect(fine if up else (lambda w: -fine(w)), x0, x1, xtol)
             check = 0.5 * (a2 + b2)
         bounds.append(dict(speed_rad_s=0.5 * (a + b), check_rad_s=check,
                            kind="destabilizing" if up else "stabilizing", unstable_side=b if up else a))

@@ -40,7 +40,7 @@ def run(args) -> int:
     if args.theta0_deg == 0:
         raise InputError("--theta0-deg", args.theta0_deg, "a nonzero pitch (L0 = rho b a0 theta0 u0^2)")
     integer("--n-steps", args.n_steps, lo=8, hi=100_000)
-    section = {}
+    section, rotor_flow = {}, False
     if args.case:  # the file's flow, ONERA coefficients, semichord and air, the options given over them
         c = case_from_args(args)
         if c.rotor is not None:  # a rotor: its reference station's stream (aero.rotor.rotor_flow)
@@ -51,10 +51,10 @@ def run(args) -> int:
                     raise InputError(f"--{dest.replace('_', '-')}", getattr(args, dest), "not given with a rotor "
                                      "case (its stream is its rotation's, at the reference station)")
             c = rotor_case(c)
-            section["_rotor"] = True
+            rotor_flow = True
         theta_given = given(args, "theta0_deg") and getattr(args, "_given", None) is not None
         args.u0, args.mu, args.lam = float(c.flow.u0), float(c.flow.mu), float(c.onera.lam)
-        if not (section.get("_rotor") and theta_given):
+        if not (rotor_flow and theta_given):
             args.theta0_deg = math.degrees(float(c.flow.theta0))
         if not given(args, "omega_hz") and args.k_omega is None:
             args.omega_hz = float(c.flow.omega) / (2 * math.pi)
@@ -62,14 +62,12 @@ def run(args) -> int:
             raise InputError("blade.stations.semichord_m", np.asarray(c.blade.b).tolist(),
                              "one semichord (a number, blade.semichord_m): `jaxblade lift` computes one section",
                              args.case)
-        rotor_flow = section.pop("_rotor", False)
         section = dict(b=float(c.blade.b), rho=float(c.flow.rho))
         onera = c.onera
         if args.theta0_deg == 0:
             raise InputError("rotor.collective_deg" if rotor_flow else "flow.theta0_deg", 0.0,
                              f"a nonzero pitch in {args.case} or --theta0-deg (L0 = rho b a0 theta0 u0^2)")
     else:
-        rotor_flow = False
         onera = Onera(lam=args.lam, apparent_mass_at=args.apparent_mass_at)
     r = api.lift(model=args.model, onera=onera, u0=args.u0, mu=args.mu,
                  omega=None if args.k_omega is not None else 2 * math.pi * args.omega_hz, k_omega=args.k_omega,
