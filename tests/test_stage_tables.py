@@ -66,3 +66,26 @@ def test_steady_state_from_tables_is_the_one_from_callables(method):
     new = jax.jit(lambda: periodic_steady_state_stages(A[2], b[2], bi.omega, sys.T, n_out=16, method=method))()
     assert _rel(new.p, ref.p) < 1e-12
     assert _rel(new.multipliers, ref.multipliers) < 1e-12
+
+
+def test_several_frequencies_at_once_are_each_frequency_alone():
+    """omega (k,) with A and b shared (the ONERA bins' route: their columns side by side)
+    gives each frequency's steady state and multipliers of the one-frequency call, for a
+    real A (the real and imaginary parts apart) and a complex one."""
+    case = _paper()
+    sys, bins = classical_system(case), bin_aero(case)
+    A, b = stage_tables(sys, bins, stage_times(0.0, sys.T, 64))
+    omegas = jnp.asarray(bins.omega)
+    for A_i in (A[2], A[2] + 0.05j * A[3]):
+        together = jax.jit(lambda: periodic_steady_state_stages(A_i, b[2], omegas, sys.T, n_out=16))()
+        alone = jax.jit(jax.vmap(lambda om: periodic_steady_state_stages(A_i, b[2], om, sys.T, n_out=16)))(omegas)
+        assert together.p.shape == (omegas.shape[0], 16, A.shape[-1])
+        assert _rel(together.p, alone.p) < 1e-13
+        assert _rel(together.multipliers, alone.multipliers) < 1e-12
+    # the complex products are the callables' scheme too
+    b2, b3 = (jax.tree_util.tree_map(lambda x, i=i: x[i], bins) for i in (2, 3))
+    ref = jax.jit(lambda: periodic_steady_state(
+        lambda t: sys.A(t, b2.C, b2.omega) + 0.05j * sys.A(t, b3.C, b3.omega), lambda t: sys.b_gust(t, b2),
+        b2.omega, sys.T, 64, n_out=16))()
+    new = jax.jit(lambda: periodic_steady_state_stages(A[2] + 0.05j * A[3], b[2], b2.omega, sys.T, n_out=16))()
+    assert _rel(new.p, ref.p) < 1e-12 and _rel(new.multipliers, ref.multipliers) < 1e-12

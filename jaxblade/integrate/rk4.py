@@ -16,7 +16,8 @@ RK4_ORDER = 4
 
 
 def rk4_step(f, x, t, dt, t_mid=None, t_end=None):
-    """One classical RK4 step (order 4) of xdot = f(x, t) from t over dt.
+    """One classical RK4 step (order 4) of xdot = f(x, t) from t over dt; x an array
+    or a tuple of arrays (f then returns a tuple of the same shapes).
 
     t_mid, t_end: where f is evaluated for the middle stages and the last one
     (default t + dt/2 and t + dt). Callers whose f reads precomputed tables pass
@@ -24,11 +25,21 @@ def rk4_step(f, x, t, dt, t_mid=None, t_end=None):
     matrices of ``rk4_map``)."""
     t_mid = t + 0.5 * dt if t_mid is None else t_mid
     t_end = t + dt if t_end is None else t_end
+    if not isinstance(x, tuple):
+        k1 = f(x, t)
+        k2 = f(x + 0.5 * dt * k1, t_mid)
+        k3 = f(x + 0.5 * dt * k2, t_mid)
+        k4 = f(x + dt * k3, t_end)
+        return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    def axpy(a, ks):  # x + a k, leaf by leaf (a tuple state: the real and imaginary parts)
+        return tuple(xi + a * ki for xi, ki in zip(x, ks))
+
     k1 = f(x, t)
-    k2 = f(x + 0.5 * dt * k1, t_mid)
-    k3 = f(x + 0.5 * dt * k2, t_mid)
-    k4 = f(x + dt * k3, t_end)
-    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    k2 = f(axpy(0.5 * dt, k1), t_mid)
+    k3 = f(axpy(0.5 * dt, k2), t_mid)
+    k4 = f(axpy(dt, k3), t_end)
+    return tuple(xi + (dt / 6.0) * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4))
 
 
 def integrate_rk4(system, stream, inp, x0, dt, n_steps: int):

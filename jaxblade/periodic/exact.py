@@ -74,6 +74,10 @@ DEFAULT_METHOD = "rk4"
 #: Bins integrated together (vectorized); the groups in turn (``lax.map``): a group's
 #: working set stays in cache, where all bins at once (40 in the paper's case) did not.
 BIN_BATCH = 8
+#: Bins integrated together where A(t) is the same for every bin (ONERA): their columns
+#: side by side in one real product with A (``periodic.steady._rk4_products``), groups
+#: of this many in turn, so the recorded states stay bounded whatever the bin count.
+SHARED_BIN_BATCH = 40
 DEFAULT_STEPS_PER_AZIMUTH = None
 
 
@@ -240,11 +244,25 @@ def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     # A(t), B(t) at every stage time once (the same for every bin: only the shift -i omega differs)
     A_st, B_st = jax.vmap(AB)(stage_times(0.0, T, n_azimuth * steps_per_azimuth, method))
 
-    def one(om):
+    def group(om):  # bins together: A and B are shared, the bins' columns side by side
         ss = periodic_steady_state_stages(A_st, B_st.astype(complex), om, T, n_out=n_azimuth, method=method)
-        return (ss.p @ system.outputs.T.astype(ss.p.dtype)) * jnp.exp(1j * om * ts)[:, None], ss.multipliers
+        y = (ss.p @ system.outputs.T.astype(ss.p.dtype)) * jnp.exp(1j * om[:, None] * ts)[:, :, None]
+        return y, ss.multipliers
 
-    return jax.lax.map(one, omegas, batch_size=BIN_BATCH)
+    return _in_groups(group, omegas, SHARED_BIN_BATCH)
+
+
+def _in_groups(fn, x, size: int):
+    """fn over x (k, ...) in groups of at most ``size`` rows, the groups in turn
+    (``lax.map``; the last one padded with x's last row): the working set of one
+    group, whatever k. fn takes and returns arrays with a leading axis of the group."""
+    k = x.shape[0]
+    if k <= size:
+        return fn(x)
+    n_groups = -(-k // size)
+    xp = jnp.concatenate([x, jnp.repeat(x[-1:], n_groups * size - k, axis=0)]).reshape((n_groups, size) + x.shape[1:])
+    out = jax.lax.map(fn, xp)
+    return jax.tree_util.tree_map(lambda y: y.reshape((n_groups * size,) + y.shape[2:])[:k], out)
 
 
 def onera_multipliers(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):

@@ -38,7 +38,7 @@ import jax.numpy as jnp
 
 from ..errors import InputError
 from ..integrate.maps import STAGES, stage_map, step_map
-from ..integrate.rk4 import harmonic_rk4_cycle, real_times, rk4_step
+from ..integrate.rk4 import harmonic_rk4_cycle, rk4_step
 from ..params import pytree_dataclass
 from .floquet import floquet_multipliers
 
@@ -118,28 +118,16 @@ def per_stage(X, method: str = "rk4"):
 def propagate_stages(A_tab, b_tab, omega, T, method: str = "rk4"):
     """:func:`propagate` from A and b evaluated beforehand at :func:`stage_times`
     (A_tab (n_t, n, n) real or complex, b_tab (n_t, n) complex). RK4: the steps applied
-    to the fundamental matrix directly (``integrate.rk4.rk4_step``, the stage matrices
-    read from the tables; a real A multiplies the real and imaginary parts as one real
-    product); Magnus-4: the step maps built vectorized (``integrate.maps.stage_map``)
+    to the fundamental matrix directly (:func:`_rk4_products`, the stage matrices read
+    from the tables); Magnus-4: the step maps built vectorized (``integrate.maps.stage_map``)
     and multiplied in turn. Returns (Phi [n_steps+1, n, n], p_part [n_steps+1, n]),
     complex, at t_k = t0 + k T/n_steps."""
+    if method == "rk4":
+        Ys = _rk4_products(A_tab, b_tab, omega, T, per_stage(b_tab)[0].shape[0])
+        return Ys[:, :, :-1], Ys[:, :, -1]
     n = b_tab.shape[-1]
     As, bs = per_stage(A_tab, method), per_stage(b_tab, method)
-    n_steps = bs[0].shape[0]
-    h = T / n_steps
-    if method == "rk4":
-        def gen_times(A, b, Y):  # [A - i omega, b] [[Phi, p], [0, 1]]: the top n rows of G Y
-            return (real_times(A, Y) - 1j * omega * Y).at[:, n].add(b)
-
-        def body(Y, x):
-            A, b = x
-            Y1 = rk4_step(lambda Z, i: gen_times(A[i], b[i], Z), Y, 0, h, 1, 2)
-            return Y1, Y1
-
-        Y0 = jnp.eye(n, n + 1, dtype=complex)
-        _, Ys = jax.lax.scan(body, Y0, (jnp.stack(As, axis=1), jnp.stack(bs, axis=1)))
-        Y = jnp.concatenate([Y0[None], Ys], axis=0)
-        return Y[:, :, :-1], Y[:, :, -1]
+    h = T / bs[0].shape[0]
     A_st, b_st = jnp.stack(As, axis=1), jnp.stack(bs, axis=1)  # (n_steps, n_stages, ...)
     top = jnp.concatenate([A_st - 1j * omega * jnp.eye(n), b_st[..., None]], axis=-1)
     G = jnp.concatenate([top, jnp.zeros(top.shape[:-2] + (1, n + 1), top.dtype)], axis=-2)
@@ -150,6 +138,54 @@ def propagate_stages(A_tab, b_tab, omega, T, method: str = "rk4"):
         return Y1, Y1
 
     return _products(body, n + 1, maps)
+
+
+def _rk4_products(A_tab, b_tab, omega, T, n_blocks: int):
+    """[Phi | p_part] of :func:`propagate_stages` by RK4, at the start of each of
+    n_blocks equal blocks of the steps and at the end: (n_blocks + 1, n, n + 1)
+    complex, or (k, n_blocks + 1, n, n + 1) for k frequencies omega (k,) at once.
+
+    The steps act on [A - i omega, b] [[Phi, p], [0, 1]] (the top n rows of the
+    augmented system), for a real A as real arithmetic on the real and imaginary parts
+    kept apart: A Y_r + omega Y_i + Re b e_n, A Y_i - omega Y_r + Im b e_n. Several
+    frequencies share A and b: their columns side by side, one real product with A a
+    stage (a vmap over omega would move the frequency axis at every product)."""
+    As, bs = per_stage(A_tab), per_stage(b_tab)
+    n = b_tab.shape[-1]
+    m = n + 1
+    h = T / bs[0].shape[0]
+    k = None if jnp.ndim(omega) == 0 else jnp.shape(omega)[0]
+    w = jnp.repeat(jnp.asarray(omega), m) if k else omega  # every column's omega
+    e = jnp.tile(jnp.zeros(m).at[n].set(1.0), k or 1)  # b enters every last column (an outer product)
+    eye = jnp.tile(jnp.eye(n, m), (1, k or 1))
+    xs = (jnp.stack(As, axis=1), jnp.stack(bs, axis=1))  # (n_steps, 3, ...): a step's start, middle, end
+    xs = jax.tree_util.tree_map(lambda x: x.reshape((n_blocks, -1) + x.shape[1:]), xs)
+    if jnp.iscomplexobj(A_tab):
+        def gen(A, b, Y):
+            return A @ Y - 1j * w * Y + jnp.outer(b, e)
+
+        Y0 = eye.astype(complex)
+    else:
+        xs = (xs[0], jnp.asarray(xs[1], complex))
+
+        def gen(A, b, Y):
+            Yr, Yi = Y
+            return A @ Yr + w * Yi + jnp.outer(b.real, e), A @ Yi - w * Yr + jnp.outer(b.imag, e)
+
+        Y0 = (eye, jnp.zeros_like(eye))
+
+    def block(Y, xb):
+        def step(Z, x):
+            A, b = x
+            return rk4_step(lambda W, i: gen(A[i], b[i], W), Z, 0, h, 1, 2), None
+
+        return jax.lax.scan(step, Y, xb)[0], Y
+
+    YT, Yk = jax.lax.scan(block, Y0, xs)
+    if isinstance(YT, tuple):
+        YT, Yk = jax.lax.complex(*YT), jax.lax.complex(*Yk)
+    Ys = jnp.concatenate([Yk, YT[None]], axis=0)
+    return Ys if k is None else jnp.moveaxis(Ys.reshape(Ys.shape[:2] + (k, m)), 2, 0)
 
 
 @pytree_dataclass
@@ -183,9 +219,21 @@ def periodic_steady_state_stages(A_tab, b_tab, omega, T, *, n_out: int | None = 
     :func:`stage_times` (A_tab (n_t, n, n) real or complex, b_tab (n_t, n) complex;
     :func:`propagate_stages`): the same scheme and steady state, with the system's
     evaluation out of the sequential loop (vectorized, and shared where A does not
-    depend on omega)."""
+    depend on omega). omega (rad/s): a scalar, or (k,) frequencies at once with A and b
+    shared (p then (k, n_out, n), multipliers (k, n); RK4 takes them together,
+    :func:`_rk4_products`)."""
     n_steps = per_stage(b_tab, method)[0].shape[0]
     _check_out(n_steps, n_out)
+    if method == "rk4":  # only the states at the output instants are kept
+        n_out = n_steps if n_out is None else n_out
+        Ys = _rk4_products(A_tab, b_tab, omega, T, n_out)
+        if jnp.ndim(omega):
+            return jax.vmap(lambda Y, om: _steady(Y[..., :-1], Y[..., -1], om, T, n_out, n_out, multipliers))(
+                Ys, jnp.asarray(omega))
+        return _steady(Ys[..., :-1], Ys[..., -1], omega, T, n_out, n_out, multipliers)
+    if jnp.ndim(omega):
+        return jax.vmap(lambda om: periodic_steady_state_stages(A_tab, b_tab, om, T, n_out=n_out, method=method,
+                                                                multipliers=multipliers))(jnp.asarray(omega))
     return _steady(*propagate_stages(A_tab, b_tab, omega, T, method), omega, T, n_steps, n_out, multipliers)
 
 

@@ -53,6 +53,7 @@ from ..params import Case, Flow, pytree_dataclass
 from ..turbulence.spectra import bins_from_gust
 from ..turbulence.synthesis import STREAM_U_ETA, realization_phases
 from .strip import Strip, blade_strip, section_stations, span_gram
+from .linsolve import batched_solve
 
 __all__ = [
     "ClassicalSystem",
@@ -481,8 +482,8 @@ def bin_table(sys, bins: BinAero, ts):
 
     def table(bi):
         M, C, K, f = one_bin(bi)  # (n_t, ...)
-        # one linear solve for A's rows and the force's (one batched LAPACK call, see systems.onera.AB_inputs)
-        sol = jnp.linalg.solve(M, jnp.concatenate([K, C, jnp.real(f)[..., None], jnp.imag(f)[..., None]], axis=-1))
+        # one linear solve for A's rows and the force's, every time at once (systems.linsolve)
+        sol = batched_solve(M, jnp.concatenate([K, C, jnp.real(f)[..., None], jnp.imag(f)[..., None]], axis=-1))
         A = jnp.concatenate([top, -sol[..., : 2 * n]], axis=-2)
         b = jnp.concatenate([jnp.zeros((nt, n), complex), sol[..., 2 * n] + 1j * sol[..., 2 * n + 1]], axis=-1)
         shape = jnp.shape(ts)
