@@ -9,7 +9,7 @@ import jax
 import jax.numpy as jnp
 
 
-__all__ = ["RK4_ORDER", "rk4_step", "rk4_map", "rk4_map_of_stages", "RK4_STAGES", "integrate_rk4", "rk4_cycles", "harmonic_rk4_cycle", "real_times"]
+__all__ = ["RK4_ORDER", "rk4_step", "rk4_map", "rk4_map_of_stages", "RK4_STAGES", "integrate_rk4", "rk4_cycles", "harmonic_rk4_cycle"]
 
 
 RK4_ORDER = 4
@@ -110,19 +110,6 @@ def rk4_map(gen, t, h):
     return rk4_map_of_stages((gen(t), gen(t + 0.5 * h), gen(t + h)), h)  # each stage's matrix once
 
 
-def real_times(A, Y):
-    """A @ Y for a real A and a complex Y as one real product (of A with Y's real and
-    imaginary parts side by side), else the plain product. Y: (n,) or (n, m)."""
-    if not jnp.isrealobj(A) or jnp.isrealobj(Y):
-        return A @ Y
-    if Y.ndim == 1:
-        AY = A @ jnp.stack([Y.real, Y.imag], axis=-1)
-        return jax.lax.complex(AY[..., 0], AY[..., 1])
-    m = Y.shape[-1]
-    AY = A @ jnp.concatenate([Y.real, Y.imag], axis=-1)
-    return jax.lax.complex(AY[..., :m], AY[..., m:])
-
-
 def harmonic_rk4_cycle(A_fn, b_fn, omega, T, n_steps: int, stride: int = 1, t0=0.0, tables=None):
     """One period of classical RK4 (n_steps steps of h = T/n_steps) for the
     harmonically forced periodic system z' = A(t) z + b(t) e^{i omega t}.
@@ -145,21 +132,36 @@ def harmonic_rk4_cycle(A_fn, b_fn, omega, T, n_steps: int, stride: int = 1, t0=0
             return rk4_step(f, z, t, h), z
     else:
         A_tab, b_tab = tables
-        stages = tuple(jnp.stack([X[:-1:2], X[1::2], X[2::2]], axis=1) for X in (A_tab, b_tab))  # (n_steps, 3, ...)
+        # the forcing at the half-step grid of one cycle, b e^{i omega t} from t0; cycle c's is
+        # that times e^{i omega c T}: no transcendental function in the loop
+        fb_tab = b_tab * jnp.exp(1j * omega * (t0 + 0.5 * h * jnp.arange(b_tab.shape[0])))[:, None]
+        stages = tuple(jnp.stack([X[:-1:2], X[1::2], X[2::2]], axis=1) for X in (A_tab, fb_tab))  # (n_steps, 3, ...)
+        split = not jnp.iscomplexobj(A_tab)  # a real A: z's real and imaginary parts apart, real arithmetic
 
-        def rk4(z, x):
-            t, k = x
-            A, b = stages[0][k], stages[1][k]  # indexed, not scanned over (no per-cycle copy of the tables)
+        def cycle(z, c):
+            phase = jnp.exp(1j * omega * c * T)
 
-            def f(z, ti):
-                tt, i = ti
-                return real_times(A[i], z) + b[i] * jnp.exp(1j * omega * tt)
+            def rk4(z, k):
+                A, fb = stages[0][k], stages[1][k] * phase  # indexed, not scanned over (no per-cycle copy)
+                if split:
+                    def f(z, i):
+                        return A[i] @ z[0] + fb[i].real, A[i] @ z[1] + fb[i].imag
+                else:
+                    def f(z, i):
+                        return A[i] @ z + fb[i]
 
-            return rk4_step(f, z, (t, 0), h, (t + 0.5 * h, 1), (t + h, 2)), z
+                return rk4_step(f, z, 0, h, 1, 2), z
+
+            if split:
+                (zr, zi), (zsr, zsi) = jax.lax.scan(rk4, (z.real, z.imag), jnp.arange(n_steps))
+                return jax.lax.complex(zr, zi), jax.lax.complex(zsr, zsi)[::stride]
+            z1, zs = jax.lax.scan(rk4, z, jnp.arange(n_steps))
+            return z1, zs[::stride]
+
+        return cycle
 
     def cycle(z, c):
-        ts = t0 + c * T + h * jnp.arange(n_steps)
-        z1, zs = jax.lax.scan(rk4, z, ts if tables is None else (ts, jnp.arange(n_steps)))
+        z1, zs = jax.lax.scan(rk4, z, t0 + c * T + h * jnp.arange(n_steps))
         return z1, zs[::stride]
 
     return cycle
