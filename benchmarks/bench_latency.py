@@ -5,7 +5,8 @@ call (the caches warm) of ``python -m jaxblade <command>`` as a subprocess, besi
 (JAXBLADE_NO_PROGRAM_CACHE=1: XLA's compilation cache alone, the code path before the
 program cache), alternated in one run so that both see the same load; and the exact
 variances' own warm time in-process. Each timing is the minimum of ``--repeat`` runs
-(default 3; the machine may be shared: the minimum is the least disturbed). Results:
+(default 3; the in-process ones IN_PROCESS_REPEAT; the machine may be shared: the
+minimum is the least disturbed). Results:
 benchmarks/results/latency.json, and a Markdown table on stdout with the ratio to the
 results file that was there before the run (benchmarks/README.md).
 
@@ -85,6 +86,10 @@ def command_times(argv, repeat: int, first_repeat: int) -> tuple[float, float, f
     return min(firsts), min(seconds), min(plain)
 
 
+#: in-process warm calls per method (tens of ms each: many, so that the minimum is an undisturbed one)
+IN_PROCESS_REPEAT = 20
+
+
 def exact_warm(repeat: int) -> dict:
     """The exact variances' warm call in-process (s), min of ``repeat`` after one warm-up."""
     sys.path.insert(0, str(ROOT))
@@ -125,7 +130,7 @@ def main(argv=None) -> int:
             machine=dict(platform=platform.platform(), python=platform.python_version(), cpus=os.cpu_count(),
                          load_before=load0, load_after=os.getloadavg()),
             repeat=args.repeat, first_repeat=args.first_repeat, import_s=imp, commands=rows,
-            in_process_warm_s=warm,
+            in_process_warm_s=warm, in_process_repeat=max(args.repeat, IN_PROCESS_REPEAT),
             targets=dict(second_over_import_s=TARGET_OVER_IMPORT_S, exact_warm_s=TARGET_EXACT_WARM_S),
             note="minimum of the repeats; the machine may be shared (see load_before/load_after)")
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -141,7 +146,7 @@ def main(argv=None) -> int:
               f"(import {imp:.2f} s)", file=sys.stderr, flush=True)
         save()
     if not args.no_in_process:
-        warm.update(exact_warm(args.repeat))
+        warm.update(exact_warm(max(args.repeat, IN_PROCESS_REPEAT)))
     print(table(save(), previous))
     return 0
 
@@ -167,7 +172,8 @@ def table(r, previous=None) -> str:
                      + (f"{plain:.2f} | {c['second_s'] / plain:.2f} | " if plain else "- | - | ")
                      + f"{c['second_over_import_s']:.2f} | {'yes' if c['meets_target'] else 'no'} | "
                      + (f"{old:.2f} | {c['second_s'] / old:.2f} |" if old else "- | - |"))
-    lines += ["", "| in-process, warm | time (ms) | target | previous file's (ms) | this / previous |",
+    lines += ["", f"In-process, warm: min of {r.get('in_process_repeat', r['repeat'])} calls after one warm-up.", "",
+              "| in-process, warm | time (ms) | target | previous file's (ms) | this / previous |",
               "|---|---|---|---|---|"]
     for meth, t in r["in_process_warm_s"].items():
         tgt = "<= 50 ms" if meth != "classical-tf" else "-"
