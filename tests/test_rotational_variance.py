@@ -78,8 +78,13 @@ def test_harmonic_series_equals_direct_integration_of_one_realization():
     system = onera_system(case)
     NN = case.sizes.n_elements
     U, Ud = pulsating_stream(case.flow, jnp.asarray(tq[: 2 * S2 + 1]))
-    A, Be = jax.jit(jax.vmap(lambda u, ud: (system.AB(u, ud)[0],
-                                            system.input_matrix(u, ud)[:, FF_UPWASH: FF_UPWASH + NN])))(U, Ud)
+    # one solve a time (AB_inputs): AB beside input_matrix made two batched solves in one program, which
+    # XLA may run side by side, and they once deadlocked its 2-thread CPU pool here (a CI run hung at 900 s)
+    def tables(u, ud):
+        A_, _, E = system.AB_inputs(u, ud)
+        return A_, E[:, FF_UPWASH: FF_UPWASH + NN]
+
+    A, Be = jax.jit(jax.vmap(tables))(U, Ud)
 
     def run(A, Be, wq):  # the arrays as arguments (not constants folded into the program)
         def step(q, k):
