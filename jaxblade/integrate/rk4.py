@@ -25,21 +25,16 @@ def rk4_step(f, x, t, dt, t_mid=None, t_end=None):
     matrices of ``rk4_map``)."""
     t_mid = t + 0.5 * dt if t_mid is None else t_mid
     t_end = t + dt if t_end is None else t_end
-    if not isinstance(x, tuple):
-        k1 = f(x, t)
-        k2 = f(x + 0.5 * dt * k1, t_mid)
-        k3 = f(x + 0.5 * dt * k2, t_mid)
-        k4 = f(x + dt * k3, t_end)
-        return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
-    def axpy(a, ks):  # x + a k, leaf by leaf (a tuple state: the real and imaginary parts)
-        return tuple(xi + a * ki for xi, ki in zip(x, ks))
+    def axpy(a, k):  # x + a k, leaf by leaf (a tuple state: e.g. the real and imaginary parts)
+        return jax.tree_util.tree_map(lambda xi, ki: xi + a * ki, x, k)
 
     k1 = f(x, t)
     k2 = f(axpy(0.5 * dt, k1), t_mid)
     k3 = f(axpy(0.5 * dt, k2), t_mid)
     k4 = f(axpy(dt, k3), t_end)
-    return tuple(xi + (dt / 6.0) * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4))
+    return jax.tree_util.tree_map(lambda xi, a, b, c, d: xi + (dt / 6.0) * (a + 2.0 * b + 2.0 * c + d),
+                                  x, k1, k2, k3, k4)
 
 
 def integrate_rk4(system, stream, inp, x0, dt, n_steps: int):

@@ -2,8 +2,9 @@
 time and gust bin): Gauss-Jordan elimination with partial pivoting as array
 operations over the batch, unrolled over the n columns. XLA's CPU route for
 ``jnp.linalg.solve`` calls LAPACK once per matrix, and at n ~ 5 that call, not the
-arithmetic, is the cost (16 040 systems of the paper case: 13.6 ms by LAPACK, 5.3 ms
-here; benchmarks/bench_latency.py). Above SMALL_N the LAPACK route is taken."""
+arithmetic, is the cost (the paper case's 16 040 systems of 5 x 5 with 12 right-hand
+sides, timed alone on 2 cores: 13.6 ms by LAPACK, 5.3 ms here). Above SMALL_N the
+LAPACK route is taken."""
 
 from __future__ import annotations
 
