@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import sys
 import time
 
@@ -33,7 +34,7 @@ import numpy as np
 
 SIZES = dict(n_flap=2, n_torsion=1, n_elements=2)
 GRID = dict(n_azimuth=16)
-MC = dict(realizations=4, seed=7, dt=1 / 400, duration=2.0)
+MC = dict(realizations=4, seed=7, dt=1 / 400, duration=2.0, settle_time=0.5)  # (the transient cut short: a record of 2 s)
 
 
 def _paper():
@@ -108,7 +109,14 @@ def _run(name, fn, out, timings):
     print(f"{name:48s} {timings[name]:8.1f} s", flush=True)
 
 
-def compute(only=None) -> dict:
+def _save(path, out):
+    """np.savez to ``path`` by a rename (a reader never sees half a file)."""
+    tmp = path + ".part.npz"
+    np.savez(tmp, **out)
+    os.replace(tmp, path)
+
+
+def compute(only=None, path=None) -> dict:
     import jaxblade as jb
 
     out, timings = {}, {}
@@ -161,21 +169,33 @@ def compute(only=None) -> dict:
         ("rot.classical-tf", lambda o: _result_arrays("rot.classical-tf", jb.variance(
             rot, "classical-tf", pair_tol=1e-1, tol=1e-4, **GRID), o)),
         ("rot.onera-mc", lambda o: _result_arrays("rot.onera-mc", jb.variance(
-            rot, "onera-mc", settle_time=0.5, **MC), o)),
+            rot, "onera-mc", **MC), o)),
         ("rot.onera-superposed", lambda o: _result_arrays("rot.onera-superposed", jb.variance(
-            rot, "onera-superposed", settle_time=0.5, groups=2, **MC), o)),
+            rot, "onera-superposed", groups=2, **MC), o)),
     ]
+    # the order of the run: one job of each code path first, so that a run cut short covers them all
+    first = ["paper.onera-exact", "paper.classical-exact", "paper.onera-mc", "body.classical-exact", "body.onera-exact",
+             "rot.onera-exact", "rot.onera-mc", "rot.classical-exact", "paper.onera-superposed",
+             "rot.onera-superposed", "body.onera-mc", "body.onera-superposed", "paper.classical-tf", "body.classical-tf",
+             "paper.modes", "body.modes", "body.fan", "paper.sensitivity.onera", "body.sensitivity.classical"]
+    jobs.sort(key=lambda j: first.index(j[0]) if j[0] in first else len(first))
     for name, fn in jobs:
         if only and not any(name.startswith(p) for p in only):
             continue
         _run(name, fn, out, timings)
+        if path:  # after every job: a run cut short still leaves what it computed
+            _save(path, out)
     print(f"{'total':48s} {sum(timings.values()):8.1f} s")
     return out
 
 
-def compare(a_path, b_path, rtol) -> int:
+def compare(a_path, b_path, rtol, common=False) -> int:
     a, b = np.load(a_path, allow_pickle=False), np.load(b_path, allow_pickle=False)
     keys = sorted(set(a.files) | set(b.files))
+    if common:  # only the quantities both runs computed (a run cut short)
+        left = len(keys)
+        keys = sorted(set(a.files) & set(b.files))
+        print(f"--common: {len(keys)} quantities in both, {left - len(keys)} in one only (not compared)")
     bad = 0
     width = max(len(k) for k in keys)
     n_identical = 0
@@ -215,13 +235,14 @@ def main(argv=None) -> int:
     p.add_argument("--only", nargs="*", help="run only the jobs whose names start with these")
     p.add_argument("--compare", nargs=2, metavar=("A", "B"), help="compare two .npz files")
     p.add_argument("--rtol", type=float, default=1e-12)
+    p.add_argument("--common", action="store_true", help="compare only the quantities in both files")
     args = p.parse_args(argv)
     if args.compare:
-        return compare(*args.compare, args.rtol)
+        return compare(*args.compare, args.rtol, args.common)
     if not args.out:
         p.error("--out or --compare")
-    out = compute(args.only)
-    np.savez(args.out, **out)
+    out = compute(args.only, args.out)
+    _save(args.out, out)
     print(f"{len(out)} arrays -> {args.out}")
     return 0
 

@@ -18,7 +18,7 @@ import threading
 import jax
 import numpy as np
 
-from . import _cache
+from ._cache import program_dir, read_program, write_program
 
 #: keys whose function could not be exported or stored (a host callback, an output
 #: that is not a pytree of arrays, ...): they stay on the plain jit path in this process
@@ -80,7 +80,7 @@ class Program:
         return getattr(self.jit, name)
 
     def __call__(self, *args, **kwargs):
-        if not kwargs and self._name is not None and _cache.program_dir() is not None:
+        if not kwargs and self._name is not None and program_dir() is not None:
             out = self._cached_call(args)
             if out is not _PLAIN:
                 return out
@@ -109,13 +109,13 @@ class Program:
                 out = self.jit(*args)
                 if key in _FAILED_EXPORT:  # the plain path works: keep the verdict for the next process
                     _FAILED_EXPORT.discard(key)
-                    _cache.write_program(key, _NOT_EXPORTABLE)
+                    write_program(key, _NOT_EXPORTABLE)
                 return out
             _LOADED[key] = call
         return call(*leaves)
 
     def _load_or_export(self, key, leaves, treedef):
-        entry = _cache.read_program(key)
+        entry = read_program(key)
         if entry == _NOT_EXPORTABLE:  # an earlier process found it cannot be exported
             return None
         if entry is None:
@@ -123,7 +123,7 @@ class Program:
             if entry is None:
                 _FAILED_EXPORT.add(key)
                 return None
-            _cache.write_program(key, entry)
+            write_program(key, entry)
         try:
             out_tree, blob = entry
             exp = jax.export.deserialize(bytearray(blob))
@@ -131,7 +131,7 @@ class Program:
             entry = self._export(leaves, treedef)
             if entry is None:
                 return None
-            _cache.write_program(key, entry)
+            write_program(key, entry)
             out_tree, blob = entry
             exp = jax.export.deserialize(bytearray(blob))
         run = jax.jit(exp.call)

@@ -39,6 +39,7 @@ from .analysis.lift import (
 from .analysis import identify
 from .aero import rotor
 from .analysis.flutter import FlutterResult, flutter_speed
+from .analysis.rotor_stability import rotor_stability as rotor_stability_sweep
 from .analysis.sensitivity import sensitivities
 from .errors import InputError
 from .integrate.discretize import steps_per_cycle
@@ -48,7 +49,7 @@ from .mc.driver import onera_mc_variance
 from .mc.kernel import LANES
 from .mc.superposed import superposed_variance
 from .params import Case, Classical, Flow, Gust, Onera, Rotor, Sizes
-from .periodic import classical_rotational, exact, timefreq
+from .periodic import classical_rotational, exact, rotational, timefreq
 from .periodic.responses import sample_grid_over_pi, variance_result
 from .results import Fan, LiftCycle, Modes, VarianceResult
 from .structure import default_blade, flap_energy_fraction, labels_from_flap_fraction
@@ -200,20 +201,16 @@ def _field_options(case, method, opts):
     (pair_tol, chunk) where the case has no rotationally sampled field."""
     field = {k: opts[k] for k in _FIELD if opts.get(k) is not None}
     opts = {k: v for k, v in opts.items() if k not in _FIELD}
-    if field and not (case.rotor is not None and case.rotor.turbulence == "rotational"):
+    if field and not case.rotationally_sampled:
         k = next(iter(field))
         raise InputError(k, field[k], f"no value for {method} without a rotationally sampled field "
                          "(Rotor.turbulence = 'rotational')")
     return opts, field
 
 
-def _rotational_field(case) -> bool:
-    return case.rotor is not None and case.rotor.turbulence == "rotational"
-
-
 def _classical_exact(case, *, integrator="rk4", **opts):
     opts, field = _field_options(case, "classical-exact", opts)
-    if _rotational_field(case):
+    if case.rotationally_sampled:
         return classical_rotational.classical_rotational_variance(case, "classical-exact", integrator=integrator,
                                                                   **opts, **field)
     return exact.classical_exact_variance(case, method=integrator, **opts)
@@ -221,7 +218,7 @@ def _classical_exact(case, *, integrator="rk4", **opts):
 
 def _classical_tf(case, **opts):
     opts, field = _field_options(case, "classical-tf", opts)
-    if _rotational_field(case):
+    if case.rotationally_sampled:
         for k in ("n_realizations", "seed"):
             if opts.get(k) is not None:
                 raise InputError(k, opts[k], "no value for the rotationally sampled field (the u_eta "
@@ -252,6 +249,8 @@ def _discrete_unused(opts, integrator):
 
 def _onera_exact(case, *, integrator=None, **opts):
     _discrete_unused(opts, integrator)
+    if case.rotationally_sampled:
+        return rotational.onera_rotational_variance(case, method=integrator or "rk4", **opts)
     return exact.onera_exact_variance(case, method=integrator or "rk4", **opts)
 
 
@@ -544,9 +543,7 @@ def rotor_stability(case: Case, speed_min: float, speed_max: float, *, n_grid: i
     speed_max] (rad/s; the case's advance ratio, inflow, pitch and hub held), every
     sign change refined to ``xtol`` (relative) and checked at half the step. See
     :mod:`jaxblade.analysis.rotor_stability`."""
-    from .analysis.rotor_stability import rotor_stability as sweep
-
-    return sweep(_case(case), speed_min, speed_max, n_grid=n_grid, xtol=xtol)
+    return rotor_stability_sweep(_case(case), speed_min, speed_max, n_grid=n_grid, xtol=xtol)
 
 
 def lift(*, model: str = "onera", onera: Onera | None = None, u0: float = 20.0, mu: float = 0.1,

@@ -446,6 +446,11 @@ class Rotor:
         checks.choice(f"{n}.turbulence", self.turbulence, ROTOR_TURBULENCE)
         checks.choice(f"{n}.field_spectrum", self.field_spectrum, FIELD_SPECTRA)
 
+    def forward_speed(self, tip_radius):
+        """V = mu_R Omega_R R_tip (m/s), the air's speed past the hub, for the tip radius
+        ``tip_radius`` (m; ``aero.rotor.tip_radius``). Traceable."""
+        return self.advance_ratio * self.speed * tip_radius
+
 
 @pytree_dataclass
 class Case:
@@ -472,6 +477,12 @@ class Case:
                 raise InputError(f"Case.{f.name}", type(v).__name__,
                                  f"a jaxblade.{_PARTS[f.name].__name__} (jaxblade.default_case() builds "
                                  "the paper's case on the calibrated blade)")
+
+    @property
+    def rotationally_sampled(self) -> bool:
+        """True for a rotor case whose turbulence is the rotationally sampled field
+        (Rotor.turbulence = "rotational"), False otherwise (static: no traced leaf)."""
+        return self.rotor is not None and self.rotor.turbulence == "rotational"
 
 
 _PARTS = dict(blade=Blade, flow=Flow, onera=Onera, gust=Gust, sizes=Sizes, classical=Classical, rotor=Rotor)

@@ -25,9 +25,9 @@ from jaxblade.errors import InputError
 from jaxblade.periodic.classical_rotational import (classical_rotational_curves, classical_rotational_plan,
                                                     classical_rotational_variance, pair_functions, pair_tables, pair_responses)
 from jaxblade.periodic.exact import classical_exact_responses
-from jaxblade.periodic.rotational import _weights
+from jaxblade.periodic.rotational import field_weights
 from jaxblade.periodic.steady import response_from_rest
-from jaxblade.systems.classical_rotor import classical_rotor_system, rotor_frequency_aero
+from jaxblade.systems.classical import classical_rotor_system, rotor_frequency_aero
 
 EXAMPLE = "examples/rotor_rotational.toml"
 
@@ -207,7 +207,7 @@ def test_large_length_scale_approaches_the_body_fixed_route_on_the_same_componen
         V = float(case.rotor.advance_ratio) * float(case.rotor.speed) * float(tip_radius(case))
         f = np.abs(plan.field.k1) * V / (2 * math.pi)
         y, _ = jitted(classical_exact_responses, n_azimuth=8, steps_per_azimuth=25)(case, f_hz=jnp.asarray(f))
-        Gm = np.asarray(_weights(case.rotor, plan.field))
+        Gm = np.asarray(field_weights(case.rotor, plan.field))
         u_ref = R_REF_FRACTION * float(tip_radius(case)) * float(case.rotor.speed)
         bf_w = np.einsum("m,mk->k", Gm, np.abs(np.asarray(y)[:, :, 0]) ** 2) / u_ref**2
         diffs.append(np.max(np.abs(np.asarray(v["var_w"]) - bf_w) / bf_w))

@@ -1,4 +1,4 @@
-"""The classical blade in forward flight (a Case with a Rotor; jaxblade.systems.classical_rotor,
+"""The classical blade in forward flight (a Case with a Rotor; jaxblade.systems.classical,
 docs/model.md "Forward flight: the classical blade").
 
 Checks: the rotor section is the paper's classical section at the station's own stream
@@ -31,7 +31,7 @@ from jaxblade.periodic.responses import bin_weights, variance_from_responses
 from jaxblade.periodic.steady import periodic_steady_state
 from jaxblade.periodic.stepcount import periodic_grid
 from jaxblade.systems.classical import SECTION_INPUTS, bin_aero, classical_system, section_jacobian
-from jaxblade.systems.classical_rotor import (ROTOR_SECTION_INPUTS, classical_rotor_system,
+from jaxblade.systems.classical import (ROTOR_SECTION_INPUTS, classical_rotor_system,
                                               rotor_section_jacobian, station_radii)
 
 OMEGA_R = 2 * math.pi * 8.0  # rad/s: the paper's 8 Hz pulsation as a rotation

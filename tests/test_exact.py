@@ -16,7 +16,8 @@ from jaxblade.periodic.exact import (
     onera_exact_variance,
     onera_variance_curves,
 )
-from jaxblade.params import Case, Flow, Gust, Sizes
+from jaxblade.params import Case, Flow, Gust, Rotor, Sizes
+from jaxblade.periodic.timefreq import classical_tf_variance
 from jaxblade.structure.calibrate import default_blade
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
@@ -129,3 +130,16 @@ def test_bad_input_is_refused_before_any_work(case):
         classical_exact_variance(case, n_azimuth=20, method="euler")
     with pytest.raises(InputError, match="u_eta_rms_ratio"):
         onera_exact_variance(replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02)))
+
+
+def test_the_body_fixed_functions_refuse_the_rotationally_sampled_field(case):
+    """exact's and timefreq's variances are the body-fixed gust bins' methods; the
+    rotationally sampled field has its own (jaxblade.variance chooses it, issue 28): a
+    rotational case given to them directly is an InputError naming Rotor.turbulence,
+    raised host-side before any compile, not a body-fixed answer."""
+    rot = replace(case, rotor=Rotor(speed=2 * np.pi * 8.0, advance_ratio=0.1, turbulence="rotational",
+                                    sigma_w=0.5, length_scale=30.0))
+    assert rot.rotationally_sampled and not case.rotationally_sampled
+    for fn in (onera_exact_variance, classical_exact_variance, classical_tf_variance):
+        with pytest.raises(InputError, match="Rotor.turbulence"):
+            fn(rot, n_azimuth=20)

@@ -62,7 +62,7 @@ def test_records_are_sample_gusts(planned):
     # k1 V c T) are sample_gusts' for the same realizations, whatever the lane batch
     rc, plan, field = planned
     r = np.array([3, 130, 131, 400])
-    ph = MR._phases(plan, jnp.asarray(r, jnp.uint32))
+    ph = MR.field_phases(plan, jnp.asarray(r, jnp.uint32))
     V = MR.forward_speed(rc)
     for c in (0, 3):
         W = np.moveaxis(np.asarray(MR.cycle_records(plan, ph, c)), 2, 0)  # (B, P + 1, NN)

@@ -24,7 +24,7 @@ from jaxblade.aero.stream import pulsating_stream
 from jaxblade.casefile import parse_case, to_case
 from jaxblade.errors import InputError
 from jaxblade.periodic.exact import onera_exact_responses, onera_multipliers
-from jaxblade.periodic.rotational import _weights, rotational_plan, rotational_responses, rotational_variance_curves
+from jaxblade.periodic.rotational import field_weights, rotational_plan, rotational_responses, rotational_variance_curves
 from jaxblade.systems.onera import FF_UPWASH, onera_system
 from jaxblade.turbulence.rotational import STREAM_FIELD, field_grid, sample_gusts
 from jaxblade.turbulence.synthesis import realization_phases
@@ -282,7 +282,7 @@ def test_large_length_scale_approaches_the_body_fixed_route_on_the_same_componen
         V = float(case.rotor.advance_ratio) * float(case.rotor.speed) * float(tip_radius(case))
         f = np.abs(plan.k1) * V / (2 * math.pi)
         y, _ = jitted(onera_exact_responses, n_azimuth=8, steps_per_azimuth=40)(case, f_hz=jnp.asarray(f))
-        Gm = np.asarray(_weights(case.rotor, plan))
+        Gm = np.asarray(field_weights(case.rotor, plan))
         u_ref = R_REF_FRACTION * float(tip_radius(case)) * float(case.rotor.speed)
         bf_w = np.einsum("m,mk->k", Gm, np.abs(np.asarray(y)[:, :, 0]) ** 2) / u_ref**2
         rel = np.max(np.abs(np.asarray(v["var_w"]) - bf_w) / bf_w)

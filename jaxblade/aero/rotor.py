@@ -40,6 +40,7 @@ import numpy as np
 from ..checks import concrete, traced
 from ..errors import InputError
 from ..params import Case, Flow
+from ..structure.shapes import element_midpoints
 
 __all__ = ["R_REF_FRACTION", "MAX_ADVANCE_RATIO", "INFLOW_ITERATIONS", "tip_radius", "element_radii",
            "element_speeds", "rotor_flow", "rotor_case", "inflow_ratio", "pitch", "check_rotor", "not_for_rotor"]
@@ -60,8 +61,6 @@ def tip_radius(case: Case):
 def element_radii(case: Case):
     """r_l (m, NN,): the rotation-axis distance of the ONERA element midpoints
     (elements of equal length on the blade, as ``systems.strip.element_projections``)."""
-    from ..systems.strip import element_midpoints
-
     return case.rotor.hub_radius + case.blade.R * element_midpoints(case.sizes.n_elements)
 
 

@@ -35,6 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
+from ..aero.rotor import rotor_case
 from ..checks import choice
 from ..errors import InputError
 from ..periodic.exact import (
@@ -42,6 +43,13 @@ from ..periodic.exact import (
     classical_variance_curves,
     onera_exact_variance,
     onera_variance_curves,
+)
+from ..periodic.rotational import (
+    DEFAULT_BATCH,
+    check_rotational_resources,
+    onera_rotational_variance,
+    rotational_plan,
+    rotational_variance_curves,
 )
 
 __all__ = ["METHODS", "variance_summary", "sensitivities", "leaf_names"]
@@ -91,8 +99,6 @@ def _summary(v):
 def _rotational_summary(case, H, dH, **kw):
     """:func:`variance_summary` of the rotationally sampled field
     (``periodic.rotational.rotational_variance_curves``; kw: its plan and grid)."""
-    from ..periodic.rotational import rotational_variance_curves
-
     return _summary(rotational_variance_curves(case, H, dH, **kw))
 
 
@@ -103,10 +109,7 @@ def _rotational_jacobian(case, H, dH, **kw):
 def _rotational(case, n_azimuth):
     """(values, jacobian) of a rotor case in the rotationally sampled field, on the plan
     and step grid that ``onera-exact`` takes for it (checked and stable first)."""
-    from ..aero.rotor import rotor_case
-    from ..periodic.rotational import DEFAULT_BATCH, check_rotational_resources, rotational_plan
-
-    r = onera_exact_variance(case, n_azimuth=n_azimuth)
+    r = onera_rotational_variance(case, n_azimuth=n_azimuth)
     rc = _float_case(rotor_case(case))
     plan = rotational_plan(rotor_case(case), memory_time_s=r.info["rotational"]["memory_time_s"])
     kw = dict(plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=r.info["steps_per_cycle"] // n_azimuth)
@@ -123,7 +126,7 @@ def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
     derivatives={summary: {leaf: d/dp}}, elasticities={summary: {leaf: dln/dln p}}).
     Checks stability first (UnstableSystemError if the system has no variance).
     """
-    if case.rotor is not None and case.rotor.turbulence == "rotational":
+    if case.rotationally_sampled:
         _method(method)
         if method != "onera-exact":
             raise InputError("method", method, "onera-exact for a rotor case in the rotationally sampled field")

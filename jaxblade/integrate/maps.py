@@ -6,7 +6,7 @@ from ..errors import InputError
 from .magnus import GAUSS_POINTS, magnus4_map, magnus4_map_of_stages
 from .rk4 import RK4_STAGES, rk4_map, rk4_map_of_stages
 
-__all__ = ["METHODS", "STAGES", "step_map", "stage_map"]
+__all__ = ["METHODS", "STAGES", "step_map", "stage_map", "per_stage"]
 
 #: The fourth-order one-step maps: classical RK4, and Magnus-4 (an expm a step).
 METHODS = ("rk4", "magnus4")
@@ -31,3 +31,11 @@ def stage_map(method: str):
     if method not in METHODS:
         raise InputError("method", method, f"one of {METHODS}")
     return rk4_map_of_stages if method == "rk4" else magnus4_map_of_stages
+
+
+def per_stage(X, method: str = "rk4"):
+    """A table X (n_t, ...) at ``periodic.steady.stage_times`` as one array (n_steps, ...) per stage
+    of the step (a tuple, ``integrate.maps.STAGES``' order)."""
+    if method == "rk4":
+        return X[:-1:2], X[1::2], X[2::2]
+    return X[0::2], X[1::2]

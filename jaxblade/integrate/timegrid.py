@@ -53,13 +53,6 @@ def highest_frequency_hz(case):
     return fs, f"the highest natural frequency ({case.sizes.n_flap} flap + {case.sizes.n_torsion} torsion modes)"
 
 
-def rotational_field(case) -> bool:
-    """Whether ``case`` is a rotor in the rotationally sampled field (Rotor.turbulence =
-    "rotational"): its runs then take no alpha_G record from case.gust."""
-    rotor = getattr(case, "rotor", None)
-    return rotor is not None and rotor.turbulence == "rotational"
-
-
 def case_time_grid(case, dt, duration_s=None, *, names=("dt", "duration")):
     """Python-API check of a time-domain run of ``case``: dt within the Nyquist limits of
     the gust band (and of u_eta's band when u_eta is on; not for the rotationally sampled
@@ -71,7 +64,7 @@ def case_time_grid(case, dt, duration_s=None, *, names=("dt", "duration")):
     band_name = "the alpha_G band"
     if float(np.asarray(g.u_eta_rms_ratio)) > 0 and g.u_eta_band_hz > f_band:
         f_band, band_name = float(g.u_eta_band_hz), "the u_eta components"
-    if rotational_field(case):  # no alpha_G record: the field's sampling is checked by its own plan
+    if case.rotationally_sampled:  # no alpha_G record: the field's sampling is checked by its own plan
         f_band = None
     number(names[0], dt, lo=0.0, lo_open=True, allowed="a finite time step > 0 (s)")
     f_model, what = highest_frequency_hz(case)

@@ -19,7 +19,8 @@ import os
 
 import numpy as np
 
-from ..aero.rotor import check_rotor, rotor_case, tip_radius
+from .. import limits
+from ..aero.rotor import check_rotor, rotor_case
 from ..checks import checkpoint_file, flag, integer, number, optional_integer
 from ..checks import seed as check_seed
 from ..errors import InputError, UnstableSystemError
@@ -28,6 +29,7 @@ from ..results import VarianceResult
 from . import checkpoint as ckpt
 from . import processes
 from .kernel import LANES, init, make_plan, run_grid, step, variance_result
+from .rotational import field_note, field_run_sizes, rotational_plan
 from .sharding import resolve_devices
 from .sums import Accumulator, azimuth_grid, bin_samples
 
@@ -108,7 +110,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     if single_record:
         realizations = 1
 
-    rotational = case.rotor is not None and case.rotor.turbulence == "rotational"
+    rotational = case.rotationally_sampled
     if rotational:  # the rotationally sampled field (mc.rotational), its resources checked first
         plan, run, field = _rotational_plan(case, grid, realizations, seed, settle_time, devs)
     else:
@@ -144,7 +146,7 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
 
     extra = {}
     if rotational:
-        extra = dict(field=_field_note(case, field, grid.dt))
+        extra = dict(field=field_note(case, field, grid.dt))
     if target_stderr is not None:
         extra.update(target_stderr=target_stderr, target_reached=bool(reached),
                      peak_var_w_rel_stderr=_finite_or_none(peak_rel_stderr(state, nbins)),
@@ -161,29 +163,11 @@ def _rotational_plan(case, grid, realizations, seed, settle_time, devs):
     """(plan, Run, FieldGrid) of a rotationally sampled run (``mc.rotational``), after
     its resource estimate (``limits.rotational_mc_estimate``): InputError naming the
     size furthest above its default before anything is compiled."""
-    from .. import limits
-    from .rotational import field_run_sizes, rotational_plan
-
     settle_time, field, sizes = field_run_sizes(case, grid, realizations, settle_time)
     s = case.sizes
     limits.check_resources(*limits.blame(sizes), **limits.rotational_mc_estimate(
         realizations, grid.n_cycles, grid.P, s.n_state, s.n_elements, field.n, LANES, len(devs)))
     return rotational_plan(case, grid, seed=seed, settle_time=settle_time, field=field)
-
-
-def _field_note(case, field, dt) -> str:
-    """info["rotor"]["gust"] of a rotationally sampled run: the field and its grid."""
-    from .rotational import forward_speed
-
-    rot = case.rotor
-    sig2 = float(rot.sigma_w) ** 2
-    kept = float(field.variance())
-    share = f"{kept / sig2:.4g} of sigma_w^2" if sig2 > 0 else "sigma_w = 0"
-    k_nyq = math.pi / (dt * (float(rot.speed) * float(tip_radius(case)) + forward_speed(case)))
-    cap = ", the record's Nyquist limit" if field.kappa_max >= k_nyq * (1 - 1e-9) else ""
-    return (f"rotationally sampled {rot.field_spectrum} field (sigma_w {float(rot.sigma_w):.4g} m/s, L "
-            f"{float(rot.length_scale):.4g} m) at each element midpoint: {field.n} components, variance "
-            f"{kept:.4g} (m/s)^2 ({share}; kappa_max {field.kappa_max:.4g} rad/m{cap})")
 
 
 def peak_rel_stderr(acc, nbins: int) -> float:

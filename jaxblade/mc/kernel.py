@@ -47,7 +47,7 @@ from ..errors import InputError, UnstableSystemError
 from ..integrate.discretize import discretize_periodic, steps_per_cycle
 from ..integrate.lifted import lifted_blocks, lifted_cycles, periodic_table
 from ..integrate.rk4 import rk4_cycles
-from ..integrate.timegrid import case_time_grid, rotational_field
+from ..integrate.timegrid import case_time_grid
 from ..params import Case, Flow, pytree_dataclass, static_field
 from ..results import VarianceResult
 from ..periodic.floquet import check_stable, growth_rate, multipliers_of_maps
@@ -78,7 +78,7 @@ N_OUT = 4
 GROWTH_FACTOR = 1e4
 
 # one compiled program per size each (the result bits are those of these programs)
-_system_j = jax.jit(onera_system)
+onera_system_jit = jax.jit(onera_system)
 _disc_j = jax.jit(discretize_periodic, static_argnums=(2, 3))
 _lift_j = jax.jit(lifted_blocks, static_argnums=(2,))
 
@@ -136,7 +136,7 @@ def run_grid(case: Case, dt: float, duration: float) -> RunGrid:
         raise InputError("duration", duration, f"at least two cycles of T = {T:.6g} s")
     u_eta = float(gust.u_eta_rms_ratio) > 0.0
     alpha, ueta = bins_from_gust(gust, flow.u0)
-    if rotational_field(case):  # no alpha_G record (mc.rotational tabulates the field): its bins unchecked
+    if case.rotationally_sampled:  # no alpha_G record (mc.rotational tabulates the field): its bins unchecked
         return RunGrid(dt=float(dt), duration=duration, P=P, n_cycles=n_cycles, alpha=alpha, k_idx=(), n_table=0)
     k_idx, N = periodic_grid(alpha.f_hz, dt if not u_eta else dt / 2, "alpha_G")
     if not u_eta:
@@ -188,6 +188,13 @@ class LiftedPlan:
     n_cycles: int = static_field(2)
     dt: float = static_field(1.0 / 800.0)
 
+    #: the plan protocol of :func:`step`: ``lanes(r, w)``, the kernel of one lane batch,
+    #: and whether it returns a growth ``dln`` to check
+    growth_checked = False
+
+    def lanes(self, r, w):
+        return lifted_lanes(self, r, w)
+
 
 @pytree_dataclass
 class Rk4Plan:
@@ -211,6 +218,11 @@ class Rk4Plan:
     n_cycles: int = static_field(2)
     dt: float = static_field(1.0 / 800.0)
 
+    growth_checked = True  # (the plan protocol of :func:`step`, as LiftedPlan's)
+
+    def lanes(self, r, w):
+        return rk4_lanes(self, r, w)
+
 
 def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None = None, what: str = "onera-mc"):
     """(plan, Run) for ``case`` on ``grid`` (``run_grid``) with PRNG seed ``seed``
@@ -222,7 +234,7 @@ def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None
     if settle_time is not None:
         settle_time = number("settle_time", settle_time, lo=0.0, allowed="a time >= 0 (s)")
     flow, dt, P = case.flow, grid.dt, grid.P
-    system = _system_j(case)
+    system = onera_system_jit(case)
     pm = _disc_j(system, flow, float(dt), P)
     run = plan_run(grid, pm.Phi, settle_time, what)
     c_settle = run.c_settle
@@ -341,14 +353,9 @@ def step(plan, state: Accumulator, start: int, count: int, devices=None, stop=No
     if start != state.count or start % LANES:
         raise InputError("start", start, f"the realizations already added, {state.count}, a multiple of {LANES}")
     integer("count", count, lo=1)
-    rk4 = isinstance(plan, Rk4Plan)
-    if rk4:
-        fn = rk4_lanes
-    elif isinstance(plan, LiftedPlan):
-        fn = lifted_lanes
-    else:  # a RotationalPlan (mc.rotational: per-element gust inputs)
-        from .rotational import rotational_lanes as fn
-    out = process_chunk_sums(fn, plan, count, LANES, devices=devices, start=start)
+    rk4 = plan.growth_checked
+    # the plan's own kernel (LiftedPlan, Rk4Plan, mc.rotational.RotationalPlan), one function per class
+    out = process_chunk_sums(type(plan).lanes, plan, count, LANES, devices=devices, start=start)
     c_settle = int(plan.c_settle)
     n_stat = plan.n_cycles - c_settle
     scale = dict(m=n_stat, z=n_stat, mm=n_stat**2, zz=n_stat**2, zm=n_stat**2)

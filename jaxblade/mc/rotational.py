@@ -35,19 +35,23 @@ realization order): results bit-identical in any chunking, device count or resum
 
 from __future__ import annotations
 
+import math
+
 import jax
 import jax.numpy as jnp
 
 from ..aero.rotor import element_radii, tip_radius
+from ..checks import number
 from ..integrate.discretize import discretize_periodic_inputs
 from ..params import Case, pytree_dataclass, static_field
 from ..systems.onera import FF_UPWASH
 from ..turbulence.rotational import STREAM_FIELD, element_positions, grid_for_rotor
 from ..turbulence.synthesis import realization_phases
-from .kernel import N_OUT, RunGrid, _system_j, block_length, lane_sums, plan_run
+from .kernel import N_OUT, RunGrid, onera_system_jit, block_length, lane_sums, plan_run
 
 __all__ = ["RotationalPlan", "field_grid_of", "forward_speed", "rotational_plan", "lifted_input_blocks",
-           "trig_table", "cycle_records", "rotational_lanes", "rotational_outputs"]
+           "trig_table", "cycle_records", "rotational_lanes", "rotational_outputs", "field_note", "field_phases",
+           "field_run_sizes"]
 
 _disc_j = jax.jit(discretize_periodic_inputs, static_argnums=(2, 3, 4, 5))
 
@@ -55,7 +59,20 @@ _disc_j = jax.jit(discretize_periodic_inputs, static_argnums=(2, 3, 4, 5))
 def forward_speed(case: Case) -> float:
     """V = mu_R Omega_R R_tip (m/s), the air's speed past the hub (host side)."""
     rot = case.rotor
-    return float(rot.advance_ratio) * float(rot.speed) * float(tip_radius(case))
+    return float(rot.forward_speed(float(tip_radius(case))))
+
+
+def field_note(case, field, dt) -> str:
+    """info["rotor"]["gust"] of a rotationally sampled run: the field and its grid."""
+    rot = case.rotor
+    sig2 = float(rot.sigma_w) ** 2
+    kept = float(field.variance())
+    share = f"{kept / sig2:.4g} of sigma_w^2" if sig2 > 0 else "sigma_w = 0"
+    k_nyq = math.pi / (dt * (float(rot.speed) * float(tip_radius(case)) + forward_speed(case)))
+    cap = ", the record's Nyquist limit" if field.kappa_max >= k_nyq * (1 - 1e-9) else ""
+    return (f"rotationally sampled {rot.field_spectrum} field (sigma_w {float(rot.sigma_w):.4g} m/s, L "
+            f"{float(rot.length_scale):.4g} m) at each element midpoint: {field.n} components, variance "
+            f"{kept:.4g} (m/s)^2 ({share}; kappa_max {field.kappa_max:.4g} rad/m{cap})")
 
 
 def field_grid_of(case: Case, dt: float):
@@ -68,8 +85,6 @@ def field_run_sizes(case: Case, grid: RunGrid, realizations, settle_time):
     """(settle_time checked, the field grid of ``grid.dt``, the sizes a resource refusal
     may blame, ``limits.blame``) of a rotationally sampled Monte Carlo run (onera-mc and
     onera-superposed alike)."""
-    from ..checks import number
-
     if settle_time is not None:
         settle_time = number("settle_time", settle_time, lo=0.0, allowed="a time >= 0 (s)")
     field = field_grid_of(case, grid.dt)
@@ -103,6 +118,11 @@ class RotationalPlan:
     M: int = static_field(1)
     n_cycles: int = static_field(2)
     dt: float = static_field(1.0 / 800.0)
+
+    growth_checked = False  # (the plan protocol of ``kernel.step``)
+
+    def lanes(self, r, w):
+        return rotational_lanes(self, r, w)
 
 
 def lifted_input_blocks(pm, outputs, K: int):
@@ -147,7 +167,7 @@ def rotational_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float 
     checked by the caller; field: the FieldGrid (default ``field_grid_of``)."""
     dt, P = float(grid.dt), grid.P
     NN = case.sizes.n_elements
-    system = _system_j(case)
+    system = onera_system_jit(case)
     pm = _disc_j(system, case.flow, dt, P, FF_UPWASH, NN)
     run = plan_run(grid, pm.Phi, settle_time, what)
     fg = field_grid_of(case, dt) if field is None else field
@@ -165,7 +185,7 @@ def rotational_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float 
 # ------------------------------------------------------------------ device side
 
 
-def _phases(plan: RotationalPlan, r):
+def field_phases(plan: RotationalPlan, r):
     """(B, M) field phases of realizations r (those of ``sample_gusts``)."""
     return jax.vmap(lambda i: realization_phases(plan.key, i, plan.M, STREAM_FIELD))(r)
 
@@ -196,7 +216,7 @@ def rotational_lanes(plan: RotationalPlan, r, w):
     """The kernel of one lane batch (r (LANES,) realization indices, w (LANES,) weights
     1 or 0 for padding): ``kernel.lane_sums`` of the per-sample cycle sums after the
     transient."""
-    ph = _phases(plan, r)
+    ph = field_phases(plan, r)
     B = r.shape[0]
 
     def cycle(carry, c):
@@ -215,7 +235,7 @@ def rotational_outputs(plan: RotationalPlan, r):
     """Every output of realizations r (B,) by the kernel's own cycle: (n_cycles, P,
     N_OUT, B) [w_tip (m), phi_tip (rad), wdot_tip (m/s), phidot_tip (rad/s)] at
     t = (c P + k) dt, from rest (for the checks against a reference integration)."""
-    ph = _phases(plan, r)
+    ph = field_phases(plan, r)
 
     def cycle(x, c):
         x, y = _cycle(plan, ph, x, c)

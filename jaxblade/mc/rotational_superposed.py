@@ -44,8 +44,9 @@ from ..aero.rotor import element_radii
 from ..integrate.discretize import discretize_periodic_inputs
 from ..params import Case, pytree_dataclass, static_field
 from ..systems.onera import FF_UPWASH
-from .kernel import LANES, N_OUT, RunGrid, _system_j, plan_run
-from .rotational import _phases, field_grid_of, forward_speed, trig_table
+from .kernel import LANES, N_OUT, RunGrid, onera_system_jit, plan_run
+from .rotational import field_grid_of, field_phases, forward_speed, trig_table
+from .sharding import process_chunk_sums
 from .sums import Accumulator, unit_sums
 
 __all__ = ["SuperposedRotationalPlan", "superposed_rotational_plan", "revolution_responses", "periodic_tables",
@@ -132,7 +133,7 @@ def superposed_rotational_plan(case: Case, grid: RunGrid, *, seed: int, settle_t
     caller; field: the FieldGrid (default ``mc.rotational.field_grid_of``)."""
     dt, P = float(grid.dt), grid.P
     NN = case.sizes.n_elements
-    system = _system_j(case)
+    system = onera_system_jit(case)
     pm = _disc_j(system, case.flow, dt, P, FF_UPWASH, NN)
     run = plan_run(grid, pm.Phi, settle_time, what)
     fg = field_grid_of(case, dt) if field is None else field
@@ -167,7 +168,7 @@ def _phase_matrix(plan: SuperposedRotationalPlan, ph, c):
 def superposed_lanes(plan: SuperposedRotationalPlan, r):
     """(S1, S2), each (P N_OUT, B): per realization r (B,) the sums over the counted
     revolutions c >= c_settle of y_r(c, k) and y_r(c, k)^2 (module docstring)."""
-    ph = _phases(plan, r)
+    ph = field_phases(plan, r)
     sig = plan.S.T @ _phase_matrix(plan, ph, 0)  # (n, B): Re[sum_m a e^{i Phi} s_m]
     e = jax.lax.fori_loop(0, plan.c_settle, lambda _, e: plan.mono @ e, sig)  # Mono^c_settle sigma
 
@@ -186,7 +187,7 @@ def superposed_outputs(plan: SuperposedRotationalPlan, r):
     """Every output of realizations r (B,) by the superposition, in every revolution
     (the transient's too): (n_cycles, P, N_OUT, B), as ``mc.rotational.rotational_outputs``
     (for the checks)."""
-    ph = _phases(plan, r)
+    ph = field_phases(plan, r)
     sig = plan.S.T @ _phase_matrix(plan, ph, 0)
 
     def cycle(e, c):
@@ -214,8 +215,6 @@ def superposed_rotational_sums(plan: SuperposedRotationalPlan, run, realizations
     for every local device) as onera-mc's; each group of realizations/groups
     consecutive ones a unit (its means over its realizations and counted revolutions),
     summed on the host in realization order (the same bits on any device count)."""
-    from .sharding import process_chunk_sums
-
     n_g = realizations // groups
     PO = plan.P * N_OUT
     g1, g2 = np.zeros((groups, PO)), np.zeros((groups, PO))

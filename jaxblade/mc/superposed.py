@@ -33,6 +33,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .. import limits
 from ..aero.rotor import check_rotor, rotor_case
 from ..checks import integer
 from ..checks import seed as check_seed
@@ -42,6 +43,8 @@ from ..params import Case
 from ..results import VarianceResult
 from ..turbulence.synthesis import STREAM_ALPHA_G, realization_phases
 from .kernel import LANES, N_OUT, LiftedPlan, make_plan, run_grid, variance_result
+from .rotational import field_note, field_run_sizes
+from .rotational_superposed import superposed_rotational_plan, superposed_rotational_sums
 from .sums import Accumulator, azimuth_grid, unit_sums
 from .table import fft_table
 
@@ -111,9 +114,8 @@ def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, d
     sampled field, equal to them; None with one group). Raises InputError (bad input, u_eta != 0, before compiling) and
     UnstableSystemError.
     """
-    if case.rotor is not None:  # the rotor's stream and period
-        check_rotor(case, rotational=True)
-        case = rotor_case(case)
+    check_rotor(case, rotational=True)
+    case = rotor_case(case)  # a rotor case: the rotor's stream and period
     realizations = integer("realizations", realizations, lo=1, hi=10_000_000)
     seed = check_seed(seed, "seed")
     if float(case.gust.u_eta_rms_ratio) != 0.0:
@@ -124,7 +126,7 @@ def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, d
         raise InputError("groups", groups, f"a divisor of realizations = {realizations}")
     grid = run_grid(case, dt, duration)
     nbins, psi = azimuth_grid(grid.P, azimuth_bins)
-    if case.rotor is not None and case.rotor.turbulence == "rotational":
+    if case.rotationally_sampled:
         return _rotational(case, grid, nbins, psi, realizations=realizations, seed=seed, settle_time=settle_time,
                            groups=groups)
     plan, run = make_plan(case, grid, seed=seed, settle_time=settle_time, what="onera-superposed")
@@ -143,11 +145,6 @@ def _rotational(case, grid, nbins, psi, *, realizations, seed, settle_time, grou
     """onera-superposed of a rotor case in the rotationally sampled field
     (``mc.rotational_superposed``), after its resource estimate: InputError naming the
     size furthest above its default before anything is compiled."""
-    from .. import limits
-    from .driver import _field_note
-    from .rotational import field_run_sizes
-    from .rotational_superposed import superposed_rotational_plan, superposed_rotational_sums
-
     settle_time, field, sizes = field_run_sizes(case, grid, realizations, settle_time)
     sizes["groups"] = (groups, groups / 64)
     s = case.sizes
@@ -160,4 +157,4 @@ def _rotational(case, grid, nbins, psi, *, realizations, seed, settle_time, grou
         duration_s=grid.duration, groups=groups, deterministic_runs=2 * field.n,
         stderr=f"batch means over {groups} groups of {realizations // groups} realizations" if groups >= 2 else None,
         integrator="exact periodic discretization (Magnus 4, FOH input), per-element upwash inputs, superposed "
-        "field components (discrete periodic solves)", field=_field_note(case, field, grid.dt))
+        "field components (discrete periodic solves)", field=field_note(case, field, grid.dt))

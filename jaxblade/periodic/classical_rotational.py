@@ -6,14 +6,14 @@ Rotor.turbulence = "rotational".
 The field is the one of :mod:`jaxblade.periodic.rotational` (the polar grid of
 :mod:`jaxblade.turbulence.rotational`, components m with wavenumbers k_m and variances
 G_m), sampled at the classical model's quadrature stations s (radius r_s,
-``systems.classical_rotor.station_radii``), not at the ONERA elements:
+``systems.classical.station_radii``), not at the ONERA elements:
 
     w_s(t) = sum_m Re[sqrt(2 G_m) e^{i Phi_m} sum_{|n|<=N} H[m, n, s] e^{i omega_mn t}],
     omega_mn = omega0_m + n Omega_R,   omega0_m = -k1_m V.
 
 The classical model takes Theodorsen's C and Sears' S at the input's frequency
 (C acting as F x + (G/omega) xdot), so the input is split into its frequencies: one
-pair (m, n) is the classical rotor system (``systems.classical_rotor``) with C and S at
+pair (m, n) is the classical rotor system (``systems.classical``) with C and S at
 k_s = |omega_mn| b / a_s per station (conjugated for omega_mn < 0, 1 at omega_mn = 0:
 ``rotor_frequency_aero``) driven by the station gusts Re[H[m, n, s] e^{i omega_mn t}]
 (``RotorClassicalSystem.b_field``: the body-fixed gust's loads with U_ref alpha_G
@@ -89,15 +89,16 @@ from ..errors import InputError
 from ..integrate.maps import METHODS
 from ..integrate.timegrid import highest_frequency_hz
 from ..limits import blame, check_resources, classical_rotational_estimate
-from ..systems.classical import first_order
-from ..systems.classical_rotor import (check_classical_rotor, classical_rotor_system, rotor_frequency_aero,
+from ..systems.classical import (check_classical_rotor, first_order, classical_rotor_system, rotor_frequency_aero,
                                        station_radii)
 from ..turbulence.rotational import field_grid
+from .exact import check_periodic, classical_mean_response, classical_multipliers
 from .floquet import confirmed_stable, floquet_multipliers, growth_rate, monodromy_stages
 from .responses import DEFAULT_STEPS_PER_PERIOD, check_grid, sample_grid_over_pi, variance_from_responses, \
     variance_result
-from .rotational import DEFAULT_HARMONIC_TOL, MEMORY_DECAY, _correlation_error, _weights, rotational_plan
+from .rotational import DEFAULT_HARMONIC_TOL, MEMORY_DECAY, correlation_error, field_weights, rotational_plan
 from .steady import periodic_steady_state_stages, response_from_rest, stage_times
+from .timefreq import check_settling
 from .stepcount import H_LAMBDA
 
 __all__ = ["ClassicalRotationalPlan", "classical_rotational_plan", "pair_functions", "pair_responses",
@@ -164,7 +165,7 @@ def classical_rotational_plan(case, *, harmonic_tol: float = DEFAULT_HARMONIC_TO
     radii = np.asarray(station_radii(case), dtype=float)
     field = rotational_plan(case, max_separation=max_separation, harmonic_tol=harmonic_tol, shells=shells,
                             radii=radii, **shell_kw)
-    G = np.asarray(_weights(rot, field))
+    G = np.asarray(field_weights(rot, field))
     H = field.H  # (n, 2N + 1, nq)
     nh = H.shape[1]
     var = (G[:, None, None] * np.abs(H) ** 2).reshape(-1, radii.size)  # (n (2N+1), nq) input variance a pair
@@ -176,7 +177,7 @@ def classical_rotational_plan(case, *, harmonic_tol: float = DEFAULT_HARMONIC_TO
     Hp = H.reshape(-1, radii.size)[kept]
     input_dropped = np.clip(field.grid_variance - G[comp] @ np.abs(Hp) ** 2, 0.0, None)
     Om = float(rot.speed)
-    V = float(rot.advance_ratio) * Om * float(tip_radius(case))
+    V = float(rot.forward_speed(float(tip_radius(case))))
     om = -field.k1[comp] * V + harmonic * Om
     kappa = np.asarray(field.shells["kappa"])[field.shell_index][comp]
     plan = ClassicalRotationalPlan(field=field, comp=comp, harmonic=harmonic, H=Hp, pair_tol=tol,
@@ -262,7 +263,7 @@ def pair_functions(system, omega, w_s):
 def _pair_omega(case, k1, harmonic):
     """omega_mn = -k1 V + n Omega_R (rad/s) of pairs (k1 rad/m, n)."""
     rot = case.rotor
-    V = rot.advance_ratio * rot.speed * tip_radius(case)
+    V = rot.forward_speed(tip_radius(case))
     return -k1 * V + harmonic * rot.speed
 
 
@@ -342,7 +343,7 @@ def classical_rotational_curves(case, H, *, plan: ClassicalRotationalPlan, n_azi
     ys, extra = ys.reshape((-1,) + ys.shape[2:]), extra.reshape(-1)
     y = ys[:P]
     ym = jax.ops.segment_sum(y, jnp.asarray(plan.comp), num_segments=plan.field.n_components)
-    v = variance_from_responses(ym, _weights(case.rotor, plan.field))
+    v = variance_from_responses(ym, field_weights(case.rotor, plan.field))
     v["settled" if from_rest else "multipliers"] = extra[:P]
     return v
 
@@ -449,19 +450,16 @@ def classical_rotational_variance(case, method: str = "classical-exact", *, n_az
     that did not settle after all). The mean is the deterministic
     (pitch, inflow) response, ``exact.classical_mean_response``. info["rotational"]
     holds the truncations and the pairs' own multipliers."""
-    from .exact import _check_periodic, classical_mean_response, classical_multipliers
-    from .timefreq import _check_settling
-
     choice("method", method, _METHOD_NAMES)
     choice("integrator", integrator, METHODS)
     from_rest = method == "classical-tf"
     if from_rest and integrator != "rk4":
         raise InputError("integrator", integrator, "'rk4' for classical-tf (the paper's RK4 from rest)")
     if from_rest:
-        _check_settling(tol, max_cycles)
+        check_settling(tol, max_cycles)
     check_classical_rotor(case, rotational=True)
     case = rotor_case(case)
-    _check_periodic(case, method, "onera-mc")
+    check_periodic(case, method, "onera-mc")
     n_azimuth = 100 if n_azimuth is None else n_azimuth
     check_grid(n_azimuth, steps_per_azimuth)
     integer("chunk", chunk, lo=1, hi=100_000)
@@ -557,12 +555,12 @@ def _info(case, plan, rate, chunk) -> dict:
     sw2, gv = f.sigma_w2, f.grid_variance
     tau_mem = math.log(MEMORY_DECAY) / abs(rate) if rate < 0 and math.isfinite(rate) else 0.0
     R_tip = float(tip_radius(case))
-    V = float(rot.advance_ratio) * float(rot.speed) * R_tip
+    V = float(rot.forward_speed(R_tip))
     s_mem = 2.0 * R_tip + V * tau_mem
     if sw2 > 0:
         grid = field_grid(float(rot.sigma_w), float(rot.length_scale), rot.field_spectrum,
                           max_separation=f.max_separation, shells=f.shells)
-        corr = _correlation_error(grid, float(rot.sigma_w), float(rot.length_scale), s_mem)
+        corr = correlation_error(grid, float(rot.sigma_w), float(rot.length_scale), s_mem)
     else:
         corr = 0.0
     frac = (lambda x: float(x) / gv) if gv > 0 else (lambda x: 0.0)

@@ -35,8 +35,7 @@ from ..checks import choice
 from ..errors import InputError
 from ..integrate.discretize import MAGNUS_SUBSTEPS, discretize_periodic, steps_per_cycle
 from ..integrate.maps import METHODS
-from ..systems.classical import bin_aero, bin_table, classical_system, mean_system
-from ..systems.classical_rotor import check_classical_rotor
+from ..systems.classical import bin_aero, bin_table, check_classical_rotor, classical_system, mean_system
 from ..systems.onera import onera_system
 from .floquet import (check_stable, confirmed_stable, floquet_multipliers, growth_rate, maps_monodromy, monodromy,
                       monodromy_stages)
@@ -81,7 +80,7 @@ SHARED_BIN_BATCH = 40
 DEFAULT_STEPS_PER_AZIMUTH = None
 
 
-def _check_periodic(case, method_name, instead):
+def check_periodic(case, method_name, instead):
     if case.gust.u_eta_rms_ratio != 0:
         raise InputError("u_eta_rms_ratio", case.gust.u_eta_rms_ratio,
                          f"0 for {method_name} (random coefficients are not periodic; use {instead})")
@@ -137,7 +136,7 @@ def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: in
     (n_azimuth,)) at psi_k = 2 pi k / n, with Theodorsen's C on the motion taken
     at k_Omega (the forcing's fundamental). Zero when theta0 = 0 (linear model). A rotor
     case: the response to its pitch, pitch rates and inflow
-    (``systems.classical_rotor.RotorClassicalSystem.b_mean``). Pure."""
+    (``systems.classical.RotorClassicalSystem.b_mean``). Pure."""
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
     sys = classical_system(case)
@@ -167,17 +166,12 @@ def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: i
     method 'classical-exact'). Raises UnstableSystemError (with the largest multiplier
     and ln|rho|/T) if any bin's system has a Floquet multiplier on or outside the
     unit circle. u_eta must be 0 (the system is then periodic). A rotor case with
-    Rotor.turbulence = "rotational":
+    Rotor.turbulence = "rotational" is refused (InputError): its method is
     :func:`jaxblade.periodic.classical_rotational.classical_rotational_variance`."""
-    if case.rotor is not None and case.rotor.turbulence == "rotational":
-        from .classical_rotational import classical_rotational_variance
-
-        return classical_rotational_variance(case, "classical-exact", n_azimuth=n_azimuth,
-                                             steps_per_azimuth=steps_per_azimuth, integrator=method)
     choice("method", method, METHODS)
     check_classical_rotor(case)
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
-    _check_periodic(case, "classical-exact", "classical-tf")
+    check_periodic(case, "classical-exact", "classical-tf")
     steps_per_azimuth = periodic_grid(case, n_azimuth, steps_per_azimuth, state_size=2 * case.sizes.n_dof)
 
     def curves(spa):
@@ -380,15 +374,11 @@ def onera_exact_variance(case, *, n_azimuth: int | None = None,
     P = T/dt steps of a cycle (n_azimuth must divide P; default P; steps_per_azimuth
     and method are then unused). u_eta must be 0. Raises UnstableSystemError if a
     Floquet multiplier is on or outside the unit circle. A rotor case with
-    Rotor.turbulence = "rotational": :func:`jaxblade.periodic.rotational.onera_rotational_variance`."""
-    if case.rotor is not None and case.rotor.turbulence == "rotational":
-        from .rotational import onera_rotational_variance
-
-        return onera_rotational_variance(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
-                                         method=method, discrete_dt=discrete_dt)
+    Rotor.turbulence = "rotational" is refused (InputError): its method is
+    :func:`jaxblade.periodic.rotational.onera_rotational_variance`."""
     check_rotor(case)
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
-    _check_periodic(case, "onera-exact", "onera-mc")
+    check_periodic(case, "onera-exact", "onera-mc")
     T = 2 * np.pi / float(case.flow.omega)
     if discrete_dt is not None:
         P = steps_per_cycle(case.flow, discrete_dt)

@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import InputError, UnstableSystemError
-from ..integrate.maps import stage_map, step_map
+from ..integrate.maps import per_stage, stage_map, step_map
 
 
 def monodromy(A_fn, T, n_steps: int, method: str = "rk4", t0=0.0):
@@ -31,8 +31,6 @@ def monodromy_stages(A_tab, T, method: str = "rk4"):
     """:func:`monodromy` from A evaluated beforehand at the stage times
     (``periodic.steady.stage_times``; A_tab (n_t, n, n)): the same step maps, built
     vectorized, and their product."""
-    from .steady import per_stage
-
     As = jnp.stack(per_stage(A_tab, method), axis=1)  # (n_steps, n_stages, n, n)
     h = T / As.shape[0]
     return maps_monodromy(jax.vmap(lambda G: stage_map(method)(G, h))(As))

@@ -72,6 +72,7 @@ from ..errors import InputError
 from ..systems.onera import FF_UPWASH, onera_system
 from ..turbulence.rotational import (element_harmonics, field_grid, grid_correlation, harmonic_order, radial_cdf,
                                      transverse_correlation, wavenumber_shells)
+from .exact import check_periodic, onera_mean_response, onera_multipliers
 from .floquet import confirmed_stable, floquet_multipliers, growth_rate
 from .responses import check_grid, sample_grid_over_pi, variance_from_responses, variance_result
 from .stepcount import steps_per_period
@@ -130,7 +131,7 @@ def rotational_plan(case, *, max_separation=None, harmonic_tol: float = DEFAULT_
     rot = case.rotor
     R_tip = float(tip_radius(case))
     Om = float(rot.speed)
-    V = float(rot.advance_ratio) * Om * R_tip
+    V = float(rot.forward_speed(R_tip))
     tol = number("harmonic_tol", harmonic_tol, lo=0.0, lo_open=True, hi=0.5, allowed="a fraction in (0, 0.5]")
     s_max = 2.0 * R_tip if max_separation is None else number(
         "max_separation", max_separation, lo=0.0, lo_open=True, allowed="a separation > 0 (m)")
@@ -145,7 +146,7 @@ def rotational_plan(case, *, max_separation=None, harmonic_tol: float = DEFAULT_
     eh = element_harmonics(grid, radii, Om, V, N)
     k1 = np.asarray(grid.k1)
     s_mem = 2.0 * R_tip + V * float(memory_time_s)
-    corr_err = _correlation_error(grid, float(rot.sigma_w), L, s_mem) if float(rot.sigma_w) > 0 else 0.0
+    corr_err = correlation_error(grid, float(rot.sigma_w), L, s_mem) if float(rot.sigma_w) > 0 else 0.0
     return RotationalPlan(shells=shells, k1=k1, shell_index=np.repeat(np.arange(shells["kappa"].size),
                                                                      shells["n_theta"]),
                           spectrum=rot.field_spectrum, max_separation=s_max, n_harmonics=N, radii=radii,
@@ -181,7 +182,7 @@ def check_rotational_resources(case, plan, n_azimuth, steps_per_azimuth, batch, 
         n_azimuth * steps_per_azimuth, n_azimuth, batch, reverse=reverse))
 
 
-def _correlation_error(grid, sigma_w, L, s_max, n_s=121, directions=(0.0, 0.3, 0.9, 1.4)):
+def correlation_error(grid, sigma_w, L, s_max, n_s=121, directions=(0.0, 0.3, 0.9, 1.4)):
     """max |grid_correlation - g| / sigma_w^2 over s in [0, s_max] (m) in a few directions."""
     s = np.linspace(0.0, s_max, n_s)
     g = np.asarray(transverse_correlation(s, sigma_w, L, grid.spectrum))
@@ -192,7 +193,7 @@ def _correlation_error(grid, sigma_w, L, s_max, n_s=121, directions=(0.0, 0.3, 0
     return err / sigma_w**2
 
 
-def _weights(rotor, plan):
+def field_weights(rotor, plan):
     """G_m (m/s)^2 of the plan's grid as JAX functions of Rotor.sigma_w and length_scale
     (``turbulence.rotational.field_grid``'s formula on the fixed shells)."""
     e, nth = plan.shells["edges"], plan.shells["n_theta"]
@@ -284,7 +285,7 @@ def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: i
     Phi_T = PhiT_T.T
 
     V = rot.advance_ratio * Om * tip_radius(case)
-    G = _weights(rot, plan)
+    G = field_weights(rot, plan)
     omega0 = -jnp.asarray(plan.k1) * V
     nh = jnp.arange(-plan.n_harmonics, plan.n_harmonics + 1)
     Eq = jnp.exp(1j * Om * tq[:, None] * nh[None, :])  # (2S+1, 2N+1)
@@ -340,8 +341,6 @@ def onera_rotational_variance(case, *, n_azimuth: int | None = None, steps_per_a
     ``periodic.exact.onera_mean_response``). steps_per_azimuth: default the fewest that
     satisfy both the body-fixed route's rule and MAX_PHASE_STEP. info["rotational"] holds
     the truncations. Only RK4 (method), no discrete_dt (InputError naming them)."""
-    from .exact import _check_periodic, onera_mean_response, onera_multipliers
-
     if discrete_dt is not None:
         raise InputError("discrete_dt", discrete_dt, "None for the rotationally sampled field (the Monte Carlo's "
                          "discretization is not built for it; Rotor.turbulence = 'body-fixed' takes it)")
@@ -349,7 +348,7 @@ def onera_rotational_variance(case, *, n_azimuth: int | None = None, steps_per_a
         raise InputError("integrator", method, "'rk4' for the rotationally sampled field")
     check_rotor(case, rotational=True)
     case = rotor_case(case)
-    _check_periodic(case, "onera-exact", "onera-mc")
+    check_periodic(case, "onera-exact", "onera-mc")
     n_azimuth = 100 if n_azimuth is None else n_azimuth
     check_grid(n_azimuth, steps_per_azimuth)
     integer("batch", batch, lo=1, hi=100_000)

@@ -37,7 +37,7 @@ import jax
 import jax.numpy as jnp
 
 from ..errors import InputError
-from ..integrate.maps import STAGES, stage_map, step_map
+from ..integrate.maps import STAGES, per_stage, stage_map, step_map
 from ..integrate.rk4 import harmonic_rk4_cycle, rk4_step
 from ..params import pytree_dataclass
 from .floquet import floquet_multipliers
@@ -105,14 +105,6 @@ def stage_times(t0, T, n_steps: int, method: str = "rk4"):
         return t0 + jnp.arange(2 * n_steps + 1) * (0.5 * T / n_steps)
     h = T / n_steps
     return (t0 + jnp.arange(n_steps)[:, None] * h + jnp.asarray(STAGES[method])[None, :] * h).reshape(-1)
-
-
-def per_stage(X, method: str = "rk4"):
-    """A table X (n_t, ...) at :func:`stage_times` as one array (n_steps, ...) per stage
-    of the step (a tuple, ``integrate.maps.STAGES``' order)."""
-    if method == "rk4":
-        return X[:-1:2], X[1::2], X[2::2]
-    return X[0::2], X[1::2]
 
 
 def propagate_stages(A_tab, b_tab, omega, T, method: str = "rk4"):

@@ -35,8 +35,7 @@ from ..aero.rotor import rotor_case
 from ..checks import integer, number, optional_integer, seed as check_seed
 from ..errors import UnstableSystemError
 from ..integrate.rk4 import harmonic_rk4_cycle
-from ..systems.classical import bin_aero, bin_table, classical_system, u_eta_components
-from ..systems.classical_rotor import check_classical_rotor
+from ..systems.classical import bin_aero, bin_table, check_classical_rotor, classical_system, u_eta_components
 from .exact import BIN_BATCH, classical_floquet, classical_mean_response, classical_multipliers
 from .floquet import confirmed_stable, growth_rate
 from .responses import (
@@ -65,7 +64,7 @@ __all__ = [
 MAX_REALIZATIONS = 64
 
 
-def _check_settling(tol, max_cycles):
+def check_settling(tol, max_cycles):
     number("tol", tol, lo=0.0, lo_open=True, hi=1.0, allowed="a settling tolerance in (0, 1] (relative)")
     integer("max_cycles", max_cycles, lo=1, hi=1_000_000)
 
@@ -161,17 +160,12 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     the cycles to settle and the settling estimate. u_eta != 0: the realization
     average of :func:`classical_tf_u_eta` with ``n_realizations`` (an integer in
     [2, MAX_REALIZATIONS]) and ``seed`` (used only then). InputError on bad input. A
-    rotor case with Rotor.turbulence = "rotational":
+    rotor case with Rotor.turbulence = "rotational" is refused (InputError): its method is
     :func:`jaxblade.periodic.classical_rotational.classical_rotational_variance`.
     """
-    if case.rotor is not None and case.rotor.turbulence == "rotational":
-        from .classical_rotational import classical_rotational_variance
-
-        return classical_rotational_variance(case, "classical-tf", n_azimuth=n_azimuth,
-                                             steps_per_azimuth=steps_per_azimuth, tol=tol, max_cycles=max_cycles)
     check_classical_rotor(case)
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
-    _check_settling(tol, max_cycles)
+    check_settling(tol, max_cycles)
     if case.gust.u_eta_rms_ratio != 0:
         return classical_tf_u_eta(case, n_realizations=n_realizations, seed=seed, n_azimuth=n_azimuth,
                                   steps_per_azimuth=steps_per_azimuth, tol=tol, max_cycles=max_cycles)
@@ -230,7 +224,7 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
     vmapped and averaged. key: a jax.random key, default PRNGKey(seed). Returns a
     VarianceResult (method 'classical-tf') with the standard error over realizations.
     """
-    _check_settling(tol, max_cycles)
+    check_settling(tol, max_cycles)
     integer("n_realizations", n_realizations, lo=2, hi=MAX_REALIZATIONS,
             allowed=f"an integer in [2, {MAX_REALIZATIONS}] (a standard error needs two; all are run at once)")
     check_seed(seed, "seed")

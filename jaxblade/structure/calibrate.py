@@ -10,7 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import _cache
+from .._cache import read as read_stored, write as write_stored
 from ..checks import number
 from ..errors import InputError
 from ..params import Blade, Sizes, raw_blade
@@ -70,11 +70,11 @@ def _calibrated_table1(sizes: Sizes) -> Blade:
     # program cache on, as its two floats: the same bits as computing it again
     raw = raw_blade()
     key = f"{sizes!r}|{raw!r}"
-    stored = _cache.read("calibration", key)
+    stored = read_stored("calibration", key)
     if stored is not None:
         return replace(raw, EI=stored[0], K_phi=stored[1])
     blade = calibrate(raw, sizes)
-    _cache.write("calibration", key, (blade.EI, blade.K_phi))
+    write_stored("calibration", key, (blade.EI, blade.K_phi))
     return blade
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from .. import checks
 from ..errors import InputError
 from ..params import Blade, Rotor, Sizes, pytree_dataclass
-from .rotation import rotation_stiffness
+from .rotation import rotation_stiffness, tail_integral
 from .shapes import gauss_legendre, modal_basis
 
 __all__ = [
@@ -50,17 +50,6 @@ class StructuralMatrices:
     M: jax.Array
     C: jax.Array
     K: jax.Array
-
-
-def tail_integral(r, v, x):
-    """int_x^1 f(s) ds for f piecewise-linear through (r, v) on [0, 1] (r[0] = 0,
-    r[-1] = 1), exactly (the trapezoid is exact on each segment), at the points x."""
-    seg = jnp.diff(r) * 0.5 * (v[1:] + v[:-1])
-    cum = jnp.concatenate([jnp.zeros(1), jnp.cumsum(seg)])  # int_0^r_k
-    k = jnp.clip(jnp.searchsorted(r, x, side="right") - 1, 0, r.shape[0] - 2)
-    fx = jnp.interp(x, r, v)
-    head = cum[k] + (x - r[k]) * 0.5 * (v[k] + fx)  # int_0^x
-    return cum[-1] - head
 
 
 def structural_matrices(blade: Blade, sizes: Sizes, rotor: Rotor | None = None) -> StructuralMatrices:

@@ -44,7 +44,18 @@ import jax.numpy as jnp
 from ..params import Blade, Rotor, Sizes
 from .shapes import gauss_legendre, modal_basis
 
-__all__ = ["rotation_stiffness", "tension", "tail_moment"]
+__all__ = ["rotation_stiffness", "tension", "tail_integral", "tail_moment"]
+
+
+def tail_integral(r, v, x):
+    """int_x^1 f(s) ds for f piecewise-linear through (r, v) on [0, 1] (r[0] = 0,
+    r[-1] = 1), exactly (the trapezoid is exact on each segment), at the points x."""
+    seg = jnp.diff(r) * 0.5 * (v[1:] + v[:-1])
+    cum = jnp.concatenate([jnp.zeros(1), jnp.cumsum(seg)])  # int_0^r_k
+    k = jnp.clip(jnp.searchsorted(r, x, side="right") - 1, 0, r.shape[0] - 2)
+    fx = jnp.interp(x, r, v)
+    head = cum[k] + (x - r[k]) * 0.5 * (v[k] + fx)  # int_0^x
+    return cum[-1] - head
 
 
 def tail_moment(r, v, x):
@@ -63,8 +74,6 @@ def tail_moment(r, v, x):
 def tension(blade: Blade, rotor: Rotor, x):
     """The centrifugal tension T (N) at the stations xb = x (-):
     Omega_R^2 int_x^R m(s) (h + s) ds, exact for the piecewise-linear m of a table."""
-    from .galerkin import tail_integral
-
     R, h, W2 = blade.R, rotor.hub_radius, rotor.speed**2
     if blade.uniform:
         return W2 * R * blade.m * (h * (1.0 - x) + 0.5 * R * (1.0 - x**2))

@@ -15,6 +15,11 @@ from .._jit import program
 from ..params import Blade, Sizes, pytree_dataclass
 
 
+def element_midpoints(n_elements: int):
+    """The midpoints xb = (l + 1/2)/NN (-) of the NN equal ONERA elements."""
+    return (jnp.arange(n_elements) + 0.5) * (1.0 / n_elements)
+
+
 @lru_cache(maxsize=64)
 def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre nodes and weights on [0, 1] (exact for polynomials of degree 2n-1)."""

@@ -28,7 +28,7 @@ import jax.numpy as jnp
 
 from ..params import Case, pytree_dataclass, static_field
 from ..structure.galerkin import structural_matrices
-from ..structure.shapes import gauss_legendre, modal_basis, span_projections, tip_vectors
+from ..structure.shapes import element_midpoints, gauss_legendre, modal_basis, span_projections, tip_vectors
 
 __all__ = ["Strip", "blade_strip", "section_stations", "element_midpoints", "typical_section", "span_gram", "element_projections", "ELEMENT_QUAD"]
 
@@ -86,11 +86,6 @@ class Strip:
     @property
     def n_elements(self) -> int:
         return self.psi_mid.shape[0]
-
-
-def element_midpoints(n_elements: int):
-    """The midpoints xb = (l + 1/2)/NN (-) of the NN equal ONERA elements."""
-    return (jnp.arange(n_elements) + 0.5) * (1.0 / n_elements)
 
 
 def section_stations(blade, sizes):

@@ -127,8 +127,8 @@ import numpy as np
 from ..checks import choice, concrete, integer, leaf, number, numbers, traced
 from ..errors import InputError
 from ..params import FIELD_SPECTRA, pytree_dataclass, static_field
-from .spectra import VON_KARMAN_A
-from .synthesis import _check_realizations, realization_phases
+from .spectra import VON_KARMAN_A, dryden, von_karman
+from .synthesis import check_realizations, realization_phases
 
 __all__ = [
     "STREAM_FIELD",
@@ -371,7 +371,7 @@ def grid_for_rotor(rotor, tip_radius, dt=None, *, max_separation=None, **shell_k
     left out above it: sigma_w^2 - grid.variance()). shell_kw: :func:`wavenumber_shells`'s."""
     R_tip = number("tip_radius", tip_radius, lo=0.0, lo_open=True, allowed="a tip radius > 0 (m)")
     om = float(rotor.speed)
-    V = float(rotor.advance_ratio) * om * R_tip
+    V = float(rotor.forward_speed(R_tip))
     kw = dict(shell_kw)
     if dt is not None:
         step = number("dt", dt, lo=0.0, lo_open=True, allowed="a time step > 0 (s)")
@@ -471,7 +471,7 @@ def sample_gusts(key, realizations, grid: FieldGrid, radii, t, omega, speed, psi
     Checked first: the shapes and (unless nyquist=False: times that are not a record's
     grid, e.g. pairs t, t + tau for correlations) the smallest step dt against the
     grid's highest wavenumber, 1/(2 dt) >= (Omega_R r_max + V) kappa_max / (2 pi)."""
-    rs = _check_realizations(realizations)
+    rs = check_realizations(realizations)
     r, tt = _check_sampling(grid, radii, t, omega, speed, nyquist)
     return _sample(key, rs, grid, jnp.asarray(r), jnp.asarray(tt), omega, speed, psi0, _batch(grid, r.size))
 
@@ -617,10 +617,8 @@ def rotational_spectrum(rotor, radius, f_hz, *, tip_radius):
     Forward flight (V > 0): dict(kind="continuous", f_hz, g ((m/s)^2/Hz, azimuth
     averaged), body_fixed (the hub's w_G spectrum at V, MIL-F-8785C transverse form),
     error); hover: dict(kind="lines", f_hz (n Omega_R / 2 pi), power ((m/s)^2), error)."""
-    from .spectra import dryden, von_karman
-
     Om = float(rotor.speed)
-    V = float(rotor.advance_ratio) * Om * float(tip_radius)
+    V = float(rotor.forward_speed(float(tip_radius)))
     sw, L, sp = float(rotor.sigma_w), float(rotor.length_scale), rotor.field_spectrum
     if V > 0:
         out = averaged_spectrum(radius, f_hz, Om, V, sw, L, sp)

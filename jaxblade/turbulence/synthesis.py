@@ -120,7 +120,7 @@ def check_nyquist(bins, grid: TimeGrid, name: str = "band"):
                          f"of dt = {grid.dt_s:g} s")
 
 
-def _check_realizations(realizations):
+def check_realizations(realizations):
     r = np.asarray(realizations)
     if r.ndim == 0:
         r = r[None]
@@ -189,7 +189,7 @@ def synthesize_records(key, realizations, grid: TimeGrid, bins, *, stream: int =
     one ``jaxblade gust`` makes; InputError naming realizations, grid.n_t or
     bins.n_bins beyond the machine's memory or the work budget).
     """
-    r = _check_realizations(realizations)
+    r = check_realizations(realizations)
     check_nyquist(bins, grid)
     m = choose_method(bins, grid, method)
     sizes = {"realizations": (f"{r.shape[0]} indices", r.shape[0] / 1), "grid.n_t": (grid.n_t, grid.n_t / 12000),
