@@ -489,13 +489,11 @@ def to_case(case: dict, sweep_value=None) -> Case:
 def explicit_blade(blade: dict, path="<case>") -> Blade:
     """The :class:`jaxblade.Blade` of an explicit [blade] table (SI; checked by
     :func:`parse_case`): the section values as numbers or, from [blade.stations], tables
-    over r_over_R; the inertia about the elastic axis I (kg m) becomes the radius of
-    gyration K_m = sqrt(I / m) at each station. Defaults: root clamped, no gravity, no
+    over r_over_R; the inertia about the elastic axis per length, inertia_kg_m, is the
+    Blade's I (interpolated as given, not through a radius of gyration). Defaults: root clamped, no gravity, no
     damping. A value the Blade refuses is a CaseFileError naming the file."""
     st = blade.get("stations", {})
     val = {f: np.asarray(st[k]) if k in st else blade[k] for k, f in BLADE_KEYS.items()}
-    I, m = val.pop("I"), val["m"]
-    val["K_m"] = np.sqrt(np.asarray(I) / np.asarray(m)) if (np.ndim(I) or np.ndim(m)) else math.sqrt(I / m)
     root = blade.get("root", "clamped")
     zeta = blade.get("damping_ratio", [0.0])
     n = blade["n_flap"] + blade["n_torsion"]
@@ -503,7 +501,7 @@ def explicit_blade(blade: dict, path="<case>") -> Blade:
         raise CaseFileError(path, "blade.damping_ratio", zeta, f"one ratio, or one per Galerkin coordinate "
                             f"(n_flap + n_torsion = {n}: flap 1..n_flap, then torsion)")
     try:
-        return Blade(**val, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", 0.0),
+        return Blade(**val, K_m=None, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", 0.0),
                      zeta=zeta[0] if len(zeta) == 1 else np.asarray(zeta), root=root,
                      r_stations=np.asarray(st["r_over_R"]) if st else None)
     except CaseFileError:

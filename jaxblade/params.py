@@ -93,7 +93,12 @@ class Blade:
 
     R: span (m); b: semichord (m); EI: flap bending stiffness (N*m^2);
     GJ: torsional stiffness (N*m^2); m: mass per length (kg/m);
-    K_m: radius of gyration of the section about the elastic axis (m);
+    K_m: radius of gyration of the section about the elastic axis (m), or None where
+    I is given instead; I: None, or the section's mass moment of inertia about the
+    elastic axis per length (kg*m; the case file's inertia_kg_m), I = m K_m^2; give
+    exactly one of K_m and I. A table of either is interpolated as given (I
+    piecewise-linear, or K_m piecewise-linear and I = m K_m^2 from the two tables;
+    :meth:`inertia`);
     K_phi: root pitch spring (N*m/rad); e: mass centroid AHEAD of the elastic axis
     (m; negative puts it aft); a: elastic axis aft of midchord in semichords (-);
     g: gravity (m/s^2; g > 0: the blade stands upright on its root, so gravity softens
@@ -101,7 +106,7 @@ class Blade:
     zeta: structural damping ratio (-), one for every Galerkin coordinate or one per
     coordinate, (n_flap + n_torsion,) in the order of q = [W, Phi].
     r_stations: None (a uniform blade), or the stations xb = x/R (-, increasing from 0
-    to 1) over which any of the section values EI, GJ, m, K_m, e, b, a may be given as
+    to 1) over which any of the section values EI, GJ, m, K_m (or I), e, b, a may be given as
     a table of the same length, interpolated piecewise-linearly (docs/model.md section
     3.1; b and a enter the aerodynamics only: each model takes them at its own spanwise
     stations, ``spanwise_section``).
@@ -122,12 +127,16 @@ class Blade:
     zeta: float = 0.0
     r_stations: object = None
     root: str = static_field("spring")
+    I: object = None
 
     def __post_init__(self):
         n = type(self).__name__
         if self.root not in ROOTS:
             raise InputError(f"{n}.root", self.root, f"one of {list(ROOTS)}")
-        _positive(self, "R", "b", "EI", "GJ", "m", "K_m")
+        if (self.K_m is None) == (self.I is None):
+            raise InputError(f"{n}.I", "(given)" if self.I is not None else None,
+                             "exactly one of K_m (radius of gyration, m) and I (inertia per length, kg m)")
+        _positive(self, "R", "b", "EI", "GJ", "m", "K_m" if self.I is None else "I")
         if self.root == "spring":
             _positive(self, "K_phi")
         else:
@@ -153,6 +162,8 @@ class Blade:
             raise InputError("Blade.r_stations", checks.shown(r),
                              "at least two stations x/R, strictly increasing from 0 to 1")
         for name in STATION_FIELDS:
+            if getattr(self, name) is None:
+                continue  # K_m or I, the one not given
             v = checks.concrete(getattr(self, name))
             if v is not None and v.ndim != 0 and v.shape != a.shape:
                 raise InputError(f"Blade.{name}", checks.shown(v),
@@ -169,6 +180,14 @@ class Blade:
         if v.ndim == 0:
             return v * jax.numpy.ones_like(x)
         return jax.numpy.interp(x, self.r_stations, v)
+
+    def inertia(self, x):
+        """The section's mass moment of inertia about the elastic axis per length (kg*m)
+        at xb = x: I as given (a table interpolated piecewise-linearly), else m K_m^2 of
+        the m and K_m as given (a scalar for a uniform blade)."""
+        if self.I is not None:
+            return self.section("I", x)
+        return self.section("m", x) * self.section("K_m", x) ** 2
 
     @property
     def uniform(self) -> bool:
@@ -192,7 +211,7 @@ class Blade:
 #: root conditions of :class:`Blade`
 ROOTS = ("spring", "clamped")
 #: the fields of :class:`Blade` that may be tables over r_stations
-STATION_FIELDS = ("EI", "GJ", "m", "K_m", "e", "b", "a")
+STATION_FIELDS = ("EI", "GJ", "m", "K_m", "I", "e", "b", "a")
 
 
 @pytree_dataclass

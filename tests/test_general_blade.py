@@ -14,6 +14,7 @@ from pathlib import Path
 import jax.numpy as jnp
 import numpy as np
 import pytest
+import scipy.linalg
 
 import jaxblade
 from jaxblade._jit import jitted
@@ -124,6 +125,51 @@ def test_tapered_blade_against_finite_elements():
     assert err[8] < err[5] / 5
 
 
+def _torsion_fe_hz(R, r, GJ, I, n_el):
+    """An independent model of the clamped-free torsion of a blade whose GJ and inertia per
+    length I are piecewise-linear on the stations r (x/R), as the docs state them: linear
+    elements with consistent mass, 3-point Gauss per element (exact for these products)."""
+    x = np.linspace(0.0, 1.0, n_el + 1)
+    g, w = np.polynomial.legendre.leggauss(3)
+    s = 0.5 * (g + 1.0)
+    h = R / n_el
+    xs = x[:-1, None] + s[None, :] / n_el  # (E, G) in x/R
+    N = np.stack([1 - s, s], 1)
+    dN = np.array([-1.0, 1.0]) / h
+    Me = np.einsum("g,eg,ga,gb->eab", 0.5 * w * h, np.interp(xs, r, I), N, N)
+    Ke = np.einsum("g,eg,a,b->eab", 0.5 * w * h, np.interp(xs, r, GJ), dN, dN)
+    M, K = np.zeros((n_el + 1,) * 2), np.zeros((n_el + 1,) * 2)
+    idx = np.arange(n_el)[:, None] + np.arange(2)
+    np.add.at(M, (idx[:, :, None], idx[:, None, :]), Me)
+    np.add.at(K, (idx[:, :, None], idx[:, None, :]), Ke)
+    return np.sqrt(scipy.linalg.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[:3]) / (2 * np.pi)
+
+
+def test_inertia_table_is_interpolated_as_written(tmp_path):
+    """[blade.stations] mass_kg_m and inertia_kg_m tables that are not proportional: the
+    torsion frequencies (e = 0, clamped, so torsion alone) are those of the inertia per
+    length piecewise-linear as written (an FE model above, Richardson-extrapolated from
+    400 and 800 elements), converging with the mode count; interpolating the radius of
+    gyration sqrt(I/m) instead (the Blade's K_m table) is 0.9-3.4 % off here."""
+    r, GJ, m, I = [0.0, 0.3, 1.0], [1.2e4, 0.9e4, 0.3e4], [6.0, 2.0, 3.0], [0.02, 0.09, 0.01]
+    text = (f"[blade]\nspan_m = 4.0\nsemichord_m = 0.2\nEI_N_m2 = 1.0e4\ncg_ahead_of_ea_m = 0.0\n"
+            f"ea_aft_of_midchord = 0.0\n[blade.stations]\nr_over_R = {r}\nGJ_N_m2 = {GJ}\nmass_kg_m = {m}\n"
+            f"inertia_kg_m = {I}\n")
+    blade = to_case(load_case(_write(tmp_path, text), figure=False)).blade
+    f400, f800 = (_torsion_fe_hz(4.0, r, GJ, I, n) for n in (400, 800))
+    fe = (4 * f800 - f400) / 3  # linear elements: O(h^2)
+
+    def torsion_hz(b, n):
+        s = jitted(structural_matrices)(b, Sizes(n_flap=1, n_torsion=n, n_quad=120))
+        Mp, Kp = np.asarray(s.M)[1:, 1:], np.asarray(s.K)[1:, 1:]
+        return np.sqrt(scipy.linalg.eigh(Kp, Mp, eigvals_only=True)[:3]) / (2 * np.pi)
+
+    err = {n: np.max(np.abs(torsion_hz(blade, n) / fe - 1)) for n in (4, 12)}
+    assert err[12] < 2e-5 and err[12] < err[4] / 100, err
+    gyration = dataclasses.replace(blade, I=None, K_m=np.sqrt(np.array(I) / np.array(m)))
+    assert np.min(np.abs(torsion_hz(gyration, 12) / fe - 1)) > 2e-3
+
+
 def test_lift_slope():
     """The circulatory lift scales with Classical.lift_slope; the apparent mass does not;
     the default is the thin airfoil's 2 pi (and the default case's part)."""
@@ -162,10 +208,10 @@ def test_case_file_explicit_blade(tmp_path):
     c = to_case(load_case(_write(tmp_path, OWN + "[flow]\nrho_kg_m3 = 1.02\n"), figure=False))
     b = c.blade
     assert (b.root, float(b.g), float(b.zeta), float(c.flow.rho)) == ("clamped", 0.0, 0.0, 1.02)
-    np.testing.assert_allclose(float(b.m) * float(b.K_m) ** 2, 0.05, rtol=1e-15)
+    assert float(b.I) == 0.05 and b.K_m is None  # the inertia as written
     t = to_case(load_case(EXAMPLES / "tapered_blade.toml", figure=False)).blade
     np.testing.assert_allclose(np.asarray(t.EI), TAPER["EI"])
-    np.testing.assert_allclose(np.asarray(t.K_m), TAPER["K_m"], rtol=1e-15)
+    np.testing.assert_array_equal(np.asarray(t.I), [0.06, 0.04, 0.025])
     assert t.root == "spring" and float(t.K_phi) == 2.0e4
 
 
@@ -233,7 +279,7 @@ def _goland(inertia_about="ea", n_flap=5, n_torsion=4):
     c = to_case(load_case(EXAMPLES / "goland_wing.toml", figure=False))
     g = ref.GOLAND
     I_ea = g["I"] if inertia_about == "ea" else g["I"] + g["m"] * g["cg_aft_of_ea_m"] ** 2
-    blade = dataclasses.replace(c.blade, K_m=math.sqrt(I_ea / g["m"]))
+    blade = dataclasses.replace(c.blade, I=I_ea)
     return dataclasses.replace(c, blade=blade, sizes=Sizes(n_flap=n_flap, n_torsion=n_torsion, n_elements=8))
 
 

@@ -1,7 +1,7 @@
 """Sensitivities of the exact tip variances to every physical parameter.
 
 The exact periodic steady-state variance (:mod:`jaxblade.periodic.exact`) is a smooth function
-of every leaf of the Case (blade: R, b, EI, GJ, m, K_m, K_phi, e, a, g, zeta; flow: u0,
+of every leaf of the Case (blade: R, b, EI, GJ, m, K_m (or I), K_phi, e, a, g, zeta; flow: u0,
 mu, omega, theta0, rho; onera: a0, lam, delta, s, s_m; gust: alpha_psd,
 u_eta_rms_ratio), so reverse-mode AD gives all the derivatives in one pass. Reported
 quantities, for y = w_tip and phi_tip:

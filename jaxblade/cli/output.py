@@ -27,7 +27,7 @@ __all__ = ["FIELD_UNITS", "KEYS", "case_key", "case_echo", "options_echo", "unit
 #: Parameter field name -> the unit suffix of its key ("" for a dimensionless number).
 FIELD_UNITS = {
     # Blade
-    "R": "m", "b": "m", "EI": "N_m2", "GJ": "N_m2", "m": "kg_per_m", "K_m": "m", "K_phi": "N_m_per_rad",
+    "R": "m", "b": "m", "EI": "N_m2", "GJ": "N_m2", "m": "kg_per_m", "K_m": "m", "I": "kg_m", "K_phi": "N_m_per_rad",
     "e": "m", "a": "semichords", "g": "m_per_s2", "zeta": "",
     # Flow
     "u0": "m_s", "mu": "", "omega": "rad_s", "theta0": "rad", "rho": "kg_per_m3",

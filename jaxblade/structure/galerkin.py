@@ -81,7 +81,8 @@ def structural_matrices(blade: Blade, sizes: Sizes, rotor: Rotor | None = None) 
     basis = modal_basis(blade, sizes)
     x, wq = (jnp.asarray(a) for a in gauss_legendre(sizes.n_quad))
     R = blade.R
-    m, e, K_m, EI, GJ = (blade.section(n, x) for n in ("m", "e", "K_m", "EI", "GJ"))
+    m, e, EI, GJ = (blade.section(n, x) for n in ("m", "e", "EI", "GJ"))
+    I = blade.inertia(x)
     psi, psi1, psi2 = (basis.flap(x, d) for d in (0, 1, 2))
     th, th1 = basis.torsion(x), basis.torsion(x, 1)
     th_root = basis.torsion(jnp.zeros(()))
@@ -94,7 +95,7 @@ def structural_matrices(blade: Blade, sizes: Sizes, rotor: Rotor | None = None) 
 
     M_ww = inner(m * R**3, psi, psi)
     M_wp = inner(m * e * R**2, psi, th)
-    M_pp = inner(m * K_m**2 * R, th, th)
+    M_pp = inner(I * R, th, th)
     if blade.uniform:
         K_g = inner(m * blade.g * R**2, (1.0 - x)[:, None] * psi1, psi1)
     else:

@@ -81,7 +81,7 @@ def rotation_stiffness(blade: Blade, sizes: Sizes, rotor: Rotor) -> jax.Array:
     basis = modal_basis(blade, sizes)
     x, wq = (jnp.asarray(a) for a in gauss_legendre(sizes.n_quad))
     R, h, W2 = blade.R, rotor.hub_radius, rotor.speed**2
-    m, e, K_m = (blade.section(n, x) for n in ("m", "e", "K_m"))
+    m, e, I = blade.section("m", x), blade.section("e", x), blade.inertia(x)
     psi1, th = basis.flap(x, 1), basis.torsion(x)
 
     def inner(p, f, g):
@@ -91,6 +91,6 @@ def rotation_stiffness(blade: Blade, sizes: Sizes, rotor: Rotor) -> jax.Array:
         return jnp.einsum("q,q,qi,qj->ij", wq, p, f, g)
 
     K_ww = R * jnp.einsum("q,q,qi,qj->ij", wq, tension(blade, rotor, x), psi1, psi1)
-    K_pp = inner(W2 * R * m * K_m**2, th, th)
+    K_pp = inner(W2 * R * I, th, th)
     K_wp = inner(W2 * R * m * e, (h + R * x)[:, None] * psi1, th)
     return jnp.block([[K_ww, K_wp], [K_wp.T, K_pp]])
