@@ -66,10 +66,28 @@ SWEEP_PARAMETERS = ("mu", "theta0_deg", "u_eta_rms_ratio", "lambda", "k_omega")
 
 
 class CaseFileError(InputError):
-    """A case file's key is unknown, of the wrong type or out of range."""
+    """A case file's key is unknown, of the wrong type, out of range or missing."""
 
     def __init__(self, path, key, value, allowed):
         super().__init__(key, value, allowed, where=str(path))
+
+
+class MissingKeyError(CaseFileError):
+    """A key (or table) the case file needs is not there: "<file>: blade.span_m is
+    required (...)", not "= None is not allowed"."""
+
+    def __init__(self, path, key, why: str):
+        super().__init__(path, key, None, why)
+        self.args = (f"{path}: {key} is required ({why})",)
+
+
+class NoFigureError(CaseFileError):
+    """``jaxblade run`` on a case file without a [figure] table (a case for ``--case``)."""
+
+    def __init__(self, path):
+        super().__init__(path, "[figure]", None, "a [figure] table for jaxblade run")
+        self.args = (f"{path}: this file has no [figure] table: use `jaxblade variance --case {path}` "
+                     "(or modes, flutter, lift, sensitivity ... --case)",)
 
 
 @dataclass(frozen=True)
@@ -289,7 +307,7 @@ def _check_blade(path, blade: dict) -> None:
         st[key] = spec.check(path, name, v)
     if st:
         if "r_over_R" not in st:
-            raise CaseFileError(path, "blade.stations.r_over_R", None, "the stations x/R of the tables (required)")
+            raise MissingKeyError(path, "blade.stations.r_over_R", "the stations x/R of the tables")
         r = np.asarray(st["r_over_R"])
         if r.size < 2 or r[0] != 0.0 or r[-1] != 1.0 or np.any(np.diff(r) <= 0):
             raise CaseFileError(path, "blade.stations.r_over_R", st["r_over_R"],
@@ -301,8 +319,11 @@ def _check_blade(path, blade: dict) -> None:
         if key in blade and key in st:
             raise CaseFileError(path, f"blade.stations.{key}", st[key], f"either blade.{key} or a station table")
         if key not in blade and key not in st:
-            raise CaseFileError(path, f"blade.{key}", None, "a value (required for an explicit blade)")
+            raise MissingKeyError(path, f"blade.{key}", "a blade of one's own: a number here, or a table in "
+                                  "[blade.stations]")
     root = blade.get("root", "clamped")
+    if root == "spring" and "root_spring_N_m_rad" not in blade:
+        raise MissingKeyError(path, "blade.root_spring_N_m_rad", 'root = "spring"')
     if (root == "spring") != ("root_spring_N_m_rad" in blade):
         raise CaseFileError(path, "blade.root_spring_N_m_rad", blade.get("root_spring_N_m_rad"),
                             'a root spring with root = "spring", and none with root = "clamped"')
@@ -328,8 +349,12 @@ def parse_case(data: dict, path="<case>", quick: bool = False, figure: bool = Tr
             out[section][key] = spec[key].check(path, f"{section}.{key}", v)
     if not figure and "figure" not in out:
         out["figure"] = {"kind": "variance", "number": 0, "title": ""}
-    if "figure" not in out or "kind" not in out["figure"]:
-        raise CaseFileError(path, "figure.kind", None, f"one of {list(KINDS)} (required)")
+    if "figure" not in out:
+        raise NoFigureError(path)
+    for key in ("kind", "number"):
+        if key not in out["figure"]:
+            raise MissingKeyError(path, f"figure.{key}", f"a [figure] table has a {SCHEMA['figure'][key].kind}"
+                                  + (f" in {list(KINDS)}" if key == "kind" else " figure number"))
     _check_blade(path, out.get("blade", {}))
     _check_rotor(path, out.get("rotor"))
     for section, d in DEFAULTS.items():
@@ -371,8 +396,10 @@ def _check_rotor(path, rotor) -> None:
     if rotor is None:
         return
     speed = [k for k in ("speed_rad_s", "rpm") if k in rotor]
+    if not speed:
+        raise MissingKeyError(path, "rotor.speed_rad_s", "the rotation speed: rotor.speed_rad_s or rotor.rpm")
     if len(speed) != 1:
-        raise CaseFileError(path, "rotor.speed_rad_s", [rotor[k] for k in speed] or None,
+        raise CaseFileError(path, "rotor.speed_rad_s", [rotor[k] for k in speed],
                             "the rotation speed, once: rotor.speed_rad_s or rotor.rpm (required)")
     if "inflow_ratio" in rotor and "thrust_coefficient" in rotor:
         raise CaseFileError(path, "rotor.thrust_coefficient", rotor["thrust_coefficient"],
@@ -412,7 +439,7 @@ def _check_gust_keys(path, given: dict, spectrum: str) -> None:
         raise CaseFileError(path, f"gust.{key}", given[key], f"no value with gust.spectrum = {spectrum!r} "
                             f"(it takes {sorted(takes)})")
     for key in sorted(needs - set(given)):
-        raise CaseFileError(path, f"gust.{key}", None, f"a value with gust.spectrum = {spectrum!r} (required)")
+        raise MissingKeyError(path, f"gust.{key}", f"gust.spectrum = {spectrum!r}")
 
 
 def load_case(path, quick: bool = False, figure: bool = True) -> dict:

@@ -39,6 +39,25 @@ def test_broken_case_file_names_key_and_file(tmp_path, text, key):
     assert key in msg and "broken.toml" in msg
 
 
+@pytest.mark.parametrize("text, message", [
+    ('[flow]\nmu = 0.2\n', "this file has no [figure] table: use `jaxblade variance --case"),
+    ('[figure]\nkind = "variance"\n', "figure.number is required"),
+    ('[figure]\nnumber = 3\n', "figure.kind is required"),
+    ('[figure]\nnumber = 3\nkind = "variance"\n[blade]\nsemichord_m = 0.2\n', "blade.span_m is required"),
+    ('[figure]\nnumber = 3\nkind = "variance"\n[rotor]\nhub_radius_m = 0.2\n', "rotor.speed_rad_s is required"),
+    ('[figure]\nnumber = 3\nkind = "variance"\n[gust]\nspectrum = "dryden"\nsigma_m_s = 1.0\n',
+     "gust.length_scale_m is required"),
+])
+def test_a_missing_key_or_table_is_named_as_missing(tmp_path, text, message):
+    """What is missing reads as missing ("... is required", "no [figure] table"), never
+    as "= None is not allowed" nor a KeyError."""
+    p = tmp_path / "short.toml"
+    p.write_text(text)
+    with pytest.raises(CaseFileError) as e:
+        load_case(p)
+    assert message in str(e.value) and str(p) in str(e.value) and "None" not in str(e.value)
+
+
 def test_parse_fills_defaults():
-    c = parse_case({"figure": {"kind": "variance"}})
+    c = parse_case({"figure": {"kind": "variance", "number": 8}})
     assert c["flow"]["u0_m_s"] == 23.0 and c["gust"]["bins"] == 40 and c["blade"]["n_elements"] == 4

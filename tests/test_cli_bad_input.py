@@ -136,7 +136,10 @@ ROWS = [
     ("case-out-of-range", ["run", "{tmp}/out_of_range.toml"], "flow.mu", "1.5"),
     ("case-inf", ["run", "{tmp}/inf.toml"], "flow.u0_m_s", "inf"),
     ("case-negative-realizations", ["run", "{tmp}/realizations.toml"], "run.realizations", "-4"),
-    ("case-no-kind", ["run", "{tmp}/no_kind.toml"], "figure.kind", "None"),
+    ("case-no-kind", ["run", "{tmp}/no_kind.toml"], "figure.kind", "is required"),
+    ("case-no-number", ["run", "{tmp}/no_number.toml"], "figure.number", "is required"),
+    ("case-no-figure", ["run", "{tmp}/no_figure.toml"], "no [figure] table", "jaxblade variance --case"),
+    ("case-no-span", ["modes", "--case", "{tmp}/no_span.toml"], "blade.span_m", "is required"),
     ("paper-only-nothing", ["paper", "--only", "fig99", "--out", "{tmp}/paper"], "--only", "fig99"),
 ]
 
@@ -152,6 +155,10 @@ FILES = {
     "inf.toml": '[figure]\nkind = "variance"\n[flow]\nu0_m_s = inf\n',
     "realizations.toml": '[figure]\nkind = "variance"\n[run]\nrealizations = -4\n',
     "no_kind.toml": "[figure]\nnumber = 3\n",
+    "no_number.toml": '[figure]\nkind = "variance"\n',
+    "no_figure.toml": "[flow]\nmu = 0.2\n",
+    "no_span.toml": "[blade]\nsemichord_m = 0.25\nEI_N_m2 = 2.0e4\nGJ_N_m2 = 1.0e4\nmass_kg_m = 5.0\n"
+                    "inertia_kg_m = 0.05\ncg_ahead_of_ea_m = 0.0\nea_aft_of_midchord = 0.0\n",
 }
 
 
