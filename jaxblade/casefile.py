@@ -33,7 +33,8 @@ A case file has these tables (all optional but ``[figure]``):
     [lift]    k_min, k_max, k_points, tau_max, n_tau, lambdas, statistic
     [quick]   any [run] / [lift] key, bins, or sweep_values: the smaller sizes of --quick
 
-Values are in the paper's units (m/s, Hz, deg, deg^2/Hz), the blade's in SI. The
+Every key says its unit (:func:`unit_of_key`): SI, with the paper's deg, Hz and
+deg^2/Hz where the key says so (theta0_deg, omega_hz, psd_deg2_hz). The
 [figure] table is needed by ``jaxblade run`` only (a case for ``--case`` has none). Reading is strict: an
 unknown table or key, a wrong type or a value out of range raises CaseFileError
 naming the key and the file. :func:`to_case` turns a read case into the
@@ -275,6 +276,31 @@ DEFAULTS = {
 }
 
 
+#: The case file's unit suffixes (SI, the paper's deg and Hz): a key's unit is that of its
+#: longest matching suffix (:func:`unit_of_key`); a second unit token divides (_kg_m: kg/m,
+#: _m_s2: m/s^2), except the products N m^2 and N m.
+CASE_UNITS = {
+    "_m": "m", "_s": "s", "_hz": "Hz", "_deg": "deg", "_m_s": "m/s", "_rad_s": "rad/s", "_m_s2": "m/s^2",
+    "_kg_m": "kg/m", "_kg_m3": "kg/m^3", "_N_m2": "N m^2", "_N_m_rad": "N m/rad", "_deg2_hz": "deg^2/Hz",
+    "_per_rad": "1/rad",
+}
+#: Keys whose unit their suffix cannot say in that grammar, or that have none.
+KEY_UNITS = {"inertia_kg_m": "kg m (kg m^2 per m)", "ea_aft_of_midchord": "semichords", "r_over_R": "-",
+             "rpm": "rev/min", "a0": "1/rad", "values": "the parameter's"}
+
+
+def unit_of_key(key: str, kind: str = "float") -> str:
+    """The unit of a case-file key: :data:`KEY_UNITS`, else its longest suffix in
+    :data:`CASE_UNITS`, else "-" for a number (dimensionless) and "" for anything else (a
+    count, a name, a flag: ``kind`` is its _Spec kind)."""
+    if key in KEY_UNITS:
+        return KEY_UNITS[key]
+    hits = [suf for suf in CASE_UNITS if key.endswith(suf)]
+    if hits:
+        return CASE_UNITS[max(hits, key=len)]
+    return "-" if kind in ("float", "floats", "pair", "two") else ""
+
+
 #: the explicit blade's keys (SI) -> the Blade field they set (the section keys may be tables)
 BLADE_KEYS = {"span_m": "R", "semichord_m": "b", "EI_N_m2": "EI", "GJ_N_m2": "GJ", "mass_kg_m": "m",
               "inertia_kg_m": "I", "cg_ahead_of_ea_m": "e", "ea_aft_of_midchord": "a"}
@@ -282,6 +308,21 @@ BLADE_KEYS = {"span_m": "R", "semichord_m": "b", "EI_N_m2": "EI", "GJ_N_m2": "GJ
 STATION_KEYS = ("EI_N_m2", "GJ_N_m2", "mass_kg_m", "inertia_kg_m", "cg_ahead_of_ea_m", "semichord_m",
                 "ea_aft_of_midchord")
 _BLADE_EXTRA = ("root", "root_spring_N_m_rad", "gravity_m_s2", "damping_ratio", "stations")
+
+#: the defaults of a blade of one's own (the paper's preset keeps its spring root and gravity)
+OWN_BLADE_DEFAULTS = {"root": "clamped", "gravity_m_s2": 0.0, "damping_ratio": 0.0}
+
+#: table -> {key -> when it is required}: the guide's "required" marks and the messages of
+#: :class:`MissingKeyError`.
+REQUIRED = {
+    "figure": {"number": "by jaxblade run", "kind": "by jaxblade run"},
+    "blade": {**{k: "for a blade of one's own: a number here, or a table in [blade.stations]" for k in BLADE_KEYS},
+              "root_spring_N_m_rad": 'with root = "spring"'},
+    "gust": {"sigma_m_s": "with spectrum dryden or von-karman", "length_scale_m": "with spectrum dryden or von-karman",
+             "table": 'with spectrum = "table"'},
+    "rotor": {"speed_rad_s": "in a [rotor] table: this or rpm", "rpm": "in a [rotor] table: this or speed_rad_s"},
+    "sweep": {"parameter": "in a [sweep] table", "values": "in a [sweep] table"},
+}
 _PRESET_KEYS = ("raw", "centroid", "preset", "calibrated")
 
 
@@ -319,11 +360,10 @@ def _check_blade(path, blade: dict) -> None:
         if key in blade and key in st:
             raise CaseFileError(path, f"blade.stations.{key}", st[key], f"either blade.{key} or a station table")
         if key not in blade and key not in st:
-            raise MissingKeyError(path, f"blade.{key}", "a blade of one's own: a number here, or a table in "
-                                  "[blade.stations]")
-    root = blade.get("root", "clamped")
+            raise MissingKeyError(path, f"blade.{key}", REQUIRED["blade"][key])
+    root = blade.get("root", OWN_BLADE_DEFAULTS["root"])
     if root == "spring" and "root_spring_N_m_rad" not in blade:
-        raise MissingKeyError(path, "blade.root_spring_N_m_rad", 'root = "spring"')
+        raise MissingKeyError(path, "blade.root_spring_N_m_rad", REQUIRED["blade"]["root_spring_N_m_rad"])
     if (root == "spring") != ("root_spring_N_m_rad" in blade):
         raise CaseFileError(path, "blade.root_spring_N_m_rad", blade.get("root_spring_N_m_rad"),
                             'a root spring with root = "spring", and none with root = "clamped"')
@@ -353,8 +393,8 @@ def parse_case(data: dict, path="<case>", quick: bool = False, figure: bool = Tr
         raise NoFigureError(path)
     for key in ("kind", "number"):
         if key not in out["figure"]:
-            raise MissingKeyError(path, f"figure.{key}", f"a [figure] table has a {SCHEMA['figure'][key].kind}"
-                                  + (f" in {list(KINDS)}" if key == "kind" else " figure number"))
+            raise MissingKeyError(path, f"figure.{key}", REQUIRED["figure"][key]
+                                  + (f": one of {list(KINDS)}" if key == "kind" else ": the figure's number"))
     _check_blade(path, out.get("blade", {}))
     _check_rotor(path, out.get("rotor"))
     for section, d in DEFAULTS.items():
@@ -521,14 +561,14 @@ def explicit_blade(blade: dict, path="<case>") -> Blade:
     damping. A value the Blade refuses is a CaseFileError naming the file."""
     st = blade.get("stations", {})
     val = {f: np.asarray(st[k]) if k in st else blade[k] for k, f in BLADE_KEYS.items()}
-    root = blade.get("root", "clamped")
-    zeta = blade.get("damping_ratio", [0.0])
+    root = blade.get("root", OWN_BLADE_DEFAULTS["root"])
+    zeta = blade.get("damping_ratio", [OWN_BLADE_DEFAULTS["damping_ratio"]])
     n = blade["n_flap"] + blade["n_torsion"]
     if len(zeta) not in (1, n):
         raise CaseFileError(path, "blade.damping_ratio", zeta, f"one ratio, or one per Galerkin coordinate "
                             f"(n_flap + n_torsion = {n}: flap 1..n_flap, then torsion)")
     try:
-        return Blade(**val, K_m=None, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", 0.0),
+        return Blade(**val, K_m=None, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", OWN_BLADE_DEFAULTS["gravity_m_s2"]),
                      zeta=zeta[0] if len(zeta) == 1 else np.asarray(zeta), root=root,
                      r_stations=np.asarray(st["r_over_R"]) if st else None)
     except CaseFileError:

@@ -33,6 +33,37 @@ def test_the_references_cover_every_key_and_option():
         assert all(f"`{s}`" in cli for a in p._actions if a.dest != "help" for s in a.option_strings)
 
 
+#: the case file's suffix rule, written out (issue 30): a second unit token divides, N m^2 a product
+SUFFIX_RULE = {"_m": "m", "_s": "s", "_hz": "Hz", "_deg": "deg", "_m_s": "m/s", "_rad_s": "rad/s",
+               "_m_s2": "m/s^2", "_kg_m": "kg/m", "_kg_m3": "kg/m^3", "_N_m2": "N m^2", "_N_m_rad": "N m/rad",
+               "_deg2_hz": "deg^2/Hz", "_per_rad": "1/rad"}
+
+
+def test_the_unit_column_follows_each_keys_suffix():
+    """Every case-file key's unit in the guide is the one its own suffix says (the longest
+    suffix of the rule), or for the few whose name cannot say it, the one named beside
+    them; a number with neither is dimensionless ("-"); required keys are marked."""
+    from jaxblade.casefile import KEY_UNITS, REQUIRED, SCHEMA
+
+    text = GUIDE.read_text(encoding="utf-8")
+    block = text.split("<!-- BEGIN GENERATED: casefile -->")[1].split("<!-- END GENERATED: casefile -->")[0]
+    tables = dict(re.findall(r"\*\*\[(\w+)\]\*\*\n\n(.*?)(?:\n\n|\Z)", block, re.S))
+    assert set(tables) == set(SCHEMA)
+    for section, spec in SCHEMA.items():
+        rows = {r.split("|")[1].strip().strip("`"): [c.strip() for c in r.split("|")[1:-1]]
+                for r in tables[section].splitlines()[2:]}
+        for key, s in spec.items():
+            suffixes = [x for x in SUFFIX_RULE if key.endswith(x)]
+            want = (KEY_UNITS[key] if key in KEY_UNITS else SUFFIX_RULE[max(suffixes, key=len)] if suffixes
+                    else "-" if s.kind in ("float", "floats", "pair", "two") else "")
+            assert rows[key][4] == want, (section, key, rows[key])
+            assert rows[key][3].startswith("**required**") == (key in REQUIRED.get(section, {})), (section, key)
+    for key, unit in [("mass_kg_m", "kg/m"), ("root_spring_N_m_rad", "N m/rad"), ("psd_deg2_hz", "deg^2/Hz"),
+                      ("gravity_m_s2", "m/s^2"), ("EI_N_m2", "N m^2")]:  # issue 30's examples
+        assert f"| `{key}` |" in block and any(r.startswith(f"| `{key}` |") and r.endswith(f"| {unit} |")
+                                              for r in block.splitlines())
+
+
 def test_a_stale_guide_is_caught(tmp_path):
     text = GUIDE.read_text(encoding="utf-8")
     stale = tmp_path / "guide.md"

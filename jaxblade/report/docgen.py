@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .. import casefile
 from ..cli.main import build_parser
-from ..cli.output import FIELD_UNITS, KEYS, unit_of_key
+from ..cli.output import FIELD_UNITS, KEYS
 
 GUIDE = Path(__file__).resolve().parents[2] / "docs" / "guide.md"
 _BLOCK = re.compile(r"(<!-- BEGIN GENERATED: (\w+) -->\n)(.*?)(<!-- END GENERATED: \2 -->)", re.S)
@@ -45,16 +45,19 @@ _KIND = {"float": "number", "int": "integer", "bool": "true/false", "str": "stri
 
 
 def casefile_reference() -> str:
-    """Markdown: one table per case-file table, every key with its type, range and default."""
+    """Markdown: one table per case-file table, every key with its type, range, default
+    (or when it is required) and unit (from its suffix, ``casefile.unit_of_key``)."""
     out = []
     for section, spec in casefile.SCHEMA.items():
-        defaults = casefile.DEFAULTS.get(section, {})
+        defaults = {**casefile.DEFAULTS.get(section, {}),
+                    **(casefile.OWN_BLADE_DEFAULTS if section == "blade" else {})}
+        required = casefile.REQUIRED.get(section, {})
         out += [f"**[{section}]**", "", "| key | type | allowed | default | unit |", "|---|---|---|---|---|"]
         for key, s in spec.items():
             d = defaults.get(key, "")
-            d = "" if d == "" else f"`{d}`"
+            d = f"**required** {required[key]}" if key in required else "" if d == "" else f"`{d}`"
             out.append(f"| `{key}` | {_KIND.get(s.kind, s.kind)} | {_cell(_allowed(s))} | {_cell(d)} | "
-                       f"{unit_of_key(key) or ''} |")
+                       f"{casefile.unit_of_key(key, s.kind)} |")
         out.append("")
     return "\n".join(out)
 
