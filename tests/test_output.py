@@ -172,3 +172,26 @@ def test_variance_csv_has_the_grid_and_every_curve(capsys, tmp_path):
     capsys.readouterr()
     assert main(["variance", "--method", "classical-exact", *SMALL, "--csv", str(tmp_path / "no" / "v.csv")]) == 2
     assert "--csv" in capsys.readouterr().err
+
+
+def test_options_echo_shows_the_values_in_effect(tmp_path):
+    """With --case, the options echo shows what the case file (or an option typed over it)
+    set, not the command line's defaults (u0 23.0, omega_hz 8.0, n_flap 3), and the side
+    the centroid is really on."""
+    from jaxblade.cli.common import case_from_args
+    from jaxblade.cli.main import given_options
+    from jaxblade.cli.output import options_echo
+
+    p = tmp_path / "own.toml"
+    p.write_text("[flow]\nu0_m_s = 31.0\nomega_hz = 5.0\ntheta0_deg = 2.0\n[blade]\nn_flap = 2\nspan_m = 6.0\n"
+                 "semichord_m = 0.25\nEI_N_m2 = 2.0e4\nGJ_N_m2 = 1.0e4\nmass_kg_m = 5.0\ninertia_kg_m = 0.05\n"
+                 "cg_ahead_of_ea_m = -0.02\nea_aft_of_midchord = 0.0\n[gust]\nbins = 12\n")
+    argv = ["variance", "--case", str(p), "--n-torsion", "1", "--json"]
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    args._given = given_options(parser, argv)
+    o = options_echo(args, case_from_args(args))
+    assert (o["u0"], o["omega_hz"], o["theta0_deg"], o["n_flap"], o["n_torsion"]) == (31.0, 5.0, 2.0, 2, 1)
+    assert o["centroid"] == "aft" and o["bins"] == 12 and o["mu"] == 0.1  # mu: the case file's default
+    plain = build_parser().parse_args(["variance", "--json"])
+    assert options_echo(plain, default_case())["u0"] == 23.0 and options_echo(plain)["centroid"] == "ahead"

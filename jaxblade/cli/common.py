@@ -239,7 +239,7 @@ def emit(args, payload: dict, text: str, case=None) -> int:
     if getattr(args, "json", False):
         if case is not None:
             payload["case"] = case_echo(case)
-        payload["options"] = options_echo(args)
+        payload["options"] = options_echo(args, case)
     s = json.dumps(payload, default=_jsonable)
     check_finite_payload(json.loads(s))  # with or without --json: never a NaN as a result
     if getattr(args, "json", False):

@@ -8,8 +8,10 @@ Every JSON result carries, beside the command's own keys:
   :data:`FIELD_UNITS` does not know is shown as ``<name>_si`` (SI, see the field's
   docstring), one that already ends in a unit (``f_lo_hz``) or is a count, a flag or a
   name as it is;
-- ``options``: the command-line options as parsed (argparse's names, in the units of
-  their help text).
+- ``options``: the command-line options (argparse's names, in the units of their help
+  text), each with the value in effect, whoever set it: with ``--case``, the options the
+  case sets (u0, mu, omega_hz, n_flap, centroid, ...) are read back from the Case run
+  (:func:`options_in_effect`), not the command line's defaults.
 
 The quantities are SI; where the paper reports in its own units (in, deg, lb) those
 keys come alongside (``sigma_w_tip_m`` and ``sigma_w_tip_in``). :data:`KEYS` is the one
@@ -19,8 +21,12 @@ list of result keys and their units; tests/test_output.py holds every subcommand
 from __future__ import annotations
 
 import dataclasses
+import math
+
+import numpy as np
 
 from ..params import as_dict
+from ..units import rad2_per_hz_to_deg2_per_hz
 
 __all__ = ["FIELD_UNITS", "KEYS", "case_key", "case_echo", "options_echo", "unit_of_key"]
 
@@ -108,11 +114,47 @@ def case_echo(case) -> dict:
     return {name: _echo_part(p) for name, p in parts.items() if p is not None}  # rotor None: nonrotating
 
 
-def options_echo(args) -> dict:
-    """The parsed command-line options (argparse's names and values; not the private
-    bookkeeping, such as ``_given``, the options typed beside --case)."""
-    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(args).items()
-            if k != "func" and not k.startswith("_") and not callable(v)}
+def _shown(x: float) -> float:
+    return float(f"{float(x):.15g}")  # a unit conversion's last-digit noise off (8.0 Hz, not 7.999...)
+
+
+def centroid_side(e) -> str:
+    """Where the mass centroid lies from the elastic axis, from e (m, > 0 ahead): "ahead",
+    "aft", "on the elastic axis", or "ahead and aft" (a table that changes sign)."""
+    a = np.asarray(e, dtype=float)
+    if np.all(a > 0):
+        return "ahead"
+    if np.all(a < 0):
+        return "aft"
+    return "on the elastic axis" if np.all(a == 0) else "ahead and aft"
+
+
+def options_in_effect(case) -> dict:
+    """The options a Case sets, in the CLI's names and units (argparse dests): the flow,
+    the ONERA lag and apparent mass, the sizes, the gust band and bins, the centroid's side."""
+    f, g = case.flow, case.gust
+    out = dict(u0=_shown(f.u0), mu=_shown(f.mu), omega_hz=_shown(f.omega / (2 * math.pi)),
+               theta0_deg=_shown(math.degrees(float(f.theta0))), lam=_shown(case.onera.lam),
+               apparent_mass_at=case.onera.apparent_mass_at, n_flap=case.sizes.n_flap,
+               n_torsion=case.sizes.n_torsion, n_elements=case.sizes.n_elements, band_hz=[g.f_lo_hz, g.f_hi_hz],
+               bins=g.n_bins, u_eta_rms_ratio=_shown(g.u_eta_rms_ratio), psd_convention=g.psd_convention,
+               gust_force=case.classical.gust_force, centroid=centroid_side(case.blade.e),
+               spectrum=g.alpha_spectrum)
+    if np.ndim(g.alpha_psd) == 0:
+        out["psd_deg2_hz"] = _shown(rad2_per_hz_to_deg2_per_hz(float(g.alpha_psd)))
+    return out
+
+
+def options_echo(args, case=None) -> dict:
+    """The command-line options (argparse's names; not the private bookkeeping, such as
+    ``_given``), each with the value in effect: with ``--case`` and the ``case`` run, the
+    options that case sets (:func:`options_in_effect`; the file's or the command line's,
+    never an unused default); the others as parsed."""
+    out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(args).items()
+           if k != "func" and not k.startswith("_") and not callable(v)}
+    if case is not None and dataclasses.is_dataclass(case) and getattr(args, "case", None):
+        out.update({k: v for k, v in options_in_effect(case).items() if k in out})
+    return out
 
 
 # --------------------------------------------------------------- the one list of keys
