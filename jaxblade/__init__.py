@@ -16,6 +16,7 @@ The package reads as the pipeline it computes (Tang & Dowell 1995; docs/model.md
     analysis/                  flutter, sensitivities, identification of ONERA, the lift comparison
     api                        default_case, variance(case, method=...), modes, flutter, rotor_stability, lift,
                                fit_onera, sensitivity: the public API, re-exported here
+    casefile                   case files <-> Case (load_case), one vocabulary with the JSON echo
     cli/, report/, plots/      the faces: they call the API; the core never imports them
 
 Float64 is switched on at import: the physics needs it. The CPU backend's async
@@ -31,6 +32,7 @@ _jax.config.update("jax_cpu_enable_async_dispatch", False)
 
 from . import units  # noqa: E402
 from .api import METHODS, default_case, fan, fit_onera, flutter, lift, modes, rotor_stability, sensitivity, variance  # noqa: E402
+from .casefile import read_case as load_case  # noqa: E402
 from .errors import InputError, UnstableSystemError  # noqa: E402
 from .params import Blade, Case, Classical, Flow, Gust, Onera, Rotor, Sizes, raw_blade  # noqa: E402
 from .results import Fan, LiftCycle, Modes, VarianceResult  # noqa: E402
@@ -40,7 +42,7 @@ from .structure.galerkin import natural_frequencies  # noqa: E402
 __version__ = "0.1.0"
 
 __all__ = [
-    "default_case", "variance", "METHODS", "modes", "fan", "flutter", "rotor_stability", "lift", "fit_onera", "sensitivity", "Fan",
+    "default_case", "load_case", "variance", "METHODS", "modes", "fan", "flutter", "rotor_stability", "lift", "fit_onera", "sensitivity", "Fan",
     "Blade", "Case", "Classical", "Flow", "Gust", "Onera", "Rotor", "Sizes", "VarianceResult", "Modes", "LiftCycle",
     "InputError", "UnstableSystemError", "raw_blade", "calibrated_blade", "default_blade",
     "natural_frequencies", "units",

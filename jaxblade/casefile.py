@@ -54,9 +54,21 @@ import numpy as np
 
 from .api import default_case
 from .errors import InputError
-from .params import APPARENT_MASS_AT, FIELD_SPECTRA, GUST_FORCES, PSD_CONVENTIONS, ROTOR_TURBULENCE, Blade, Case, Rotor
+from .params import (
+    APPARENT_MASS_AT,
+    FIELD_SPECTRA,
+    GUST_FORCES,
+    PSD_CONVENTIONS,
+    ROTOR_TURBULENCE,
+    Blade,
+    Case,
+    Gust,
+    Onera,
+    Rotor,
+    Sizes,
+)
 from .turbulence.spectra import ALPHA_SPECTRA, alpha_spectrum_fields, read_table
-from .units import deg2_per_hz_to_rad2_per_hz
+from .units import DEG, deg2_per_hz_to_rad2_per_hz
 
 KINDS = ("lift-history", "lift-sweep", "step-response", "gust-psd", "variance", "u-eta-spectrum")
 #: the variance methods of jaxblade.variance, and "onera-mc-single" (onera-mc with one record)
@@ -204,6 +216,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "n_flap": _Spec("int", lo=1, hi=20),
         "n_torsion": _Spec("int", lo=1, hi=20),
         "n_elements": _Spec("int", lo=1, hi=200),
+        "n_quad": _Spec("int", lo=8, hi=1000),
         "preset": _Spec("str", choices=("tang-dowell-1995",)),
         "calibrated": _Spec("bool"),
         "span_m": _Spec("float", **_POS),
@@ -212,6 +225,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "GJ_N_m2": _Spec("float", **_POS),
         "mass_kg_m": _Spec("float", **_POS),
         "inertia_kg_m": _Spec("float", **_POS),
+        "radius_of_gyration_m": _Spec("float", **_POS),
         "cg_ahead_of_ea_m": _Spec("float"),
         "ea_aft_of_midchord": _Spec("float", lo=-0.999, hi=0.999),
         "root": _Spec("str", choices=("clamped", "spring")),
@@ -225,6 +239,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "a0": _Spec("float", **_POS),
         "delta": _Spec("float"),
         "s": _Spec("float"),
+        "s_m": _Spec("float"),
         "apparent_mass_at": _Spec("str", choices=APPARENT_MASS_AT),
     },
     "gust": {
@@ -237,6 +252,9 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "length_scale_m": _Spec("float", **_POS),
         "table": _Spec("str"),
         "psd_convention": _Spec("str", choices=PSD_CONVENTIONS),
+        "u_eta_f_hi_hz": _Spec("float", **_POS),
+        "u_eta_band_hz": _Spec("float", **_POS),
+        "u_eta_bins": _Spec("int", lo=1, hi=100_000),
     },
     "classical": {"gust_force": _Spec("str", choices=GUST_FORCES), "lift_slope_per_rad": _Spec("float", **_POS)},
     "rotor": {
@@ -252,6 +270,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "sigma_m_s": _Spec("float", lo=0.0),
         "length_scale_m": _Spec("float", **_POS),
         "field_spectrum": _Spec("str", choices=FIELD_SPECTRA),
+        "stiffening": _Spec("bool"),
     },
     "run": _RUN,
     "sweep": {
@@ -264,10 +283,13 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
 
 DEFAULTS = {
     "flow": {"u0_m_s": 23.0, "mu": 0.1, "omega_hz": 8.0, "theta0_deg": 0.0},
-    "blade": {"raw": False, "centroid": "ahead", "n_flap": 3, "n_torsion": 2, "n_elements": 4},
-    "onera": {"lambda": 0.15, "a0": 5.9, "delta": 3.245, "s": 5.16, "apparent_mass_at": "quarter-chord"},
+    "blade": {"raw": False, "centroid": "ahead", "n_flap": 3, "n_torsion": 2, "n_elements": 4,
+              "n_quad": Sizes().n_quad},
+    "onera": {"lambda": 0.15, "a0": 5.9, "delta": 3.245, "s": 5.16, "s_m": Onera().s_m,
+              "apparent_mass_at": "quarter-chord"},
     "gust": {"psd_deg2_hz": 0.0027, "band_hz": [0.0, 40.0], "bins": 40, "u_eta_rms_ratio": 0.0,
-             "psd_convention": "one-sided-per-hz", "spectrum": "flat"},
+             "psd_convention": "one-sided-per-hz", "spectrum": "flat", "u_eta_f_hi_hz": Gust().u_eta_f_hi_hz,
+             "u_eta_band_hz": Gust().u_eta_band_hz, "u_eta_bins": Gust().u_eta_bins},
     "classical": {"gust_force": "u-u0"},
     "run": {"methods": ["classical-exact"], "realizations": 512, "duration_s": 15.0, "dt_s": 1.0 / 800.0,
             "seed": 0, "azimuth_bins": 100},
@@ -304,10 +326,12 @@ def unit_of_key(key: str, kind: str = "float") -> str:
 #: the explicit blade's keys (SI) -> the Blade field they set (the section keys may be tables)
 BLADE_KEYS = {"span_m": "R", "semichord_m": "b", "EI_N_m2": "EI", "GJ_N_m2": "GJ", "mass_kg_m": "m",
               "inertia_kg_m": "I", "cg_ahead_of_ea_m": "e", "ea_aft_of_midchord": "a"}
+#: the section's inertia, either one: per length about the elastic axis, or as a radius of gyration
+INERTIA_KEYS = {"inertia_kg_m": "I", "radius_of_gyration_m": "K_m"}
 #: the keys [blade.stations] may hold, besides r_over_R
-STATION_KEYS = ("EI_N_m2", "GJ_N_m2", "mass_kg_m", "inertia_kg_m", "cg_ahead_of_ea_m", "semichord_m",
-                "ea_aft_of_midchord")
-_BLADE_EXTRA = ("root", "root_spring_N_m_rad", "gravity_m_s2", "damping_ratio", "stations")
+STATION_KEYS = ("EI_N_m2", "GJ_N_m2", "mass_kg_m", "inertia_kg_m", "radius_of_gyration_m", "cg_ahead_of_ea_m",
+                "semichord_m", "ea_aft_of_midchord")
+_BLADE_EXTRA = ("root", "root_spring_N_m_rad", "gravity_m_s2", "damping_ratio", "stations", "radius_of_gyration_m")
 
 #: the defaults of a blade of one's own (the paper's preset keeps its spring root and gravity)
 OWN_BLADE_DEFAULTS = {"root": "clamped", "gravity_m_s2": 0.0, "damping_ratio": 0.0}
@@ -317,6 +341,8 @@ OWN_BLADE_DEFAULTS = {"root": "clamped", "gravity_m_s2": 0.0, "damping_ratio": 0
 REQUIRED = {
     "figure": {"number": "by jaxblade run", "kind": "by jaxblade run"},
     "blade": {**{k: "for a blade of one's own: a number here, or a table in [blade.stations]" for k in BLADE_KEYS},
+              "inertia_kg_m": "for a blade of one's own, or radius_of_gyration_m (a number, or a table in "
+                              "[blade.stations])",
               "root_spring_N_m_rad": 'with root = "spring"'},
     "gust": {"sigma_m_s": "with spectrum dryden or von-karman", "length_scale_m": "with spectrum dryden or von-karman",
              "table": 'with spectrum = "table"'},
@@ -356,9 +382,16 @@ def _check_blade(path, blade: dict) -> None:
         for key, v in st.items():
             if len(v) != r.size:
                 raise CaseFileError(path, f"blade.stations.{key}", v, f"one value per station ({r.size})")
-    for key in BLADE_KEYS:
+    for key in (*BLADE_KEYS, "radius_of_gyration_m"):
         if key in blade and key in st:
             raise CaseFileError(path, f"blade.stations.{key}", st[key], f"either blade.{key} or a station table")
+    inertia = [k for k in INERTIA_KEYS if k in blade or k in st]
+    if len(inertia) > 1:
+        raise CaseFileError(path, "blade.radius_of_gyration_m", blade.get("radius_of_gyration_m"),
+                            "either blade.inertia_kg_m or blade.radius_of_gyration_m, not both")
+    for key in BLADE_KEYS:
+        if key == "inertia_kg_m" and inertia:
+            continue
         if key not in blade and key not in st:
             raise MissingKeyError(path, f"blade.{key}", REQUIRED["blade"][key])
     root = blade.get("root", OWN_BLADE_DEFAULTS["root"])
@@ -457,7 +490,7 @@ def rotor_of(rotor: dict, path="<case>") -> Rotor:
                   collective=math.radians(rotor.get("collective_deg", 0.0)), cyclic_cos=math.radians(c),
                   cyclic_sin=math.radians(s), sigma_w=rotor.get("sigma_m_s", 0.0),
                   turbulence=rotor.get("turbulence", "body-fixed"),
-                  field_spectrum=rotor.get("field_spectrum", "von-karman"))
+                  field_spectrum=rotor.get("field_spectrum", "von-karman"), stiffening=rotor.get("stiffening", True))
     if "length_scale_m" in rotor:
         fields["length_scale"] = rotor["length_scale_m"]
     try:
@@ -530,7 +563,9 @@ def to_case(case: dict, sweep_value=None) -> Case:
     own = any(k in blade for k in (*BLADE_KEYS, *_BLADE_EXTRA))
     raw = own or blade["raw"] or blade.get("calibrated", True) is False  # an own blade: nothing to calibrate
     c = default_case(raw=raw, centroid=blade["centroid"], n_flap=blade["n_flap"],
-                     n_torsion=blade["n_torsion"], n_elements=blade["n_elements"],
+                     n_torsion=blade["n_torsion"], n_elements=blade["n_elements"], n_quad=blade["n_quad"],
+                     s_m=onera["s_m"], u_eta_f_hi_hz=gust["u_eta_f_hi_hz"], u_eta_band_hz=gust["u_eta_band_hz"],
+                     u_eta_bins=gust["u_eta_bins"],
                      u0=flow["u0_m_s"], mu=flow["mu"], omega=2 * math.pi * flow["omega_hz"],
                      theta0=math.radians(flow["theta0_deg"]),
                      lam=onera["lambda"], a0=onera["a0"], delta=onera["delta"], s=onera["s"],
@@ -553,6 +588,115 @@ def to_case(case: dict, sweep_value=None) -> Case:
     return c
 
 
+def _value(v):
+    """A leaf as the case file writes it: a float, or a list for a table."""
+    a = np.asarray(v, dtype=float)
+    return float(a) if a.ndim == 0 else a.tolist()
+
+
+def blade_table(blade: Blade, sizes: Sizes | None = None) -> dict:
+    """The [blade] table (SI, the case file's keys) of a Blade, with its section tables
+    under ``stations`` and, given ``sizes``, the mode and element counts: read back by
+    :func:`to_case`, the same Blade (an explicit blade: the paper's preset written out)."""
+    out = {} if sizes is None else dict(n_flap=sizes.n_flap, n_torsion=sizes.n_torsion,
+                                        n_elements=sizes.n_elements, n_quad=sizes.n_quad)
+    keys = {**BLADE_KEYS, **INERTIA_KEYS}
+    st = {} if blade.r_stations is None else {"r_over_R": _value(blade.r_stations)}
+    for key, name in keys.items():
+        v = getattr(blade, name)
+        if v is None:
+            continue  # K_m or I: the one not given
+        (st if np.ndim(v) else out)[key] = _value(v)
+    out["root"] = blade.root
+    if blade.root == "spring":
+        out["root_spring_N_m_rad"] = _value(blade.K_phi)
+    out["gravity_m_s2"] = _value(blade.g)
+    z = _value(blade.zeta)
+    out["damping_ratio"] = z if isinstance(z, list) else [z]
+    if st:
+        out["stations"] = st
+    return out
+
+
+def flow_table(flow) -> dict:
+    """The [flow] table of a Flow (the case file's keys and units)."""
+    return dict(u0_m_s=_value(flow.u0), mu=_value(flow.mu), omega_hz=_value(flow.omega) / (2 * math.pi),
+                theta0_deg=math.degrees(_value(flow.theta0)), rho_kg_m3=_value(flow.rho))
+
+
+def onera_table(onera) -> dict:
+    """The [onera] table of an Onera."""
+    return {"lambda": _value(onera.lam), "a0": _value(onera.a0), "delta": _value(onera.delta), "s": _value(onera.s),
+            "s_m": _value(onera.s_m), "apparent_mass_at": onera.apparent_mass_at}
+
+
+def gust_table(gust) -> dict:
+    """The [gust] table of a Gust. A flat level loads back as it is; a shaped or tabulated
+    spectrum's values per bin are written as ``psd_per_bin_deg2_hz`` with its name under
+    ``spectrum_of_bins``: the Case keeps the bins' values, not the sigma and length scale
+    (or the file) they came from, so that table is an echo, not a case file to load."""
+    out = dict(band_hz=[gust.f_lo_hz, gust.f_hi_hz], bins=gust.n_bins, u_eta_rms_ratio=_value(gust.u_eta_rms_ratio),
+               psd_convention=gust.psd_convention, u_eta_f_hi_hz=gust.u_eta_f_hi_hz,
+               u_eta_band_hz=gust.u_eta_band_hz, u_eta_bins=gust.u_eta_bins)
+    level = np.asarray(gust.alpha_psd, dtype=float) / DEG**2
+    if level.ndim == 0 and gust.alpha_spectrum == "flat":
+        out.update(spectrum="flat", psd_deg2_hz=float(level))
+    else:
+        out.update(spectrum_of_bins=gust.alpha_spectrum, psd_per_bin_deg2_hz=np.broadcast_to(level, (
+            gust.n_bins,)).tolist(), band_variance_deg2=None if gust.alpha_band_variance is None else
+            _value(gust.alpha_band_variance) / DEG**2)
+    return out
+
+
+def classical_table(classical) -> dict:
+    """The [classical] table of a Classical."""
+    return dict(gust_force=classical.gust_force, lift_slope_per_rad=_value(classical.lift_slope))
+
+
+def rotor_table(rotor: Rotor) -> dict:
+    """The [rotor] table of a Rotor."""
+    out = dict(speed_rad_s=_value(rotor.speed), hub_radius_m=_value(rotor.hub_radius),
+               advance_ratio=_value(rotor.advance_ratio), collective_deg=math.degrees(_value(rotor.collective)),
+               cyclic_deg=[math.degrees(_value(rotor.cyclic_cos)), math.degrees(_value(rotor.cyclic_sin))],
+               turbulence=rotor.turbulence, sigma_m_s=_value(rotor.sigma_w), length_scale_m=_value(rotor.length_scale),
+               field_spectrum=rotor.field_spectrum, stiffening=rotor.stiffening)
+    if rotor.thrust_coefficient is None:
+        out["inflow_ratio"] = _value(rotor.inflow_ratio)
+    else:
+        out["thrust_coefficient"] = _value(rotor.thrust_coefficient)
+    return out
+
+
+#: Case part -> its case-file table (:func:`case_tables`); the sizes go into [blade]
+PART_TABLES = {"flow": flow_table, "onera": onera_table, "gust": gust_table, "classical": classical_table,
+               "rotor": rotor_table, "blade": blade_table}
+
+
+def case_tables(case) -> dict:
+    """A Case as the tables of a case file (SI, the case file's keys and units: one
+    vocabulary with the file and the JSON ``case`` echo). Written as TOML, they load back
+    (:func:`read_case`) to the same Case, up to the last digit of the deg and Hz
+    conversions, for a flat gust level (:func:`gust_table`). ``case`` may also be a dict
+    part name -> parameter dataclass (the parts a command uses)."""
+    if isinstance(case, Case):
+        parts = {"blade": None, **{f: getattr(case, f) for f in ("flow", "onera", "gust", "classical", "rotor")}}
+        out = {"blade": blade_table(case.blade, case.sizes)}
+    else:
+        parts, out = dict(case), {}
+    out.update({name: PART_TABLES[name](p) for name, p in parts.items() if p is not None and name not in out})
+    return out
+
+
+def read_case(path, quick: bool = False) -> Case:
+    """The :class:`jaxblade.Case` (SI) of a case file (``jaxblade.load_case``): its
+    [flow], [blade], [onera], [gust], [classical] and [rotor] tables (docs/guide.md
+    section 3). The file's [run] table (methods, realizations, ...) is read by
+    ``jaxblade.casefile.load_case(path)["run"]`` and turned into the options of
+    :func:`jaxblade.variance` by :func:`variance_options`. A CaseFileError names a bad key
+    and the file."""
+    return to_case(load_case(path, quick=quick, figure=False))
+
+
 def explicit_blade(blade: dict, path="<case>") -> Blade:
     """The :class:`jaxblade.Blade` of an explicit [blade] table (SI; checked by
     :func:`parse_case`): the section values as numbers or, from [blade.stations], tables
@@ -560,7 +704,8 @@ def explicit_blade(blade: dict, path="<case>") -> Blade:
     Blade's I (interpolated as given, not through a radius of gyration). Defaults: root clamped, no gravity, no
     damping. A value the Blade refuses is a CaseFileError naming the file."""
     st = blade.get("stations", {})
-    val = {f: np.asarray(st[k]) if k in st else blade[k] for k, f in BLADE_KEYS.items()}
+    keys = {**BLADE_KEYS, **INERTIA_KEYS}
+    val = {f: np.asarray(st[k]) if k in st else blade[k] if k in blade else None for k, f in keys.items()}
     root = blade.get("root", OWN_BLADE_DEFAULTS["root"])
     zeta = blade.get("damping_ratio", [OWN_BLADE_DEFAULTS["damping_ratio"]])
     n = blade["n_flap"] + blade["n_torsion"]
@@ -568,7 +713,7 @@ def explicit_blade(blade: dict, path="<case>") -> Blade:
         raise CaseFileError(path, "blade.damping_ratio", zeta, f"one ratio, or one per Galerkin coordinate "
                             f"(n_flap + n_torsion = {n}: flap 1..n_flap, then torsion)")
     try:
-        return Blade(**val, K_m=None, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", OWN_BLADE_DEFAULTS["gravity_m_s2"]),
+        return Blade(**val, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", OWN_BLADE_DEFAULTS["gravity_m_s2"]),
                      zeta=zeta[0] if len(zeta) == 1 else np.asarray(zeta), root=root,
                      r_stations=np.asarray(st["r_over_R"]) if st else None)
     except CaseFileError:

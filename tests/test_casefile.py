@@ -1,8 +1,17 @@
 """Case files: the packaged ones parse; a broken one names the key and the file."""
 
+import dataclasses
+import json
+from pathlib import Path
+
+import jax
+import numpy as np
 import pytest
 
-from jaxblade.casefile import CaseFileError, load_case, paper_case_paths, parse_case
+import jaxblade
+from jaxblade import Blade
+from jaxblade.casefile import CaseFileError, load_case, paper_case_paths, parse_case, to_case
+from jaxblade.cli.output import case_echo
 
 
 def test_every_figure_has_a_packaged_case():
@@ -61,3 +70,64 @@ def test_a_missing_key_or_table_is_named_as_missing(tmp_path, text, message):
 def test_parse_fills_defaults():
     c = parse_case({"figure": {"kind": "variance", "number": 8}})
     assert c["flow"]["u0_m_s"] == 23.0 and c["gust"]["bins"] == 40 and c["blade"]["n_elements"] == 4
+
+
+# ------------------------------------------------------------ one vocabulary: Case <-> case file
+
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
+
+
+def _toml(tables: dict) -> str:
+    """A minimal TOML writer for the echo's values (numbers, strings, flags, flat lists,
+    one level of sub-table); repr of a float reads back to the same float."""
+    def val(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return '"' + v + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return repr(v)
+
+    lines = []
+    for name, table in tables.items():
+        lines.append(f"[{name}]")
+        lines += [f"{k} = {val(v)}" for k, v in table.items() if not isinstance(v, dict)]
+        for k, sub in ((k, v) for k, v in table.items() if isinstance(v, dict)):
+            lines.append(f"[{name}.{k}]")
+            lines += [f"{kk} = {val(vv)}" for kk, vv in sub.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _same_case(a, b):
+    """The same Case: the same structure and statics, every leaf within the last digits
+    of the deg and Hz conversions of the case file's units."""
+    la, ta = jax.tree_util.tree_flatten(a)
+    lb, tb = jax.tree_util.tree_flatten(b)
+    assert ta == tb
+    for x, y in zip(la, lb):
+        np.testing.assert_allclose(np.asarray(y, float), np.asarray(x, float), rtol=4e-16, atol=0)
+
+
+@pytest.mark.parametrize("path", [*EXAMPLES, *paper_case_paths()], ids=lambda p: p.stem)
+def test_a_case_echo_written_as_toml_loads_back_to_the_same_case(tmp_path, path):
+    """jaxblade.load_case gives the file's Case; its JSON echo, written as TOML, is a case
+    file that loads back to the same Case (the examples and the packaged cases)."""
+    case = jaxblade.load_case(path)
+    _same_case(case, to_case(load_case(path, figure=False)))
+    echo = json.loads(json.dumps(case_echo(case)))  # as a JSON consumer reads it
+    p = tmp_path / "echo.toml"
+    p.write_text(_toml(echo))
+    _same_case(case, jaxblade.load_case(p))
+
+
+def test_the_built_in_cases_round_trip(tmp_path):
+    """default_case (the calibrated blade, a radius of gyration), the raw blade with the
+    centroid aft, and a Python blade with an inertia table and a damped, hanging root."""
+    own = Blade(R=3.0, b=0.2, EI=1e4, GJ=5e3, m=np.array([4.0, 2.0]), K_m=None, I=np.array([0.03, 0.01]),
+                K_phi=300.0, e=0.01, a=-0.1, g=-9.81, zeta=0.02, r_stations=np.array([0.0, 1.0]))
+    for i, case in enumerate([jaxblade.default_case(), jaxblade.default_case(raw=True, centroid="aft", mu=0.3),
+                              dataclasses.replace(jaxblade.default_case(), blade=own)]):
+        p = tmp_path / f"c{i}.toml"
+        p.write_text(_toml(json.loads(json.dumps(case_echo(case)))))
+        _same_case(case, jaxblade.load_case(p))

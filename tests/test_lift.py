@@ -227,6 +227,6 @@ def test_lift_of_a_rotor_case_is_its_reference_station(tmp_path, capsys):
     assert r["omega_hz"] == pytest.approx(40.0 / (2 * math.pi), rel=1e-12)
     assert r["case"]["flow"]["u0_m_s"] == pytest.approx(40.0 * 0.75 * R_tip, rel=1e-3)
     assert r["case"]["flow"]["mu"] == pytest.approx(0.1 / 0.75, rel=1e-12)
-    assert r["case"]["flow"]["theta0_rad"] == pytest.approx(math.radians(4.0), rel=1e-12)
+    assert r["case"]["flow"]["theta0_deg"] == pytest.approx(4.0, rel=1e-12)
     assert main(["lift", "--case", str(f), "--u0", "3"]) == 2
     assert "--u0" in capsys.readouterr().err

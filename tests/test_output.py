@@ -1,17 +1,17 @@
 """One output convention: every subcommand's --json, run in-process at small sizes, held
 to the one list of keys and units (jaxblade.cli.output.KEYS), the case echo (unit-named
-keys from the parameter dataclasses) and the options echo; variance --csv."""
+keys of a case file) and the options echo; variance --csv."""
 
 import csv
-import dataclasses
 import json
 
 import numpy as np
 import pytest
 
-from jaxblade import default_case, params
+from jaxblade import default_case
 from jaxblade.cli.main import build_parser, main
-from jaxblade.cli.output import FIELD_UNITS, KEYS, SUFFIX_UNITS, case_echo, case_key, unit_of_key
+from jaxblade.casefile import SCHEMA
+from jaxblade.cli.output import KEYS, case_echo, unit_of_key
 
 SMALL = ["--bins", "4", "--azimuth-bins", "20", "--n-flap", "2", "--n-torsion", "1", "--n-elements", "2"]
 MC = ["--realizations", "4", "--duration", "5.0"]  # past the 4.25 s transient
@@ -77,18 +77,15 @@ def _check(command, d):
     assert not unknown, f"{command}: keys not in jaxblade.cli.output.KEYS: {unknown}"
     # the options: argparse's names, all of them
     assert set(d["options"]) == _dests(command)
-    # the case: every part, every field, under its unit-named key
+    # the case: the case file's tables and keys (one vocabulary)
     if command not in ("gust", "paper"):
         for part, fields in d["case"].items():
             for key in fields:
-                assert key in _allowed_case_keys(part), (command, part, key)
+                assert key in SCHEMA[part] or key in ECHO_ONLY, (command, part, key)
 
 
-def _allowed_case_keys(part):
-    cls = {f.name: f.type for f in dataclasses.fields(params.Case)}[part]
-    cls = getattr(params, cls.split(" | ")[0]) if isinstance(cls, str) else cls  # "Rotor | None"
-    return {f.name if f.name not in FIELD_UNITS else case_key(f.name, 1.0) for f in dataclasses.fields(cls)} | {
-        f"{f.name}_si" for f in dataclasses.fields(cls)}
+#: echo keys no case file takes: a shaped spectrum's bins (casefile.gust_table)
+ECHO_ONLY = {"psd_per_bin_deg2_hz", "spectrum_of_bins", "band_variance_deg2"}
 
 
 def test_the_list_says_the_units_its_names_say():
@@ -98,21 +95,19 @@ def test_the_list_says_the_units_its_names_say():
             said = unit_of_key(key.split(".")[-1])
             if said is not None and unit not in ("", "record units", "record units^2"):
                 assert said == unit, (command, key, unit, said)
-    assert set(FIELD_UNITS.values()) <= {s.lstrip("_") for s in SUFFIX_UNITS} | {""}
 
 
-def test_case_echo_names_every_field_with_its_unit():
+def test_case_echo_is_the_case_files_vocabulary():
+    """The echo says what a case file says: span_m, inertia_kg_m or radius_of_gyration_m,
+    cg_ahead_of_ea_m, omega_hz, psd_deg2_hz; the sizes in [blade]."""
     e = case_echo(default_case(mu=0.2))
     assert e["flow"]["u0_m_s"] == 23.0 and e["flow"]["mu"] == 0.2
-    assert e["flow"]["omega_rad_s"] == pytest.approx(2 * np.pi * 8.0)
-    assert e["gust"]["alpha_psd_rad2_per_hz"] == pytest.approx(0.0027 * (np.pi / 180) ** 2)
-    assert e["gust"]["n_bins"] == 40 and isinstance(e["gust"]["n_bins"], int)
-    assert e["blade"]["a_semichords"] < 0 and e["blade"]["EI_N_m2"] > 0
-    # a field this module does not know: SI, said so; a count or a name as it is
-    assert case_key("new_stiffness", 2.0) == "new_stiffness_si"
-    assert case_key("tip_mass_kg", 2.0) == "tip_mass_kg"
-    assert case_key("n_stations", 8) == "n_stations" and case_key("convention", "one-sided") == "convention"
-    assert case_key("cutoff_hz", 3.0) == "cutoff_hz"
+    assert e["flow"]["omega_hz"] == pytest.approx(8.0, rel=1e-15)
+    assert e["gust"]["psd_deg2_hz"] == pytest.approx(0.0027, rel=1e-15)
+    assert e["blade"]["n_flap"] == 3 and isinstance(e["blade"]["n_flap"], int)
+    assert e["blade"]["ea_aft_of_midchord"] < 0 and e["blade"]["EI_N_m2"] > 0
+    assert e["blade"]["cg_ahead_of_ea_m"] > 0 and "radius_of_gyration_m" in e["blade"]
+    assert e["blade"]["root"] == "spring" and e["blade"]["gravity_m_s2"] == pytest.approx(9.80665)
 
 
 def _run_all(capsys, runs):
@@ -125,7 +120,7 @@ def _run_all(capsys, runs):
     for d in seen.get("variance", []):
         assert d["info"]["floquet_max_modulus"] < 1 and d["info"]["floquet_growth_rate_per_s"] < 0, d["method"]
         assert d["peak_sigma_w_tip_m"] == pytest.approx(d["peak_sigma_w_tip_in"] * 0.0254, rel=1e-12)
-        assert d["case"]["gust"]["n_bins"] == 4 and d["options"]["method"] in d["method"]
+        assert d["case"]["gust"]["bins"] == 4 and d["options"]["method"] in d["method"]
         # the one azimuth grid: psi_k / pi = 2 k / n from 0 (docs/model.md, section 9.9)
         n = len(d["psi_over_pi"])
         if d["method"].startswith(("onera-mc", "onera-superposed")):
@@ -137,8 +132,8 @@ def _run_all(capsys, runs):
 
 def test_every_quick_subcommand_json_follows_the_one_list(capsys):
     seen = _run_all(capsys, RUNS)
-    assert seen["modes"][0]["case"]["sizes"]["n_flap"] == 2
-    assert seen["lift"][0]["case"]["flow"]["theta0_rad"] == pytest.approx(np.radians(3.0))
+    assert seen["modes"][0]["case"]["blade"]["n_flap"] == 2
+    assert seen["lift"][0]["case"]["flow"]["theta0_deg"] == pytest.approx(3.0, rel=1e-15)
 
 
 @pytest.mark.slow

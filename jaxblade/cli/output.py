@@ -2,12 +2,10 @@
 
 Every JSON result carries, beside the command's own keys:
 
-- ``case``: the full case, part by part (blade, flow, onera, gust, sizes), every field
-  under a key that names its unit (:func:`case_key`: ``u0`` -> ``u0_m_s``, ``omega`` ->
-  ``omega_rad_s``), SI. Generic over the dataclass fields: a field this module's
-  :data:`FIELD_UNITS` does not know is shown as ``<name>_si`` (SI, see the field's
-  docstring), one that already ends in a unit (``f_lo_hz``) or is a count, a flag or a
-  name as it is;
+- ``case``: the full case as the tables of a case file ([blade] with the sizes, [flow],
+  [onera], [gust], [classical], [rotor]; :func:`jaxblade.casefile.case_tables`), the case
+  file's keys and units (``u0_m_s``, ``omega_hz``, ``inertia_kg_m``): written as TOML, it
+  loads back to the same Case;
 - ``options``: the command-line options (argparse's names, in the units of their help
   text), each with the value in effect, whoever set it: with ``--case``, the options the
   case sets (u0, mu, omega_hz, n_flap, centroid, ...) are read back from the Case run
@@ -25,26 +23,10 @@ import math
 
 import numpy as np
 
-from ..params import as_dict
+from ..casefile import case_tables
 from ..units import rad2_per_hz_to_deg2_per_hz
 
-__all__ = ["FIELD_UNITS", "KEYS", "case_key", "case_echo", "options_echo", "unit_of_key"]
-
-#: Parameter field name -> the unit suffix of its key ("" for a dimensionless number).
-FIELD_UNITS = {
-    # Blade
-    "R": "m", "b": "m", "EI": "N_m2", "GJ": "N_m2", "m": "kg_per_m", "K_m": "m", "I": "kg_m", "K_phi": "N_m_per_rad",
-    "e": "m", "a": "semichords", "g": "m_per_s2", "zeta": "",
-    # Flow
-    "u0": "m_s", "mu": "", "omega": "rad_s", "theta0": "rad", "rho": "kg_per_m3",
-    # Onera
-    "a0": "per_rad", "lam": "", "delta": "", "s": "", "s_m": "",
-    # Gust
-    "alpha_psd": "rad2_per_hz", "u_eta_rms_ratio": "",
-    # Rotor
-    "speed": "rad_s", "hub_radius": "m", "advance_ratio": "", "inflow_ratio": "", "thrust_coefficient": "",
-    "collective": "rad", "cyclic_cos": "rad", "cyclic_sin": "rad", "sigma_w": "m_s", "length_scale": "m",
-}
+__all__ = ["KEYS", "case_echo", "options_echo", "options_in_effect", "unit_of_key"]
 
 #: Key suffix -> unit, longest first when matched (:func:`unit_of_key`).
 SUFFIX_UNITS = {
@@ -58,11 +40,6 @@ SUFFIX_UNITS = {
     "_over_pi": "pi", "_si": "SI", "_rad_per_m": "rad/m",
 }
 
-#: Field-name endings that already say the unit or that the value has none.
-_AS_IS_SUFFIXES = tuple(SUFFIX_UNITS)
-_AS_IS_PREFIXES = ("n_",)
-
-
 def unit_of_key(key: str) -> str | None:
     """The unit a key's name says (by its longest known suffix), or None."""
     best = None
@@ -72,46 +49,11 @@ def unit_of_key(key: str) -> str | None:
     return None if best is None else best[1]
 
 
-def case_key(name: str, value) -> str:
-    """The JSON key of a parameter field: its name and the unit of :data:`FIELD_UNITS`;
-    as it is for a name that already ends in a unit, a count (``n_``), a flag or a
-    string; ``<name>_si`` for any other number (SI, unit not tabulated here)."""
-    if name in FIELD_UNITS:
-        u = FIELD_UNITS[name]
-        return f"{name}_{u}" if u else name
-    if (name.endswith(_AS_IS_SUFFIXES) or name.startswith(_AS_IS_PREFIXES) or not _numeric(value)
-            or isinstance(value, int)):  # a count
-        return name
-    return f"{name}_si"
-
-
-def _numeric(v) -> bool:
-    if isinstance(v, bool):
-        return False
-    if isinstance(v, (int, float)):
-        return True
-    if isinstance(v, (list, tuple)):
-        return bool(v) and all(_numeric(x) for x in v)
-    return False
-
-
-def _echo_part(part) -> dict:
-    out = {}
-    shown = as_dict(part)  # floats for the concrete leaves
-    for f in dataclasses.fields(part):
-        raw = getattr(part, f.name)
-        v = _echo_part(raw) if dataclasses.is_dataclass(raw) else \
-            raw if isinstance(raw, (bool, int, str)) or raw is None else shown[f.name]
-        out[case_key(f.name, v)] = v
-    return out
-
-
 def case_echo(case) -> dict:
-    """The JSON echo of a Case (or of a dict part name -> parameter dataclass): part ->
-    {unit-named key -> value}, SI."""
-    parts = {f.name: getattr(case, f.name) for f in dataclasses.fields(case)} if dataclasses.is_dataclass(case) \
-        else dict(case)
-    return {name: _echo_part(p) for name, p in parts.items() if p is not None}  # rotor None: nonrotating
+    """The JSON echo of a Case (or of a dict part name -> parameter dataclass): the case
+    file's tables and keys (:func:`jaxblade.casefile.case_tables`: one vocabulary; written
+    as TOML, a Case's echo loads back to the same Case)."""
+    return case_tables(case)
 
 
 def _shown(x: float) -> float:

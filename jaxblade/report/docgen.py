@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .. import casefile
 from ..cli.main import build_parser
-from ..cli.output import FIELD_UNITS, KEYS
+from ..cli.output import KEYS
 
 GUIDE = Path(__file__).resolve().parents[2] / "docs" / "guide.md"
 _BLOCK = re.compile(r"(<!-- BEGIN GENERATED: (\w+) -->\n)(.*?)(<!-- END GENERATED: \2 -->)", re.S)
@@ -93,9 +93,11 @@ def keys_reference() -> str:
     out = ["| command | key | unit |", "|---|---|---|"]
     for command, table in KEYS.items():
         out += [f"| {command} | `{k}` | {u or ''} |" for k, u in table.items()]
-    out += ["", "The case echo (`case.<part>.<key>`): the parameter fields with these units "
-            "(any other numeric field: `<name>_si`):", "", "| field | key suffix |", "|---|---|"]
-    out += [f"| `{k}` | {('`_' + u + '`') if u else '(dimensionless)'} |" for k, u in FIELD_UNITS.items()]
+    out += ["", "The case echo (`case.<table>.<key>`) is the case as the tables and keys of a case file "
+            "(section 3; `jaxblade.casefile.case_tables`); written as TOML it loads back to the same case. A "
+            "shaped or tabulated gust spectrum is echoed per bin (`gust.psd_per_bin_deg2_hz`, "
+            "`gust.spectrum_of_bins`, `gust.band_variance_deg2`): the case keeps the bins, not the sigma and "
+            "length scale they came from."]
     return "\n".join(out) + "\n"
 
 
