@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
 
@@ -333,8 +333,10 @@ STATION_KEYS = ("EI_N_m2", "GJ_N_m2", "mass_kg_m", "inertia_kg_m", "radius_of_gy
                 "semichord_m", "ea_aft_of_midchord")
 _BLADE_EXTRA = ("root", "root_spring_N_m_rad", "gravity_m_s2", "damping_ratio", "stations", "radius_of_gyration_m")
 
-#: the defaults of a blade of one's own (the paper's preset keeps its spring root and gravity)
-OWN_BLADE_DEFAULTS = {"root": "clamped", "gravity_m_s2": 0.0, "damping_ratio": 0.0}
+#: the defaults of a blade of one's own, the Blade's (the paper's preset keeps its spring root and gravity)
+_BLADE_FIELD_DEFAULTS = {f.name: f.default for f in fields(Blade)}
+OWN_BLADE_DEFAULTS = {"root": _BLADE_FIELD_DEFAULTS["root"], "gravity_m_s2": _BLADE_FIELD_DEFAULTS["g"],
+                      "damping_ratio": _BLADE_FIELD_DEFAULTS["zeta"]}
 
 #: table -> {key -> when it is required}: the guide's "required" marks and the messages of
 #: :class:`MissingKeyError`.

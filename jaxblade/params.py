@@ -110,24 +110,28 @@ class Blade:
     a table of the same length, interpolated piecewise-linearly (docs/model.md section
     3.1; b and a enter the aerodynamics only: each model takes them at its own spanwise
     stations, ``spanwise_section``).
-    Static: root, "spring" (the pitch spring K_phi) or "clamped" (phi(0) = 0; K_phi is
-    then not used).
+    Static: root, "clamped" (phi(0) = 0; K_phi is then not used) or "spring" (the pitch
+    spring K_phi).
+    Fields by name only. Defaults, those of a case file's blade of one's own: root clamped,
+    no gravity, no damping (the paper's blade, :func:`raw_blade`, says its spring root and
+    standard gravity itself).
     """
 
+    _: dataclasses.KW_ONLY  # every field by name: the defaults below need no order
     R: float
     b: float
     EI: float
     GJ: float
     m: float
-    K_m: float
-    K_phi: float
     e: float
     a: float
-    g: float = units.G_STANDARD
+    K_m: float | None = None
+    I: object = None
+    K_phi: float = 0.0
+    g: float = 0.0
     zeta: float = 0.0
     r_stations: object = None
-    root: str = static_field("spring")
-    I: object = None
+    root: str = static_field("clamped")
 
     def __post_init__(self):
         n = type(self).__name__
@@ -498,12 +502,13 @@ _PARTS = dict(blade=Blade, flow=Flow, onera=Onera, gust=Gust, sizes=Sizes, class
 
 def raw_blade(**overrides) -> Blade:
     """Table 1 as printed, with EI taken from omega_z as the first cantilever frequency
-    (EI = m (2 pi f_z R^2 / 1.87510^2)^2) and K_phi as printed."""
+    (EI = m (2 pi f_z R^2 / 1.87510^2)^2) and K_phi as printed: the pitch spring at the
+    root, upright under standard gravity (the paper's blade)."""
     t = units.table1_si()
     lam1 = 1.8751040687119611
     EI = t["m"] * (2 * math.pi * t["omega_z_hz"] * t["R"] ** 2 / lam1**2) ** 2
     vals = dict(R=t["R"], b=t["b"], EI=EI, GJ=t["GJ"], m=t["m"], K_m=t["K_m"],
-                K_phi=t["K_phi"], e=t["e"], a=t["a"])
+                K_phi=t["K_phi"], e=t["e"], a=t["a"], g=units.G_STANDARD, root="spring")
     vals.update(overrides)
     return Blade(**vals)
 

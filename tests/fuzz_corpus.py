@@ -90,7 +90,7 @@ SUBPROCESS = [
     (["gust", "--realizations", "1000000000"], 2),
 ]
 
-_FIG = '[figure]\nkind = "variance"\n'
+_FIG = '[figure]\nnumber = 1\nkind = "variance"\n'
 
 #: case-file texts: each is read (load_case) and built (to_case): a Case, or a
 #: CaseFileError/InputError naming a key

@@ -116,7 +116,7 @@ def test_bad_reading_is_an_input_error_naming_it():
 
 
 def test_case_file_key():
-    base = {"figure": {"kind": "variance"}}
+    base = {"figure": {"kind": "variance", "number": 1}}
     assert to_case(parse_case(base)).onera.apparent_mass_at == "quarter-chord"
     c = to_case(parse_case({**base, "onera": {"apparent_mass_at": "midchord"}}))
     assert c.onera.apparent_mass_at == "midchord"
@@ -173,7 +173,8 @@ def _hale(reading):
     gravity: span 16 m, chord 1 m, EA and centroid at midchord, EI 2e4 N m^2, GJ 1e4 N m^2,
     0.75 kg/m, 0.1 kg m about the EA, rho 0.0889 kg/m^3; 5 flap + 4 torsion modes, 8 elements."""
     m, i_ea = 0.75, 0.1
-    blade = Blade(R=16.0, b=0.5, EI=2e4, GJ=1e4, m=m, K_m=math.sqrt(i_ea / m), K_phi=1e9, e=0.0, a=0.0, g=0.0)
+    blade = Blade(R=16.0, b=0.5, EI=2e4, GJ=1e4, m=m, K_m=math.sqrt(i_ea / m), K_phi=1e9, e=0.0, a=0.0, g=0.0,
+                  root="spring")
     return Case(blade=blade, flow=Flow(rho=0.0889), onera=Onera(apparent_mass_at=reading),
                 sizes=Sizes(n_flap=5, n_torsion=4, n_elements=8))
 
@@ -212,7 +213,7 @@ def _goland(reading):
     chord (a = -0.34), centroid at 43 % (10 % chord aft of the EA), 35.71 kg/m, 8.64 kg m
     about the EA, EI 9.77e6 N m^2, GJ 0.987e6 N m^2, rho 1.02 kg/m^3; 5 + 4 modes, 8 elements."""
     m, i_ea, c = 35.71, 8.64, 1.8288
-    blade = Blade(R=6.096, b=c / 2, EI=9.77e6, GJ=0.987e6, m=m, K_m=math.sqrt(i_ea / m), K_phi=1e12,
+    blade = Blade(R=6.096, b=c / 2, EI=9.77e6, GJ=0.987e6, m=m, K_m=math.sqrt(i_ea / m), K_phi=1e12, root="spring",
                   e=-0.10 * c, a=-0.34, g=0.0)
     return Case(blade=blade, flow=Flow(rho=1.02), onera=Onera(apparent_mass_at=reading),
                 sizes=Sizes(n_flap=5, n_torsion=4, n_elements=8))

@@ -125,7 +125,7 @@ def test_the_built_in_cases_round_trip(tmp_path):
     """default_case (the calibrated blade, a radius of gyration), the raw blade with the
     centroid aft, and a Python blade with an inertia table and a damped, hanging root."""
     own = Blade(R=3.0, b=0.2, EI=1e4, GJ=5e3, m=np.array([4.0, 2.0]), K_m=None, I=np.array([0.03, 0.01]),
-                K_phi=300.0, e=0.01, a=-0.1, g=-9.81, zeta=0.02, r_stations=np.array([0.0, 1.0]))
+                K_phi=300.0, root="spring", e=0.01, a=-0.1, g=-9.81, zeta=0.02, r_stations=np.array([0.0, 1.0]))
     for i, case in enumerate([jaxblade.default_case(), jaxblade.default_case(raw=True, centroid="aft", mu=0.3),
                               dataclasses.replace(jaxblade.default_case(), blade=own)]):
         p = tmp_path / f"c{i}.toml"

@@ -192,7 +192,7 @@ def test_case_file_k_omega_is_used(tmp_path):
     from jaxblade.casefile import load_case, to_case
 
     p = tmp_path / "k.toml"
-    p.write_text('[figure]\nkind = "variance"\n[flow]\nk_omega = 0.3\n[sweep]\nparameter = "k_omega"\n'
+    p.write_text('[figure]\nnumber = 1\nkind = "variance"\n[flow]\nk_omega = 0.3\n[sweep]\nparameter = "k_omega"\n'
                  "values = [0.3, 0.5]\n")
     c = load_case(p)
     b = float(to_case(c).blade.b)
@@ -205,7 +205,7 @@ def test_sweep_of_millions_refused(tmp_path):
     from jaxblade.casefile import CaseFileError, load_case
 
     p = tmp_path / "s.toml"
-    p.write_text('[figure]\nkind = "variance"\n[sweep]\nparameter = "mu"\nvalues = ['
+    p.write_text('[figure]\nnumber = 1\nkind = "variance"\n[sweep]\nparameter = "mu"\nvalues = ['
                  + ", ".join(["0.1"] * 5000) + "]\n")
     with pytest.raises(CaseFileError, match="at most 1000"):
         load_case(p)

@@ -37,7 +37,7 @@ TAPER = dict(EI=np.array([2.0e4, 1.2e4, 0.6e4]), GJ=np.array([1.5e4, 1.0e4, 0.5e
 
 
 def _tapered(**kw):
-    vals = dict(R=6.0, b=0.25, a=-0.2, K_phi=2.0e4, g=9.80665, r_stations=R_ST, **TAPER)
+    vals = dict(R=6.0, b=0.25, a=-0.2, K_phi=2.0e4, g=9.80665, root="spring", r_stations=R_ST, **TAPER)
     vals.update(kw)
     return Blade(**vals)
 
@@ -71,7 +71,7 @@ def test_clamped_root_is_the_stiff_spring_limit_and_closed_form():
     flap = [lam**2 * math.sqrt(h["EI"] / (h["m"] * h["span_m"] ** 4)) for lam in ref.CLAMPED_FREE_ROOTS[:2]]
     tors = math.pi / (2 * h["span_m"]) * math.sqrt(h["GJ"] / h["I"])
     np.testing.assert_allclose(f[:3], [flap[0], flap[1], tors], rtol=1e-7)
-    stiff = _freqs(Blade(K_phi=1e9, **kw)) * 2 * np.pi
+    stiff = _freqs(Blade(K_phi=1e9, root="spring", **kw)) * 2 * np.pi
     np.testing.assert_allclose(stiff[2], tors, rtol=1e-5)
 
 

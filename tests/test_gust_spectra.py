@@ -147,7 +147,7 @@ def test_gust_bad_per_bin_values_are_refused():
 
 def _write(tmp_path, gust: str, name="c.toml"):
     p = tmp_path / name
-    p.write_text('[figure]\nkind = "variance"\n[gust]\n' + gust, encoding="utf-8")
+    p.write_text('[figure]\nnumber = 1\nkind = "variance"\n[gust]\n' + gust, encoding="utf-8")
     return p
 
 

@@ -101,7 +101,7 @@ def _scaled_blade(b: Blade, L: float, M: float, S: float) -> Blade:
     force_len2 = M * L**3 / S**2  # N m^2 -> new units
     return Blade(R=b.R / L, b=b.b / L, EI=b.EI / force_len2, GJ=b.GJ / force_len2, m=b.m / (M / L),
                  K_m=b.K_m / L, K_phi=b.K_phi / (M * L**2 / S**2), e=b.e / L, a=b.a, g=b.g / (L / S**2),
-                 zeta=b.zeta)
+                 zeta=b.zeta, root=b.root)
 
 
 @pytest.fixture(scope="module")
@@ -136,11 +136,11 @@ def test_table1_in_inch_pound_gives_the_same_hz_as_in_si(freqs, fac):
     EI_ips = raw_blade().EI / (lbf * 0.0254**2)  # Table 1 has no EI: the SI raw value, in lb in^2
     ips = Blade(R=t["R_in"], b=t["b_in"], EI=EI_ips, GJ=t["GJ_lb_in2"], m=t["m_lb_s2_per_in2"], K_m=t["K_m_in"],
                 K_phi=t["K_phi_lb_in_per_rad"], e=t["e_in"], a=t["ab_in"] / t["b_in"],
-                g=units.G_STANDARD / 0.0254)  # in/s^2
+                g=units.G_STANDARD / 0.0254, root="spring")  # in/s^2
     si = Blade(R=units.inch_to_m(t["R_in"]), b=units.inch_to_m(t["b_in"]), EI=EI_ips * units.LBF_IN2,
                GJ=t["GJ_lb_in2"] * units.LBF_IN2, m=t["m_lb_s2_per_in2"] * units.LBF_S2_PER_IN2,
                K_m=units.inch_to_m(t["K_m_in"]), K_phi=t["K_phi_lb_in_per_rad"] * units.LBF_IN,
-               e=units.inch_to_m(t["e_in"]), a=t["ab_in"] / t["b_in"])
+               e=units.inch_to_m(t["e_in"]), a=t["ab_in"] / t["b_in"], g=units.G_STANDARD, root="spring")
     np.testing.assert_allclose(np.asarray(freqs(ips)), np.asarray(freqs(si)), rtol=1e-10)
 
 

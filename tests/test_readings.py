@@ -82,16 +82,16 @@ def test_bad_readings_are_input_errors():
     with pytest.raises(InputError, match="psd_convention"):
         spectra.to_one_sided_per_hz(1.0, "two-sided")
     with pytest.raises(CaseFileError, match="gust.psd_convention"):
-        parse_case({"figure": {"kind": "variance"}, "gust": {"psd_convention": "two-sided"}})
+        parse_case({"figure": {"kind": "variance", "number": 1}, "gust": {"psd_convention": "two-sided"}})
     with pytest.raises(CaseFileError, match="classical.gust_force"):
-        parse_case({"figure": {"kind": "variance"}, "classical": {"gust_force": "u^2"}})
+        parse_case({"figure": {"kind": "variance", "number": 1}, "classical": {"gust_force": "u^2"}})
 
 
 def test_case_file_keys_reach_the_case():
-    c = to_case(parse_case({"figure": {"kind": "variance"}, "gust": {"psd_convention": "paper", "bins": 4},
+    c = to_case(parse_case({"figure": {"kind": "variance", "number": 1}, "gust": {"psd_convention": "paper", "bins": 4},
                             "classical": {"gust_force": "u2"}}))
     assert c.gust.psd_convention == "paper" and c.classical.gust_force == "u2"
-    d = to_case(parse_case({"figure": {"kind": "variance"}, "gust": {"bins": 4}}))
+    d = to_case(parse_case({"figure": {"kind": "variance", "number": 1}, "gust": {"bins": 4}}))
     assert d.gust.psd_convention == "one-sided-per-hz" and d.classical.gust_force == "u-u0"
 
 
