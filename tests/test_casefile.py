@@ -131,3 +131,15 @@ def test_the_built_in_cases_round_trip(tmp_path):
         p = tmp_path / f"c{i}.toml"
         p.write_text(_toml(json.loads(json.dumps(case_echo(case)))))
         _same_case(case, jaxblade.load_case(p))
+
+
+def test_the_blade_defaults_are_one_set(tmp_path):
+    """A case file's blade of one's own and Python's Blade with the same values are the same
+    blade: root clamped, no gravity, no damping, the inertia as given, by either door."""
+    p = tmp_path / "own.toml"
+    p.write_text("[blade]\nspan_m = 6.0\nsemichord_m = 0.25\nEI_N_m2 = 2.0e4\nGJ_N_m2 = 1.0e4\nmass_kg_m = 5.0\n"
+                 "inertia_kg_m = 0.05\ncg_ahead_of_ea_m = -0.01\nea_aft_of_midchord = 0.1\n")
+    from_file = jaxblade.load_case(p).blade
+    from_python = Blade(R=6.0, b=0.25, EI=2.0e4, GJ=1.0e4, m=5.0, I=0.05, e=-0.01, a=0.1)
+    assert from_file == from_python
+    assert (from_python.root, from_python.g, from_python.zeta, from_python.K_m) == ("clamped", 0.0, 0.0, None)
