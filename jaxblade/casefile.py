@@ -33,7 +33,8 @@ A case file has these tables (all optional but ``[figure]``):
     [lift]    k_min, k_max, k_points, tau_max, n_tau, lambdas, statistic
     [quick]   any [run] / [lift] key, bins, or sweep_values: the smaller sizes of --quick
 
-Values are in the paper's units (m/s, Hz, deg, deg^2/Hz), the blade's in SI. The
+Every key says its unit (:func:`unit_of_key`): SI, with the paper's deg, Hz and
+deg^2/Hz where the key says so (theta0_deg, omega_hz, psd_deg2_hz). The
 [figure] table is needed by ``jaxblade run`` only (a case for ``--case`` has none). Reading is strict: an
 unknown table or key, a wrong type or a value out of range raises CaseFileError
 naming the key and the file. :func:`to_case` turns a read case into the
@@ -45,7 +46,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
 
@@ -53,9 +54,21 @@ import numpy as np
 
 from .api import default_case
 from .errors import InputError
-from .params import APPARENT_MASS_AT, FIELD_SPECTRA, GUST_FORCES, PSD_CONVENTIONS, ROTOR_TURBULENCE, Blade, Case, Rotor
+from .params import (
+    APPARENT_MASS_AT,
+    FIELD_SPECTRA,
+    GUST_FORCES,
+    PSD_CONVENTIONS,
+    ROTOR_TURBULENCE,
+    Blade,
+    Case,
+    Gust,
+    Onera,
+    Rotor,
+    Sizes,
+)
 from .turbulence.spectra import ALPHA_SPECTRA, alpha_spectrum_fields, read_table
-from .units import deg2_per_hz_to_rad2_per_hz
+from .units import DEG, deg2_per_hz_to_rad2_per_hz
 
 KINDS = ("lift-history", "lift-sweep", "step-response", "gust-psd", "variance", "u-eta-spectrum")
 #: the variance methods of jaxblade.variance, and "onera-mc-single" (onera-mc with one record)
@@ -66,10 +79,28 @@ SWEEP_PARAMETERS = ("mu", "theta0_deg", "u_eta_rms_ratio", "lambda", "k_omega")
 
 
 class CaseFileError(InputError):
-    """A case file's key is unknown, of the wrong type or out of range."""
+    """A case file's key is unknown, of the wrong type, out of range or missing."""
 
     def __init__(self, path, key, value, allowed):
         super().__init__(key, value, allowed, where=str(path))
+
+
+class MissingKeyError(CaseFileError):
+    """A key (or table) the case file needs is not there: "<file>: blade.span_m is
+    required (...)", not "= None is not allowed"."""
+
+    def __init__(self, path, key, why: str):
+        super().__init__(path, key, None, why)
+        self.args = (f"{path}: {key} is required ({why})",)
+
+
+class NoFigureError(CaseFileError):
+    """``jaxblade run`` on a case file without a [figure] table (a case for ``--case``)."""
+
+    def __init__(self, path):
+        super().__init__(path, "[figure]", None, "a [figure] table for jaxblade run")
+        self.args = (f"{path}: this file has no [figure] table: use `jaxblade variance --case {path}` "
+                     "(or modes, flutter, lift, sensitivity ... --case)",)
 
 
 @dataclass(frozen=True)
@@ -185,6 +216,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "n_flap": _Spec("int", lo=1, hi=20),
         "n_torsion": _Spec("int", lo=1, hi=20),
         "n_elements": _Spec("int", lo=1, hi=200),
+        "n_quad": _Spec("int", lo=8, hi=1000),
         "preset": _Spec("str", choices=("tang-dowell-1995",)),
         "calibrated": _Spec("bool"),
         "span_m": _Spec("float", **_POS),
@@ -193,6 +225,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "GJ_N_m2": _Spec("float", **_POS),
         "mass_kg_m": _Spec("float", **_POS),
         "inertia_kg_m": _Spec("float", **_POS),
+        "radius_of_gyration_m": _Spec("float", **_POS),
         "cg_ahead_of_ea_m": _Spec("float"),
         "ea_aft_of_midchord": _Spec("float", lo=-0.999, hi=0.999),
         "root": _Spec("str", choices=("clamped", "spring")),
@@ -206,6 +239,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "a0": _Spec("float", **_POS),
         "delta": _Spec("float"),
         "s": _Spec("float"),
+        "s_m": _Spec("float"),
         "apparent_mass_at": _Spec("str", choices=APPARENT_MASS_AT),
     },
     "gust": {
@@ -218,6 +252,9 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "length_scale_m": _Spec("float", **_POS),
         "table": _Spec("str"),
         "psd_convention": _Spec("str", choices=PSD_CONVENTIONS),
+        "u_eta_f_hi_hz": _Spec("float", **_POS),
+        "u_eta_band_hz": _Spec("float", **_POS),
+        "u_eta_bins": _Spec("int", lo=1, hi=100_000),
     },
     "classical": {"gust_force": _Spec("str", choices=GUST_FORCES), "lift_slope_per_rad": _Spec("float", **_POS)},
     "rotor": {
@@ -233,6 +270,7 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "sigma_m_s": _Spec("float", lo=0.0),
         "length_scale_m": _Spec("float", **_POS),
         "field_spectrum": _Spec("str", choices=FIELD_SPECTRA),
+        "stiffening": _Spec("bool"),
     },
     "run": _RUN,
     "sweep": {
@@ -245,10 +283,13 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
 
 DEFAULTS = {
     "flow": {"u0_m_s": 23.0, "mu": 0.1, "omega_hz": 8.0, "theta0_deg": 0.0},
-    "blade": {"raw": False, "centroid": "ahead", "n_flap": 3, "n_torsion": 2, "n_elements": 4},
-    "onera": {"lambda": 0.15, "a0": 5.9, "delta": 3.245, "s": 5.16, "apparent_mass_at": "quarter-chord"},
+    "blade": {"raw": False, "centroid": "ahead", "n_flap": 3, "n_torsion": 2, "n_elements": 4,
+              "n_quad": Sizes().n_quad},
+    "onera": {"lambda": 0.15, "a0": 5.9, "delta": 3.245, "s": 5.16, "s_m": Onera().s_m,
+              "apparent_mass_at": "quarter-chord"},
     "gust": {"psd_deg2_hz": 0.0027, "band_hz": [0.0, 40.0], "bins": 40, "u_eta_rms_ratio": 0.0,
-             "psd_convention": "one-sided-per-hz", "spectrum": "flat"},
+             "psd_convention": "one-sided-per-hz", "spectrum": "flat", "u_eta_f_hi_hz": Gust().u_eta_f_hi_hz,
+             "u_eta_band_hz": Gust().u_eta_band_hz, "u_eta_bins": Gust().u_eta_bins},
     "classical": {"gust_force": "u-u0"},
     "run": {"methods": ["classical-exact"], "realizations": 512, "duration_s": 15.0, "dt_s": 1.0 / 800.0,
             "seed": 0, "azimuth_bins": 100},
@@ -257,13 +298,59 @@ DEFAULTS = {
 }
 
 
+#: The case file's unit suffixes (SI, the paper's deg and Hz): a key's unit is that of its
+#: longest matching suffix (:func:`unit_of_key`); a second unit token divides (_kg_m: kg/m,
+#: _m_s2: m/s^2), except the products N m^2 and N m.
+CASE_UNITS = {
+    "_m": "m", "_s": "s", "_hz": "Hz", "_deg": "deg", "_m_s": "m/s", "_rad_s": "rad/s", "_m_s2": "m/s^2",
+    "_kg_m": "kg/m", "_kg_m3": "kg/m^3", "_N_m2": "N m^2", "_N_m_rad": "N m/rad", "_deg2_hz": "deg^2/Hz",
+    "_per_rad": "1/rad",
+}
+#: Keys whose unit their suffix cannot say in that grammar, or that have none.
+KEY_UNITS = {"inertia_kg_m": "kg m (kg m^2 per m)", "ea_aft_of_midchord": "semichords", "r_over_R": "-",
+             "rpm": "rev/min", "a0": "1/rad", "values": "the parameter's"}
+
+
+def unit_of_key(key: str, kind: str = "float") -> str:
+    """The unit of a case-file key: :data:`KEY_UNITS`, else its longest suffix in
+    :data:`CASE_UNITS`, else "-" for a number (dimensionless) and "" for anything else (a
+    count, a name, a flag: ``kind`` is its _Spec kind)."""
+    if key in KEY_UNITS:
+        return KEY_UNITS[key]
+    hits = [suf for suf in CASE_UNITS if key.endswith(suf)]
+    if hits:
+        return CASE_UNITS[max(hits, key=len)]
+    return "-" if kind in ("float", "floats", "pair", "two") else ""
+
+
 #: the explicit blade's keys (SI) -> the Blade field they set (the section keys may be tables)
 BLADE_KEYS = {"span_m": "R", "semichord_m": "b", "EI_N_m2": "EI", "GJ_N_m2": "GJ", "mass_kg_m": "m",
               "inertia_kg_m": "I", "cg_ahead_of_ea_m": "e", "ea_aft_of_midchord": "a"}
+#: the section's inertia, either one: per length about the elastic axis, or as a radius of gyration
+INERTIA_KEYS = {"inertia_kg_m": "I", "radius_of_gyration_m": "K_m"}
 #: the keys [blade.stations] may hold, besides r_over_R
-STATION_KEYS = ("EI_N_m2", "GJ_N_m2", "mass_kg_m", "inertia_kg_m", "cg_ahead_of_ea_m", "semichord_m",
-                "ea_aft_of_midchord")
-_BLADE_EXTRA = ("root", "root_spring_N_m_rad", "gravity_m_s2", "damping_ratio", "stations")
+STATION_KEYS = ("EI_N_m2", "GJ_N_m2", "mass_kg_m", "inertia_kg_m", "radius_of_gyration_m", "cg_ahead_of_ea_m",
+                "semichord_m", "ea_aft_of_midchord")
+_BLADE_EXTRA = ("root", "root_spring_N_m_rad", "gravity_m_s2", "damping_ratio", "stations", "radius_of_gyration_m")
+
+#: the defaults of a blade of one's own, the Blade's (the paper's preset keeps its spring root and gravity)
+_BLADE_FIELD_DEFAULTS = {f.name: f.default for f in fields(Blade)}
+OWN_BLADE_DEFAULTS = {"root": _BLADE_FIELD_DEFAULTS["root"], "gravity_m_s2": _BLADE_FIELD_DEFAULTS["g"],
+                      "damping_ratio": _BLADE_FIELD_DEFAULTS["zeta"]}
+
+#: table -> {key -> when it is required}: the guide's "required" marks and the messages of
+#: :class:`MissingKeyError`.
+REQUIRED = {
+    "figure": {"number": "by jaxblade run", "kind": "by jaxblade run"},
+    "blade": {**{k: "for a blade of one's own: a number here, or a table in [blade.stations]" for k in BLADE_KEYS},
+              "inertia_kg_m": "for a blade of one's own, or radius_of_gyration_m (a number, or a table in "
+                              "[blade.stations])",
+              "root_spring_N_m_rad": 'with root = "spring"'},
+    "gust": {"sigma_m_s": "with spectrum dryden or von-karman", "length_scale_m": "with spectrum dryden or von-karman",
+             "table": 'with spectrum = "table"'},
+    "rotor": {"speed_rad_s": "in a [rotor] table: this or rpm", "rpm": "in a [rotor] table: this or speed_rad_s"},
+    "sweep": {"parameter": "in a [sweep] table", "values": "in a [sweep] table"},
+}
 _PRESET_KEYS = ("raw", "centroid", "preset", "calibrated")
 
 
@@ -289,7 +376,7 @@ def _check_blade(path, blade: dict) -> None:
         st[key] = spec.check(path, name, v)
     if st:
         if "r_over_R" not in st:
-            raise CaseFileError(path, "blade.stations.r_over_R", None, "the stations x/R of the tables (required)")
+            raise MissingKeyError(path, "blade.stations.r_over_R", "the stations x/R of the tables")
         r = np.asarray(st["r_over_R"])
         if r.size < 2 or r[0] != 0.0 or r[-1] != 1.0 or np.any(np.diff(r) <= 0):
             raise CaseFileError(path, "blade.stations.r_over_R", st["r_over_R"],
@@ -297,12 +384,21 @@ def _check_blade(path, blade: dict) -> None:
         for key, v in st.items():
             if len(v) != r.size:
                 raise CaseFileError(path, f"blade.stations.{key}", v, f"one value per station ({r.size})")
-    for key in BLADE_KEYS:
+    for key in (*BLADE_KEYS, "radius_of_gyration_m"):
         if key in blade and key in st:
             raise CaseFileError(path, f"blade.stations.{key}", st[key], f"either blade.{key} or a station table")
+    inertia = [k for k in INERTIA_KEYS if k in blade or k in st]
+    if len(inertia) > 1:
+        raise CaseFileError(path, "blade.radius_of_gyration_m", blade.get("radius_of_gyration_m"),
+                            "either blade.inertia_kg_m or blade.radius_of_gyration_m, not both")
+    for key in BLADE_KEYS:
+        if key == "inertia_kg_m" and inertia:
+            continue
         if key not in blade and key not in st:
-            raise CaseFileError(path, f"blade.{key}", None, "a value (required for an explicit blade)")
-    root = blade.get("root", "clamped")
+            raise MissingKeyError(path, f"blade.{key}", REQUIRED["blade"][key])
+    root = blade.get("root", OWN_BLADE_DEFAULTS["root"])
+    if root == "spring" and "root_spring_N_m_rad" not in blade:
+        raise MissingKeyError(path, "blade.root_spring_N_m_rad", REQUIRED["blade"]["root_spring_N_m_rad"])
     if (root == "spring") != ("root_spring_N_m_rad" in blade):
         raise CaseFileError(path, "blade.root_spring_N_m_rad", blade.get("root_spring_N_m_rad"),
                             'a root spring with root = "spring", and none with root = "clamped"')
@@ -328,8 +424,12 @@ def parse_case(data: dict, path="<case>", quick: bool = False, figure: bool = Tr
             out[section][key] = spec[key].check(path, f"{section}.{key}", v)
     if not figure and "figure" not in out:
         out["figure"] = {"kind": "variance", "number": 0, "title": ""}
-    if "figure" not in out or "kind" not in out["figure"]:
-        raise CaseFileError(path, "figure.kind", None, f"one of {list(KINDS)} (required)")
+    if "figure" not in out:
+        raise NoFigureError(path)
+    for key in ("kind", "number"):
+        if key not in out["figure"]:
+            raise MissingKeyError(path, f"figure.{key}", REQUIRED["figure"][key]
+                                  + (f": one of {list(KINDS)}" if key == "kind" else ": the figure's number"))
     _check_blade(path, out.get("blade", {}))
     _check_rotor(path, out.get("rotor"))
     for section, d in DEFAULTS.items():
@@ -371,8 +471,10 @@ def _check_rotor(path, rotor) -> None:
     if rotor is None:
         return
     speed = [k for k in ("speed_rad_s", "rpm") if k in rotor]
+    if not speed:
+        raise MissingKeyError(path, "rotor.speed_rad_s", "the rotation speed: rotor.speed_rad_s or rotor.rpm")
     if len(speed) != 1:
-        raise CaseFileError(path, "rotor.speed_rad_s", [rotor[k] for k in speed] or None,
+        raise CaseFileError(path, "rotor.speed_rad_s", [rotor[k] for k in speed],
                             "the rotation speed, once: rotor.speed_rad_s or rotor.rpm (required)")
     if "inflow_ratio" in rotor and "thrust_coefficient" in rotor:
         raise CaseFileError(path, "rotor.thrust_coefficient", rotor["thrust_coefficient"],
@@ -390,7 +492,7 @@ def rotor_of(rotor: dict, path="<case>") -> Rotor:
                   collective=math.radians(rotor.get("collective_deg", 0.0)), cyclic_cos=math.radians(c),
                   cyclic_sin=math.radians(s), sigma_w=rotor.get("sigma_m_s", 0.0),
                   turbulence=rotor.get("turbulence", "body-fixed"),
-                  field_spectrum=rotor.get("field_spectrum", "von-karman"))
+                  field_spectrum=rotor.get("field_spectrum", "von-karman"), stiffening=rotor.get("stiffening", True))
     if "length_scale_m" in rotor:
         fields["length_scale"] = rotor["length_scale_m"]
     try:
@@ -412,7 +514,7 @@ def _check_gust_keys(path, given: dict, spectrum: str) -> None:
         raise CaseFileError(path, f"gust.{key}", given[key], f"no value with gust.spectrum = {spectrum!r} "
                             f"(it takes {sorted(takes)})")
     for key in sorted(needs - set(given)):
-        raise CaseFileError(path, f"gust.{key}", None, f"a value with gust.spectrum = {spectrum!r} (required)")
+        raise MissingKeyError(path, f"gust.{key}", f"gust.spectrum = {spectrum!r}")
 
 
 def load_case(path, quick: bool = False, figure: bool = True) -> dict:
@@ -463,7 +565,9 @@ def to_case(case: dict, sweep_value=None) -> Case:
     own = any(k in blade for k in (*BLADE_KEYS, *_BLADE_EXTRA))
     raw = own or blade["raw"] or blade.get("calibrated", True) is False  # an own blade: nothing to calibrate
     c = default_case(raw=raw, centroid=blade["centroid"], n_flap=blade["n_flap"],
-                     n_torsion=blade["n_torsion"], n_elements=blade["n_elements"],
+                     n_torsion=blade["n_torsion"], n_elements=blade["n_elements"], n_quad=blade["n_quad"],
+                     s_m=onera["s_m"], u_eta_f_hi_hz=gust["u_eta_f_hi_hz"], u_eta_band_hz=gust["u_eta_band_hz"],
+                     u_eta_bins=gust["u_eta_bins"],
                      u0=flow["u0_m_s"], mu=flow["mu"], omega=2 * math.pi * flow["omega_hz"],
                      theta0=math.radians(flow["theta0_deg"]),
                      lam=onera["lambda"], a0=onera["a0"], delta=onera["delta"], s=onera["s"],
@@ -486,24 +590,132 @@ def to_case(case: dict, sweep_value=None) -> Case:
     return c
 
 
+def _value(v):
+    """A leaf as the case file writes it: a float, or a list for a table."""
+    a = np.asarray(v, dtype=float)
+    return float(a) if a.ndim == 0 else a.tolist()
+
+
+def blade_table(blade: Blade, sizes: Sizes | None = None) -> dict:
+    """The [blade] table (SI, the case file's keys) of a Blade, with its section tables
+    under ``stations`` and, given ``sizes``, the mode and element counts: read back by
+    :func:`to_case`, the same Blade (an explicit blade: the paper's preset written out)."""
+    out = {} if sizes is None else dict(n_flap=sizes.n_flap, n_torsion=sizes.n_torsion,
+                                        n_elements=sizes.n_elements, n_quad=sizes.n_quad)
+    keys = {**BLADE_KEYS, **INERTIA_KEYS}
+    st = {} if blade.r_stations is None else {"r_over_R": _value(blade.r_stations)}
+    for key, name in keys.items():
+        v = getattr(blade, name)
+        if v is None:
+            continue  # K_m or I: the one not given
+        (st if np.ndim(v) else out)[key] = _value(v)
+    out["root"] = blade.root
+    if blade.root == "spring":
+        out["root_spring_N_m_rad"] = _value(blade.K_phi)
+    out["gravity_m_s2"] = _value(blade.g)
+    z = _value(blade.zeta)
+    out["damping_ratio"] = z if isinstance(z, list) else [z]
+    if st:
+        out["stations"] = st
+    return out
+
+
+def flow_table(flow) -> dict:
+    """The [flow] table of a Flow (the case file's keys and units)."""
+    return dict(u0_m_s=_value(flow.u0), mu=_value(flow.mu), omega_hz=_value(flow.omega) / (2 * math.pi),
+                theta0_deg=math.degrees(_value(flow.theta0)), rho_kg_m3=_value(flow.rho))
+
+
+def onera_table(onera) -> dict:
+    """The [onera] table of an Onera."""
+    return {"lambda": _value(onera.lam), "a0": _value(onera.a0), "delta": _value(onera.delta), "s": _value(onera.s),
+            "s_m": _value(onera.s_m), "apparent_mass_at": onera.apparent_mass_at}
+
+
+def gust_table(gust) -> dict:
+    """The [gust] table of a Gust. A flat level loads back as it is; a shaped or tabulated
+    spectrum's values per bin are written as ``psd_per_bin_deg2_hz`` with its name under
+    ``spectrum_of_bins``: the Case keeps the bins' values, not the sigma and length scale
+    (or the file) they came from, so that table is an echo, not a case file to load."""
+    out = dict(band_hz=[gust.f_lo_hz, gust.f_hi_hz], bins=gust.n_bins, u_eta_rms_ratio=_value(gust.u_eta_rms_ratio),
+               psd_convention=gust.psd_convention, u_eta_f_hi_hz=gust.u_eta_f_hi_hz,
+               u_eta_band_hz=gust.u_eta_band_hz, u_eta_bins=gust.u_eta_bins)
+    level = np.asarray(gust.alpha_psd, dtype=float) / DEG**2
+    if level.ndim == 0 and gust.alpha_spectrum == "flat":
+        out.update(spectrum="flat", psd_deg2_hz=float(level))
+    else:
+        out.update(spectrum_of_bins=gust.alpha_spectrum, psd_per_bin_deg2_hz=np.broadcast_to(level, (
+            gust.n_bins,)).tolist(), band_variance_deg2=None if gust.alpha_band_variance is None else
+            _value(gust.alpha_band_variance) / DEG**2)
+    return out
+
+
+def classical_table(classical) -> dict:
+    """The [classical] table of a Classical."""
+    return dict(gust_force=classical.gust_force, lift_slope_per_rad=_value(classical.lift_slope))
+
+
+def rotor_table(rotor: Rotor) -> dict:
+    """The [rotor] table of a Rotor."""
+    out = dict(speed_rad_s=_value(rotor.speed), hub_radius_m=_value(rotor.hub_radius),
+               advance_ratio=_value(rotor.advance_ratio), collective_deg=math.degrees(_value(rotor.collective)),
+               cyclic_deg=[math.degrees(_value(rotor.cyclic_cos)), math.degrees(_value(rotor.cyclic_sin))],
+               turbulence=rotor.turbulence, sigma_m_s=_value(rotor.sigma_w), length_scale_m=_value(rotor.length_scale),
+               field_spectrum=rotor.field_spectrum, stiffening=rotor.stiffening)
+    if rotor.thrust_coefficient is None:
+        out["inflow_ratio"] = _value(rotor.inflow_ratio)
+    else:
+        out["thrust_coefficient"] = _value(rotor.thrust_coefficient)
+    return out
+
+
+#: Case part -> its case-file table (:func:`case_tables`); the sizes go into [blade]
+PART_TABLES = {"flow": flow_table, "onera": onera_table, "gust": gust_table, "classical": classical_table,
+               "rotor": rotor_table, "blade": blade_table}
+
+
+def case_tables(case) -> dict:
+    """A Case as the tables of a case file (SI, the case file's keys and units: one
+    vocabulary with the file and the JSON ``case`` echo). Written as TOML, they load back
+    (:func:`read_case`) to the same Case, up to the last digit of the deg and Hz
+    conversions, for a flat gust level (:func:`gust_table`). ``case`` may also be a dict
+    part name -> parameter dataclass (the parts a command uses)."""
+    if isinstance(case, Case):
+        parts = {"blade": None, **{f: getattr(case, f) for f in ("flow", "onera", "gust", "classical", "rotor")}}
+        out = {"blade": blade_table(case.blade, case.sizes)}
+    else:
+        parts, out = dict(case), {}
+    out.update({name: PART_TABLES[name](p) for name, p in parts.items() if p is not None and name not in out})
+    return out
+
+
+def read_case(path, quick: bool = False) -> Case:
+    """The :class:`jaxblade.Case` (SI) of a case file (``jaxblade.load_case``): its
+    [flow], [blade], [onera], [gust], [classical] and [rotor] tables (docs/guide.md
+    section 3). The file's [run] table (methods, realizations, ...) is read by
+    ``jaxblade.casefile.load_case(path)["run"]`` and turned into the options of
+    :func:`jaxblade.variance` by :func:`variance_options`. A CaseFileError names a bad key
+    and the file."""
+    return to_case(load_case(path, quick=quick, figure=False))
+
+
 def explicit_blade(blade: dict, path="<case>") -> Blade:
     """The :class:`jaxblade.Blade` of an explicit [blade] table (SI; checked by
     :func:`parse_case`): the section values as numbers or, from [blade.stations], tables
-    over r_over_R; the inertia about the elastic axis I (kg m) becomes the radius of
-    gyration K_m = sqrt(I / m) at each station. Defaults: root clamped, no gravity, no
+    over r_over_R; the inertia about the elastic axis per length, inertia_kg_m, is the
+    Blade's I (interpolated as given, not through a radius of gyration). Defaults: root clamped, no gravity, no
     damping. A value the Blade refuses is a CaseFileError naming the file."""
     st = blade.get("stations", {})
-    val = {f: np.asarray(st[k]) if k in st else blade[k] for k, f in BLADE_KEYS.items()}
-    I, m = val.pop("I"), val["m"]
-    val["K_m"] = np.sqrt(np.asarray(I) / np.asarray(m)) if (np.ndim(I) or np.ndim(m)) else math.sqrt(I / m)
-    root = blade.get("root", "clamped")
-    zeta = blade.get("damping_ratio", [0.0])
+    keys = {**BLADE_KEYS, **INERTIA_KEYS}
+    val = {f: np.asarray(st[k]) if k in st else blade[k] if k in blade else None for k, f in keys.items()}
+    root = blade.get("root", OWN_BLADE_DEFAULTS["root"])
+    zeta = blade.get("damping_ratio", [OWN_BLADE_DEFAULTS["damping_ratio"]])
     n = blade["n_flap"] + blade["n_torsion"]
     if len(zeta) not in (1, n):
         raise CaseFileError(path, "blade.damping_ratio", zeta, f"one ratio, or one per Galerkin coordinate "
                             f"(n_flap + n_torsion = {n}: flap 1..n_flap, then torsion)")
     try:
-        return Blade(**val, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", 0.0),
+        return Blade(**val, K_phi=blade.get("root_spring_N_m_rad", 0.0), g=blade.get("gravity_m_s2", OWN_BLADE_DEFAULTS["gravity_m_s2"]),
                      zeta=zeta[0] if len(zeta) == 1 else np.asarray(zeta), root=root,
                      r_stations=np.asarray(st["r_over_R"]) if st else None)
     except CaseFileError:

@@ -2,14 +2,14 @@
 
 Every JSON result carries, beside the command's own keys:
 
-- ``case``: the full case, part by part (blade, flow, onera, gust, sizes), every field
-  under a key that names its unit (:func:`case_key`: ``u0`` -> ``u0_m_s``, ``omega`` ->
-  ``omega_rad_s``), SI. Generic over the dataclass fields: a field this module's
-  :data:`FIELD_UNITS` does not know is shown as ``<name>_si`` (SI, see the field's
-  docstring), one that already ends in a unit (``f_lo_hz``) or is a count, a flag or a
-  name as it is;
-- ``options``: the command-line options as parsed (argparse's names, in the units of
-  their help text).
+- ``case``: the full case as the tables of a case file ([blade] with the sizes, [flow],
+  [onera], [gust], [classical], [rotor]; :func:`jaxblade.casefile.case_tables`), the case
+  file's keys and units (``u0_m_s``, ``omega_hz``, ``inertia_kg_m``): written as TOML, it
+  loads back to the same Case;
+- ``options``: the command-line options (argparse's names, in the units of their help
+  text), each with the value in effect, whoever set it: with ``--case``, the options the
+  case sets (u0, mu, omega_hz, n_flap, centroid, ...) are read back from the Case run
+  (:func:`options_in_effect`), not the command line's defaults.
 
 The quantities are SI; where the paper reports in its own units (in, deg, lb) those
 keys come alongside (``sigma_w_tip_m`` and ``sigma_w_tip_in``). :data:`KEYS` is the one
@@ -19,26 +19,14 @@ list of result keys and their units; tests/test_output.py holds every subcommand
 from __future__ import annotations
 
 import dataclasses
+import math
 
-from ..params import as_dict
+import numpy as np
 
-__all__ = ["FIELD_UNITS", "KEYS", "case_key", "case_echo", "options_echo", "unit_of_key"]
+from ..casefile import case_tables
+from ..units import rad2_per_hz_to_deg2_per_hz
 
-#: Parameter field name -> the unit suffix of its key ("" for a dimensionless number).
-FIELD_UNITS = {
-    # Blade
-    "R": "m", "b": "m", "EI": "N_m2", "GJ": "N_m2", "m": "kg_per_m", "K_m": "m", "K_phi": "N_m_per_rad",
-    "e": "m", "a": "semichords", "g": "m_per_s2", "zeta": "",
-    # Flow
-    "u0": "m_s", "mu": "", "omega": "rad_s", "theta0": "rad", "rho": "kg_per_m3",
-    # Onera
-    "a0": "per_rad", "lam": "", "delta": "", "s": "", "s_m": "",
-    # Gust
-    "alpha_psd": "rad2_per_hz", "u_eta_rms_ratio": "",
-    # Rotor
-    "speed": "rad_s", "hub_radius": "m", "advance_ratio": "", "inflow_ratio": "", "thrust_coefficient": "",
-    "collective": "rad", "cyclic_cos": "rad", "cyclic_sin": "rad", "sigma_w": "m_s", "length_scale": "m",
-}
+__all__ = ["KEYS", "case_echo", "options_echo", "options_in_effect", "unit_of_key"]
 
 #: Key suffix -> unit, longest first when matched (:func:`unit_of_key`).
 SUFFIX_UNITS = {
@@ -52,11 +40,6 @@ SUFFIX_UNITS = {
     "_over_pi": "pi", "_si": "SI", "_rad_per_m": "rad/m",
 }
 
-#: Field-name endings that already say the unit or that the value has none.
-_AS_IS_SUFFIXES = tuple(SUFFIX_UNITS)
-_AS_IS_PREFIXES = ("n_",)
-
-
 def unit_of_key(key: str) -> str | None:
     """The unit a key's name says (by its longest known suffix), or None."""
     best = None
@@ -66,53 +49,54 @@ def unit_of_key(key: str) -> str | None:
     return None if best is None else best[1]
 
 
-def case_key(name: str, value) -> str:
-    """The JSON key of a parameter field: its name and the unit of :data:`FIELD_UNITS`;
-    as it is for a name that already ends in a unit, a count (``n_``), a flag or a
-    string; ``<name>_si`` for any other number (SI, unit not tabulated here)."""
-    if name in FIELD_UNITS:
-        u = FIELD_UNITS[name]
-        return f"{name}_{u}" if u else name
-    if (name.endswith(_AS_IS_SUFFIXES) or name.startswith(_AS_IS_PREFIXES) or not _numeric(value)
-            or isinstance(value, int)):  # a count
-        return name
-    return f"{name}_si"
+def case_echo(case) -> dict:
+    """The JSON echo of a Case (or of a dict part name -> parameter dataclass): the case
+    file's tables and keys (:func:`jaxblade.casefile.case_tables`: one vocabulary; written
+    as TOML, a Case's echo loads back to the same Case)."""
+    return case_tables(case)
 
 
-def _numeric(v) -> bool:
-    if isinstance(v, bool):
-        return False
-    if isinstance(v, (int, float)):
-        return True
-    if isinstance(v, (list, tuple)):
-        return bool(v) and all(_numeric(x) for x in v)
-    return False
+def _shown(x: float) -> float:
+    return float(f"{float(x):.15g}")  # a unit conversion's last-digit noise off (8.0 Hz, not 7.999...)
 
 
-def _echo_part(part) -> dict:
-    out = {}
-    shown = as_dict(part)  # floats for the concrete leaves
-    for f in dataclasses.fields(part):
-        raw = getattr(part, f.name)
-        v = _echo_part(raw) if dataclasses.is_dataclass(raw) else \
-            raw if isinstance(raw, (bool, int, str)) or raw is None else shown[f.name]
-        out[case_key(f.name, v)] = v
+def centroid_side(e) -> str:
+    """Where the mass centroid lies from the elastic axis, from e (m, > 0 ahead): "ahead",
+    "aft", "on the elastic axis", or "ahead and aft" (a table that changes sign)."""
+    a = np.asarray(e, dtype=float)
+    if np.all(a > 0):
+        return "ahead"
+    if np.all(a < 0):
+        return "aft"
+    return "on the elastic axis" if np.all(a == 0) else "ahead and aft"
+
+
+def options_in_effect(case) -> dict:
+    """The options a Case sets, in the CLI's names and units (argparse dests): the flow,
+    the ONERA lag and apparent mass, the sizes, the gust band and bins, the centroid's side."""
+    f, g = case.flow, case.gust
+    out = dict(u0=_shown(f.u0), mu=_shown(f.mu), omega_hz=_shown(f.omega / (2 * math.pi)),
+               theta0_deg=_shown(math.degrees(float(f.theta0))), lam=_shown(case.onera.lam),
+               apparent_mass_at=case.onera.apparent_mass_at, n_flap=case.sizes.n_flap,
+               n_torsion=case.sizes.n_torsion, n_elements=case.sizes.n_elements, band_hz=[g.f_lo_hz, g.f_hi_hz],
+               bins=g.n_bins, u_eta_rms_ratio=_shown(g.u_eta_rms_ratio), psd_convention=g.psd_convention,
+               gust_force=case.classical.gust_force, centroid=centroid_side(case.blade.e),
+               spectrum=g.alpha_spectrum)
+    if np.ndim(g.alpha_psd) == 0:
+        out["psd_deg2_hz"] = _shown(rad2_per_hz_to_deg2_per_hz(float(g.alpha_psd)))
     return out
 
 
-def case_echo(case) -> dict:
-    """The JSON echo of a Case (or of a dict part name -> parameter dataclass): part ->
-    {unit-named key -> value}, SI."""
-    parts = {f.name: getattr(case, f.name) for f in dataclasses.fields(case)} if dataclasses.is_dataclass(case) \
-        else dict(case)
-    return {name: _echo_part(p) for name, p in parts.items() if p is not None}  # rotor None: nonrotating
-
-
-def options_echo(args) -> dict:
-    """The parsed command-line options (argparse's names and values; not the private
-    bookkeeping, such as ``_given``, the options typed beside --case)."""
-    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(args).items()
-            if k != "func" and not k.startswith("_") and not callable(v)}
+def options_echo(args, case=None) -> dict:
+    """The command-line options (argparse's names; not the private bookkeeping, such as
+    ``_given``), each with the value in effect: with ``--case`` and the ``case`` run, the
+    options that case sets (:func:`options_in_effect`; the file's or the command line's,
+    never an unused default); the others as parsed."""
+    out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(args).items()
+           if k != "func" and not k.startswith("_") and not callable(v)}
+    if case is not None and dataclasses.is_dataclass(case) and getattr(args, "case", None):
+        out.update({k: v for k, v in options_in_effect(case).items() if k in out})
+    return out
 
 
 # --------------------------------------------------------------- the one list of keys
