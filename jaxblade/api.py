@@ -39,6 +39,7 @@ from .analysis.lift import (
 from .analysis import identify
 from .aero import rotor
 from .analysis.flutter import FlutterResult, flutter_speed
+from .analysis.tracking import assign
 from .analysis.sensitivity import sensitivities
 from .errors import InputError
 from .integrate.discretize import steps_per_cycle
@@ -51,7 +52,7 @@ from .params import Case, Classical, Flow, Gust, Onera, Rotor, Sizes
 from .periodic import classical_rotational, exact, timefreq
 from .periodic.responses import sample_grid_over_pi, variance_result
 from .results import Fan, LiftCycle, Modes, VarianceResult
-from .structure import default_blade, flap_energy_fraction, labels_from_flap_fraction
+from .structure import default_blade, flap_energy_fraction, labels_from_flap_fraction, structural_matrices
 from .turbulence.spectra import alpha_resolution
 from .units import RHO_AIR
 
@@ -514,13 +515,20 @@ def fan(case: Case, speeds_rad_s) -> Fan:
     if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_FAN_SPEEDS:
         raise InputError("speeds_rad_s", f"shape {speeds.shape}", f"a list of 1 to {MAX_FAN_SPEEDS} speeds (rad/s)")
     rotor = case.rotor if case.rotor is not None else Rotor()
-    freqs, labels = [], []
+    M = np.asarray(jitted(structural_matrices)(case.blade, case.sizes).M)  # rotation leaves M as it is
+    freqs, labels, prev = [], [], None
     for w in speeds:
         c = dataclasses.replace(case, rotor=dataclasses.replace(rotor, speed=float(w)))
         f, v = standing_frequencies(c, v=True)
+        v = np.asarray(v)
+        # each column continues the previous speed's mode of the same shape (MAC), so that
+        # uncoupled modes cross instead of swapping names where their frequencies pass
+        k = np.arange(f.size) if prev is None else assign(prev, v, weight=M)
+        f, v = np.asarray(f)[k], v[:, k]
         frac = np.asarray(jitted(flap_energy_fraction)(case.blade, case.sizes, v))
         freqs.append(f)
-        labels.append(labels_from_flap_fraction(frac))
+        labels.append(labels_from_flap_fraction(frac) if prev is None else [labels[0][j] for j in range(f.size)])
+        prev = v
     return Fan(speeds_rad_s=speeds, frequencies_hz=np.array(freqs), labels=labels,
                hub_radius_m=float(rotor.hub_radius))
 

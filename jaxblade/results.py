@@ -192,8 +192,11 @@ class Fan:
     against the rotation speed (:func:`jaxblade.fan`), host side.
 
     speeds_rad_s: (n,) the rotation speeds Omega_R (rad/s); frequencies_hz: (n, N) the
-    frequencies at each speed, ascending (Hz); labels: n lists of N 'flap k' /
-    'torsion k' (by where each mode's kinetic energy lies, at that speed);
+    frequencies at each speed (Hz), column j one mode followed from the first speed
+    (ascending there) by eigenvector continuity (MAC, mass-weighted; a one-to-one
+    assignment), so that modes cross where their frequencies pass; labels: n lists of N
+    'flap k' / 'torsion k', each column's name at the first speed (by where its kinetic
+    energy lies there);
     hub_radius_m: the hub radius the blade turns at (m).
     """
 

@@ -77,6 +77,7 @@ from ..structure.galerkin import labels_from_flap_fraction
 from ..systems.classical import ClassicalSystem, assemble_classical, first_order
 from ..systems.onera import StateLayout, assemble_onera
 from ..systems.strip import Strip, blade_strip, typical_section
+from .tracking import assign
 
 __all__ = [
     "MODELS",
@@ -212,6 +213,30 @@ def onera_eigenvalues(case: Case, u0):
     return onera_section_eigenvalues(blade_strip(case), case.onera, u0)
 
 
+def _onera_branches(lam, vecs, p_struct, phi_modes, Ms, lay):
+    """(n_u, N) the ONERA eigenvalue continuing each structural mode at each speed,
+    tracked by eigenvector continuity (``analysis.tracking``): at the first speed the
+    mode shapes' MAC (mass-weighted, over [W, Phi]) against the structure's modes, then
+    the state vectors' MAC between neighbouring speeds, each a one-to-one assignment so
+    that every root is kept; the eigenvalue's move (relative) breaks ties where modes
+    coalesce. Candidates: the upper half-plane and the real axis (one of each pair)."""
+    n_u, N = lam.shape[0], p_struct.shape[0]
+    out = np.empty((n_u, N), complex)
+    prev_v = prev_p = None
+    for i in range(n_u):
+        keep = lam[i].imag >= -1e-12 * np.abs(lam[i])
+        cand, cv = lam[i][keep], vecs[i][:, keep]
+        if prev_v is None:
+            q = np.concatenate([cv[lay.w], cv[lay.phi]])
+            move = np.abs(cand[None, :] - p_struct[:, None]) / np.abs(p_struct)[:, None]
+            k = assign(phi_modes, q, weight=Ms, extra_cost=move)
+        else:
+            scale = np.maximum(np.abs(prev_p), np.abs(p_struct))[:, None]
+            k = assign(prev_v, cv, extra_cost=0.1 * np.abs(cand[None, :] - prev_p[:, None]) / scale)
+        out[i], prev_v, prev_p = cand[k], cv[:, k], cand[k]
+    return out
+
+
 # --- the search --------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -242,10 +267,24 @@ class FlutterResult:
     residual: float | None
     note: str | None = None
     branch: str | None = None
+    unstable_at_u_min: dict | None = None
+
+    @property
+    def status(self) -> str:
+        """'unstable at u_min' (the model has an undamped eigenvalue at the lowest speed:
+        the flutter speed, if any, is not where it turns unstable), else 'flutter',
+        'divergence' or 'none in range'."""
+        if self.unstable_at_u_min is not None:
+            return "unstable at u_min"
+        if self.flutter_frequency_hz is None:
+            return "none in range"
+        return "divergence" if self.flutter_frequency_hz < 1e-3 else "flutter"
 
     def to_json(self) -> dict:
         d = {
             "model": self.model,
+            "status": self.status,
+            "unstable_at_u_min": self.unstable_at_u_min,
             "kind": None if self.flutter_frequency_hz is None else (
                 "divergence" if self.flutter_frequency_hz < 1e-3 else "flutter"),
             "flutter_speed_m_s": self.flutter_speed_m_s,
@@ -268,14 +307,41 @@ class FlutterResult:
         return d
 
 
-#: What the two mode names of a flutter point mean (echoed in the JSON).
+#: What the status and the two mode names of a flutter point mean (echoed in the JSON).
 FLUTTER_KEY_DESCRIPTIONS = {
+    "status": "flutter or divergence: a damped branch turns undamped at flutter_speed_m_s and every eigenvalue "
+              "is damped at the lowest speed; none in range: no crossing on [u_min, u_max]; unstable at u_min: "
+              "an eigenvalue is undamped already at the lowest speed (unstable_at_u_min: its mode and growth), "
+              "so the model is unstable there and flutter_speed_m_s (if any) is only a further crossing",
+    "damping_g": "per branch, the V-g damping g = 2 Re p / |Im p| (-; > 0 undamped), beside damping_re_per_s",
     "unstable_branch": "the in-vacuo structural mode whose eigenvalue branch, followed from u_min up in speed, "
                        "crosses Re p = 0 (the branch that goes unstable)",
     "dominant_mode": "the structural mode that holds the largest share of the critical eigenvector's modal "
                      "amplitudes at the flutter speed (energy_shares); it can differ from unstable_branch "
                      "when the modes coalesce",
 }
+
+
+def _damping_g(p) -> np.ndarray:
+    """V-g damping g = 2 Re p / |Im p| (-; positive: undamped), the equivalent structural
+    damping that would put the root on the axis (NaN-free: 0 frequency gives +-inf
+    capped at +-1e3)."""
+    p = np.asarray(p)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.where(np.abs(p.imag) > 0, 2.0 * p.real / np.abs(p.imag), np.sign(p.real) * 1e3)
+    return np.clip(g, -1e3, 1e3)
+
+
+def _unstable_at(u, p_row, max_re, labels) -> dict | None:
+    """The largest undamped eigenvalue at the lowest speed u (m/s) as {mode, growth,
+    frequency}, or None if every eigenvalue is damped there (Re p <= 1e-9 |p|)."""
+    if not max_re > 1e-9 * float(np.max(np.abs(p_row))):
+        return None
+    j = int(np.argmax(p_row.real))
+    named = p_row[j].real >= max_re - 1e-9 * abs(max_re)
+    return {"u_m_s": float(u), "mode": labels[j] if named else "an eigenvalue no structural branch follows",
+            "growth_rate_per_s": float(max_re),
+            "frequency_hz": float(abs(p_row[j].imag) / (2 * np.pi)) if named else None}
 
 
 def _energy_shares(Ms, phi_modes, labels, qd):
@@ -360,14 +426,7 @@ def flutter_search(model: str, *, case: Case | None = None, system: Strip | None
         else:
             lam, vecs = (np.asarray(a) for a in _onera_eigenvalues_on(strip, onera, jnp.asarray(us)))
             max_re = lam.real.max(axis=1)
-            # per structural mode, the oscillatory eigenvalue followed from the structure
-            branch_p = np.empty((n_grid, N), complex)
-            prev = p_struct.copy()
-            for i in range(n_grid):
-                cand = lam[i][lam[i].imag >= 0]  # the upper half-plane and the real axis
-                for j in range(N):
-                    branch_p[i, j] = cand[np.argmin(np.abs(cand - prev[j]))]
-                prev = branch_p[i]
+            branch_p = _onera_branches(lam, vecs, p_struct, phi_modes, Ms, lay)
 
         return us, branch_p, max_re
 
@@ -388,7 +447,10 @@ def flutter_search(model: str, *, case: Case | None = None, system: Strip | None
 
     branches = {lab: {"damping_re_per_s": branch_p[:, j].real,
                       "frequency_hz": np.abs(branch_p[:, j].imag) / (2 * np.pi)} for j, lab in enumerate(labels)}
-    base = dict(model=model, grid_u_m_s=us, grid_max_re=max_re, branches=branches)
+    for j, lab in enumerate(labels):
+        branches[lab]["damping_g"] = _damping_g(branch_p[:, j])
+    base = dict(model=model, grid_u_m_s=us, grid_max_re=max_re, branches=branches,
+                unstable_at_u_min=_unstable_at(us[0], branch_p[0], max_re[0], labels))
     re = branch_p.real
     # per branch, the first speed where a damped branch becomes undamped
     ups = [[i for i in range(n_grid - 1) if re[i, j] < 0 <= re[i + 1, j]] for j in range(N)]
@@ -401,6 +463,12 @@ def flutter_search(model: str, *, case: Case | None = None, system: Strip | None
                     + "; ".join(f"{lab} (Re p = {re[0, labels.index(lab)]:.3g} 1/s, "
                                 + (f"damped from {e:g} m/s)" if e is not None else "never damped on the grid)")
                                 for lab, e in ends.items()))
+    same = [(a, b) for a in range(N) for b in range(a + 1, N)
+            if np.any(np.abs(branch_p[:, a] - branch_p[:, b]) <= 1e-8 * np.abs(branch_p[:, a]))]
+    if same:  # p-k branches (each its own fixed point) that fell onto one root: say so
+        dup = "the p-k branches " + "; ".join(f"{labels[a]} and {labels[b]}" for a, b in same) + \
+              " converge to the same root at some speeds (a root is not followed there)"
+        low_note = dup if low_note is None else low_note + "; " + dup
     cand = [(i, j) for j in range(N) for i in ups[j]]
     # an eigenvalue no branch follows (a branch gone real at a divergence, say) still
     # shows in max Re p: its first stable -> unstable sign change is a candidate too

@@ -4,6 +4,7 @@ the rotation speed (:func:`jaxblade.fan`), as a table, JSON and a figure."""
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -59,12 +60,14 @@ def run(args) -> int:
         from ..plots.fan import plot_fan
 
         mark = None if case.rotor is None else float(case.rotor.speed)
-        fig = plot_fan(fan, title=f"fan diagram: {payload['blade']}", mark_rad_s=mark)
+        # the file's name, not the path it was given (an absolute path says nothing in a title)
+        name = f"case {os.path.basename(args.case)}" if getattr(args, "case", None) else payload["blade"]
+        fig = plot_fan(fan, title=f"fan diagram: {name}", mark_rad_s=mark)
         fig.savefig(args.out, dpi=130)
-    labels = fan.labels[-1]
+    labels = fan.labels[0]
     head = f"{'rad/s':>9s} {'rpm':>8s} " + " ".join(f"{lab:>10s}" for lab in labels)
-    lines = [f"blade: {payload['blade']}, hub radius {fan.hub_radius_m:g} m; natural frequencies (Hz), "
-             "labels at the highest speed", head]
+    lines = [f"blade: {payload['blade']}, hub radius {fan.hub_radius_m:g} m; natural frequencies (Hz), each "
+             "column one mode followed from the first speed by its shape (MAC) and named there", head]
     for w, row, labs in zip(fan.speeds_rad_s, fan.frequencies_hz, fan.labels):
         flag = "" if labs == labels else "  (order: " + ", ".join(labs) + ")"
         lines.append(f"{w:9.3f} {w * 60 / (2 * math.pi):8.1f} " + " ".join(f"{x:10.4f}" for x in row) + flag)

@@ -5,10 +5,12 @@ rotation speed at which the forward-flight rotor turns unstable
 
 from __future__ import annotations
 
+import csv
 import math
+import sys
 
 from .. import api
-from ..checks import choice, integer, number
+from ..checks import choice, integer, number, output_path
 from ..errors import InputError
 from .common import add_apparent_mass_option, add_blade_options, add_json_flag, blade_label, case_from_args, emit
 
@@ -31,6 +33,9 @@ def register(sub) -> None:
     p.add_argument("--n-flap", type=int, default=3, help="flap modes (default 3)")
     p.add_argument("--n-torsion", type=int, default=2, help="torsion modes (default 2)")
     p.add_argument("--n-elements", type=int, default=4, help="ONERA spanwise elements NN (default 4)")
+    p.add_argument("--csv", default=None, metavar="FILE.csv",
+                   help="write the V-g / V-f curves: per speed and branch, Re p (1/s), damping g and frequency (Hz)")
+    p.add_argument("--plot", default=None, metavar="FILE.png", help="draw the V-g and V-f diagrams to this file")
     add_json_flag(p)
     p.set_defaults(func=run)
 
@@ -47,6 +52,9 @@ def _check(args):
         if v is not None:
             number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
     number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
+    for name, v in (("--csv", args.csv), ("--plot", args.plot)):
+        if v is not None:
+            output_path(v, name=name, kind="file")
 
 
 def run(args) -> int:
@@ -72,7 +80,51 @@ def run(args) -> int:
                 f"u0 = {r.flutter_speed_m_s:.6f} m/s, {r.flutter_frequency_hz:.4f} Hz, mode {r.mode}")
         if r.note:
             text += f"\n  note: {r.note}"
-    return emit(args, payload, text, case=case)
+    _write_curves(args, r, payload)
+    if args.csv is not None:
+        text += f"\nV-g / V-f curves: {args.csv}"
+    if args.plot is not None:
+        text += f"\nfigure: {args.plot}"
+    unstable = r.unstable_at_u_min
+    if unstable is not None:
+        payload["remedy"] = _remedy(args)
+        text = f"status: unstable at u_min\n{text}"
+    rc = emit(args, payload, text, case=case)
+    if unstable is not None:
+        # the status and the exit code say it, not only the text: a script must not read "flutter-free"
+        f = unstable["frequency_hz"]
+        print(f"jaxblade: unstable: the {args.model} model is unstable already at the lowest speed u_min = "
+              f"{unstable['u_m_s']:g} m/s: {unstable['mode']} grows at {unstable['growth_rate_per_s']:.4g} 1/s"
+              + (f" ({f:.4g} Hz)" if f is not None else "") + f"; {payload['remedy']}", file=sys.stderr)
+        return 3
+    return rc
+
+
+def _remedy(args) -> str:
+    """What changes an instability at the lowest speed (the ONERA branches that zero
+    structural damping leaves undamped as u0 -> 0; docs/model.md section 9)."""
+    s = "structural damping ([blade] damping_ratio in the case file, e.g. 0.02) damps it"
+    if args.model == "onera" and args.apparent_mass_at != "midchord":
+        s += ", or --apparent-mass-at midchord (the apparent-mass placement feeds it at the quarter chord)"
+    return s + "; a higher --u-min only hides it"
+
+
+def _write_curves(args, r, payload) -> None:
+    """--csv: one row per speed and branch; --plot: the V-g / V-f figure."""
+    if args.csv is not None:
+        with open(args.csv, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["u0_m_s", "branch", "re_p_per_s", "damping_g", "frequency_hz"])
+            for lab, br in r.branches.items():
+                for i, u in enumerate(r.grid_u_m_s):
+                    w.writerow([f"{u:.9g}", lab, f"{br['damping_re_per_s'][i]:.9g}", f"{br['damping_g'][i]:.9g}",
+                                f"{br['frequency_hz'][i]:.9g}"])
+        payload["csv"] = args.csv
+    if args.plot is not None:
+        from ..plots.flutter import plot_vg
+
+        plot_vg(r, title=f"V-g / V-f: {payload['blade']} ({args.model}), {r.status}").savefig(args.plot, dpi=130)
+        payload["png"] = args.plot
 
 
 def _rotor(args, case) -> int:

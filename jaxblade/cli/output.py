@@ -208,6 +208,7 @@ _FLUTTER = {
     "eigenvalue_re_per_s": "1/s", "eigenvalue_im_rad_s": "rad/s", "bracket_m_s": "m/s",
     "residual_re_per_s": "1/s", "grid_u_m_s": "m/s", "grid_max_re_per_s": "1/s", "branches": "", "note": "",
     "blade": "", "centroid": "", "descriptions": "",
+    "status": "", "unstable_at_u_min": "", "remedy": "", "csv": "", "png": "",
     # a rotor case: the Floquet sweep over the rotation speed (analysis.rotor_stability)
     "speeds_rad_s": "rad/s", "growth_rate_per_s": "1/s", "max_modulus": "-", "instability_speed_rad_s": "rad/s",
     "instability_speed_rpm": "rpm", "instability_speed_check_rad_s": "rad/s", "multiplier_modulus": "-",

@@ -14,14 +14,14 @@ import numpy as np  # noqa: E402
 
 def plot_fan(fan, title: str = "", mark_rad_s: float | None = None):
     """One panel: each mode's frequency (Hz) against Omega_R (rpm on the lower axis, rad/s
-    on the upper), flap solid and torsion dashed, named by the labels at the highest
-    speed; the k/rev lines f = k Omega_R / (2 pi) up to the highest frequency shown; a
-    vertical line at ``mark_rad_s`` (the case's speed). fan: :class:`jaxblade.results.Fan`."""
+    on the upper), flap solid and torsion dashed, each curve one tracked mode named at
+    the first speed; the k/rev lines f = k Omega_R / (2 pi) up to the highest frequency
+    shown; a vertical line at ``mark_rad_s`` (the case's speed). fan: :class:`jaxblade.results.Fan`."""
     w = np.asarray(fan.speeds_rad_s)
     f = np.asarray(fan.frequencies_hz)
     rpm = w * 60.0 / (2 * math.pi)
     fig, ax = plt.subplots(figsize=(7.0, 5.0))
-    for j, lab in enumerate(fan.labels[-1]):
+    for j, lab in enumerate(fan.labels[0]):
         ax.plot(rpm, f[:, j], "-" if lab.startswith("flap") else "--", marker="o", ms=3, label=lab)
     fmax = 1.05 * float(np.max(f))
     if w.max() > 0:
