@@ -278,3 +278,39 @@ def test_a_second_search_with_new_values_compiles_nothing(model):
     with compiles() as n:
         second = run(0.12)
     assert n() == 0 and first.flutter_speed_m_s != second.flutter_speed_m_s
+
+
+def test_cli_onera_wing_unstable_at_u_min_exits_3_and_damping_cures_it(capsys, tmp_path):
+    """Issue 29 (1): the HALE wing with ONERA at the quarter-chord reading has torsion
+    branches undamped from u0 -> 0 (zero structural damping). Not 'no flutter': the
+    status says 'unstable at u_min' with the mode and its growth, exit 3, the remedy in
+    the message; with 2 % structural damping (the remedy it names) the wing is damped
+    at u_min. Every tracked branch is a root of its own (no two identical). The V-g
+    curves go to --csv (g = 2 Re p / |Im p| beside Re p)."""
+    csv_path = tmp_path / "vg.csv"
+    argv = ["flutter", "--case", "examples/hale_wing.toml", "--u-max", "10", "--grid", "8",
+            "--n-flap", "2", "--n-torsion", "2", "--n-elements", "4", "--json"]
+    rc = main([*argv, "--csv", str(csv_path)])
+    cap = capsys.readouterr()
+    d = json.loads(cap.out)
+    assert rc == 3 and d["status"] == "unstable at u_min"
+    u = d["unstable_at_u_min"]
+    assert u["mode"].startswith("torsion") and u["growth_rate_per_s"] > 0 and u["u_m_s"] == 0.5
+    assert "damping_ratio" in cap.err and "--apparent-mass-at midchord" in cap.err
+    br = d["branches"]
+    names = list(br)
+    for a in range(len(names)):
+        for b in range(a + 1, len(names)):
+            assert br[names[a]]["damping_re_per_s"] != br[names[b]]["damping_re_per_s"]
+    rows = csv_path.read_text().splitlines()
+    assert rows[0] == "u0_m_s,branch,re_p_per_s,damping_g,frequency_hz" and len(rows) == 1 + 8 * len(names)
+    re_p, g, f = (float(x) for x in rows[1].split(",")[2:])
+    assert g == pytest.approx(2 * re_p / (2 * math.pi * f), rel=1e-6)
+
+    damped = tmp_path / "hale_damped.toml"
+    damped.write_text(open("examples/hale_wing.toml").read().replace("root = \"clamped\"",
+                                                                         "root = \"clamped\"\ndamping_ratio = 0.02"))
+    argv[2] = str(damped)
+    rc = main(argv)
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["status"] == "none in range" and d["unstable_at_u_min"] is None

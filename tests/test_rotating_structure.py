@@ -305,3 +305,33 @@ def test_rotation_stiffness_is_the_centrifugal_potential_of_the_moving_section()
         q = rng.normal(size=5)
         eps = 1e-4
         assert potential(eps * q) / eps**2 == pytest.approx(0.5 * q @ K @ q, rel=1e-6)
+
+
+def test_fan_modes_of_an_uncoupled_blade_cross_instead_of_swapping():
+    """Issue 29 (3): with e = 0 the flap and torsion blocks do not couple, so each fan
+    column must stay one pure mode: the flap columns are the flap block's own
+    eigenvalues (sorted among themselves) and the torsion column the torsion block's,
+    computed here with scipy from the blocks alone, whatever the tracking does. The
+    strip's flap 5 (85 Hz at rest) passes torsion 1 (104 Hz) near 45 rad/s: the columns
+    cross there; sorting by frequency would swap their names."""
+    import scipy.linalg
+
+    case = dataclasses.replace(to_case(load_case("examples/rotor_blade.toml", figure=False)),
+                               sizes=Sizes(n_flap=6, n_torsion=1))
+    speeds = [0.0, 30.0, 60.0, 90.0]
+    fan = jb.fan(case, speeds)
+    nf = 6
+    assert fan.labels[0] == ["flap 1", "flap 2", "flap 3", "flap 4", "flap 5", "torsion 1", "flap 6"]
+    assert all(row == fan.labels[0] for row in fan.labels)
+    for i, w in enumerate(speeds):
+        s = structural_matrices(case.blade, case.sizes, dataclasses.replace(case.rotor, speed=w))
+        M, K = np.asarray(s.M), np.asarray(s.K)
+        assert np.max(np.abs(K[:nf, nf:])) <= 1e-12 * np.max(np.abs(K))  # uncoupled (e = 0)
+        f_flap = np.sqrt(scipy.linalg.eigh(K[:nf, :nf], M[:nf, :nf], eigvals_only=True)) / (2 * math.pi)
+        f_tor = np.sqrt(scipy.linalg.eigh(K[nf:, nf:], M[nf:, nf:], eigvals_only=True)) / (2 * math.pi)
+        f = fan.frequencies_hz[i]
+        assert f[[0, 1, 2, 3, 4, 6]] == pytest.approx(f_flap, rel=1e-9)
+        assert f[5] == pytest.approx(f_tor[0], rel=1e-9)
+    # they do cross: flap 5 below torsion 1 at rest, above it at 60 rad/s
+    assert fan.frequencies_hz[0, 4] < fan.frequencies_hz[0, 5]
+    assert fan.frequencies_hz[2, 4] > fan.frequencies_hz[2, 5]
