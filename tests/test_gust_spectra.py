@@ -286,14 +286,16 @@ def test_cli_variance_spectrum_errors_before_any_compile(argv, name, capsys):
 def test_cli_variance_warns_where_the_bins_do_not_resolve_the_spectrum(capsys):
     args = ["variance", "--method", "classical-exact", "--n-flap", "1", "--n-torsion", "1", "--azimuth-bins", "4",
             "--spectrum", "von-karman", "--sigma", "2", "--length-scale", "50", "--json"]
-    assert main(args) == 0
+    assert main(args) == 2  # refused before any compile (issue 29), naming the bins that do
+    assert "do not resolve" in capsys.readouterr().err
+    assert main([*args, "--allow-unresolved"]) == 0
     cap = capsys.readouterr()
     res = json.loads(cap.out)["info"]["gust_spectrum"]
     assert not res["resolved"] and res["captured_variance"] * U0**2 == pytest.approx(1.61979, rel=1e-4)
     assert "do not resolve" in cap.err and "-59.0 %" in cap.err
     # the gust command says the same of its records (the issue's 1.22), and nothing with fine bins
     gust = ["gust", "--spectrum", "von-karman", "--sigma", "2", "--length-scale", "50", "--duration", "2"]
-    assert main([*gust, "--json"]) == 0
+    assert main([*gust, "--json", "--allow-unresolved"]) == 0
     cap = capsys.readouterr()
     assert "do not resolve" in cap.err and "-69.2 %" in cap.err
     assert json.loads(cap.out)["target_variance"] == pytest.approx(1.22135, rel=1e-4)

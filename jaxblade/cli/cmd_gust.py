@@ -46,7 +46,8 @@ from ..turbulence.spectra import read_table
 from ..turbulence.sweep import sweep_for_band
 from ..turbulence.synthesis import TimeGrid, check_nyquist, choose_method, synthesize_records
 from ..units import DEG
-from .common import add_case_option, add_json_flag, add_psd_convention_option, add_spectrum_options, emit, warn_unresolved
+from .common import (add_case_option, add_json_flag, add_psd_convention_option, add_spectrum_options, check_resolved,
+                     emit)
 
 
 def register(sub) -> None:
@@ -124,12 +125,20 @@ def bins_resolution(args, bins):
     if args.spectrum in ("flat", "sweep"):
         return None
     if args.spectrum == "table":
-        target = spectra.band_variance("table", bins.f_lo_hz, bins.f_hi_hz, table=read_table(args.table))
+        kw = dict(table=read_table(args.table))
     else:
-        target = spectra.band_variance(args.spectrum, bins.f_lo_hz, bins.f_hi_hz, sigma=args.sigma,
-                                       length_scale=args.length_scale, airspeed=args.airspeed,
-                                       component=args.component)
-    return spectra.resolution(bins, target)
+        kw = dict(sigma=args.sigma, length_scale=args.length_scale, airspeed=args.airspeed, component=args.component)
+    target = spectra.band_variance(args.spectrum, bins.f_lo_hz, bins.f_hi_hz, **kw)
+    res = spectra.resolution(bins, target)
+    if not res["resolved"]:
+        res["bins_needed"] = spectra.bins_needed(args.spectrum, bins.f_lo_hz, bins.f_hi_hz, target, **kw)
+    return res
+
+
+def _whole_variance(args):
+    """sigma^2 ((m/s)^2) of a Dryden / von Karman spectrum (its integral over [0, inf)),
+    None for a table."""
+    return float(args.sigma) ** 2 if args.spectrum in ("dryden", "von-karman") else None
 
 
 def write_csv_atomic(path, t, records, unit):
@@ -152,6 +161,9 @@ def run(args) -> int:
         return _rotor_records(args, grid)
     bins, scale, unit = bins_from_args(args)
     check_nyquist(bins, grid, name="--band-hz")
+    res = bins_resolution(args, bins)
+    u2 = f"({unit})^2" if ("/" in unit or " " in unit) else f"{unit}^2"
+    check_resolved(args, res, u2)  # before any synthesis
     t = grid.t()
     if args.spectrum == "sweep":
         if args.realizations != 1:
@@ -171,7 +183,6 @@ def run(args) -> int:
         rec = np.asarray(synthesize_records(key, np.arange(args.realizations), grid, bins, method=method)) * scale
     target = float(bins.variance()) * scale**2
     sample = float(np.var(rec))
-    res = bins_resolution(args, bins)
     if args.out is not None:
         write_csv_atomic(args.out, t, rec, unit)
     payload = {
@@ -196,13 +207,17 @@ def run(args) -> int:
         payload["resolution"] = res
     if args.out is not None:
         payload["out"] = args.out
-    u2 = f"({unit})^2" if ("/" in unit or " " in unit) else f"{unit}^2"
-    warn_unresolved(res, u2)
+    held = ""
+    if res is not None:
+        whole = _whole_variance(args)
+        held = (f" = {100 * target / res['band_variance']:.1f} % of the spectrum's {res['band_variance']:.6g} {u2} "
+                f"on the band" + ("" if whole is None else f" ({100 * res['band_variance'] / whole:.1f} % of sigma^2 "
+                                  f"= {whole:.6g} {u2})"))
     text = (f"{args.realizations} record(s) of {grid.n_t} samples (dt = {grid.dt_s:g} s), {args.spectrum} "
             f"spectrum on {bins.f_lo_hz:g}-{bins.f_hi_hz:g} Hz "
             + (f"in {bins.n_bins} bins ({method})" if method != "sweep" else "(linear sweep)")
             + f"; units {unit}\n"
-            f"  target variance {target:.6g} {u2}, sample variance {sample:.6g} {u2}"
+            f"  target variance {target:.6g} {u2}{held}, sample variance {sample:.6g} {u2}"
             + (f"\n  written to {args.out}" if args.out else ""))
     return emit(args, payload, text)
 

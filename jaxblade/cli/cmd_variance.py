@@ -27,9 +27,9 @@ from ..mc.processes import DEFAULT_TIMEOUT_S, ENV, connect
 from ..report.io import atomic_write_csv
 from ..units import deg2_per_hz_to_rad2_per_hz
 from . import checks
-from ..turbulence.spectra import alpha_spectrum_fields, read_table
+from ..turbulence.spectra import alpha_resolution, alpha_spectrum_fields, bins_needed, read_table
 from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
-                     add_psd_convention_option, add_spectrum_options, case_from_args, emit, warn_unresolved)
+                     add_psd_convention_option, add_spectrum_options, case_from_args, check_resolved, emit)
 from .progress import Progress
 
 #: --bins when neither --bins nor --bin-width-hz is given
@@ -142,6 +142,21 @@ def variance_case(args):
                           n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
 
 
+def _resolution(args, case):
+    """``spectra.alpha_resolution`` of the case's gust bins, with ``bins_needed`` where
+    they do not resolve a spectrum of the options (Dryden / von Karman at u0, a table)."""
+    res = alpha_resolution(case.gust)
+    if res is None or res["resolved"] or args.spectrum not in ("dryden", "von-karman", "table"):
+        return res
+    if args.spectrum == "table":
+        kw = dict(table=read_table(args.table))
+    else:
+        kw = dict(sigma=args.sigma, length_scale=args.length_scale, airspeed=float(case.flow.u0))
+    u2 = float(case.flow.u0) ** 2  # alpha_G = w_G / u0: the same bins resolve both
+    return dict(res, bins_needed=bins_needed(args.spectrum, res["f_lo_hz"], res["f_hi_hz"],
+                                             res["band_variance"] * u2, **kw))
+
+
 def gust_fields(args, f0, f1, n_bins) -> dict:
     """The Gust fields of the spectrum options (``spectra.alpha_spectrum_fields``): flat
     --psd-deg2-hz, or Dryden / von Karman / a table of w_G over u0^2."""
@@ -196,6 +211,7 @@ def run(args) -> int:
     lead = grp is None or grp.index == 0  # prints and writes
     case = variance_case(args)
     checks.case_args(case, args)  # --dt against the band's and the model's Nyquist limits
+    check_resolved(args, _resolution(args, case), "rad^2")  # before any compile
     opts = variance_opts(args, case)
     bar = None
     if args.method == "onera-mc" and lead and not args.no_progress and sys.stderr.isatty():
@@ -214,7 +230,6 @@ def run(args) -> int:
     if not lead:
         return 0  # process 0 prints
     payload = result.to_json()
-    warn_unresolved(result.info.get("gust_spectrum"), "rad^2")
     if args.csv is not None:
         payload["csv"] = write_curves_csv(args.csv, payload)
     sw = np.asarray(payload["sigma_w_tip_in"])

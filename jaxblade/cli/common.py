@@ -157,18 +157,42 @@ def add_spectrum_options(p: argparse.ArgumentParser, *, extra=(), spectrum_help:
     p.add_argument("--table", default=None, metavar="FILE", help=table_help)
     p.add_argument("--band-hz", type=float, nargs=2, default=(0.0, 40.0), metavar=("F0", "F1"),
                    help="band of the Shinozuka bins, Hz (default 0 40)")
+    p.add_argument("--allow-unresolved", action="store_true",
+                   help="dryden/von-karman/table: go on with bins that miss the spectrum's variance on the band by "
+                   "more than 1 % (refused otherwise, naming the bin count that resolves it); the result then says "
+                   "resolved: false")
 
 
 def warn_unresolved(res: dict, unit: str) -> None:
     """One line on stderr where the bins do not resolve the spectrum (``res``: a
-    ``turbulence.spectra.resolution`` dict; unit: the variance's unit)."""
+    ``turbulence.spectra.resolution`` dict, with ``bins_needed`` where known; unit: the
+    variance's unit)."""
     if res is None or res["resolved"]:
         return
-    sys.stderr.write(
-        f"warning: the {res['n_bins']} bins of {res['df_hz']:g} Hz capture a variance of {res['captured_variance']:.4g} "
-        f"{unit} where the spectrum has {res['band_variance']:.4g} {unit} over {res['f_lo_hz']:g}-{res['f_hi_hz']:g} Hz "
-        f"({100 * res['relative_difference']:+.1f} %, more than {100 * res['tolerance']:g} %): the bins do not "
-        "resolve the spectrum (use more bins)\n")
+    sys.stderr.write(f"warning: {unresolved_text(res, unit)}; going on with this grid (--allow-unresolved)\n")
+
+
+def unresolved_text(res: dict, unit: str) -> str:
+    """What unresolved bins miss and how many would do (``res`` as :func:`warn_unresolved`'s)."""
+    need = res.get("bins_needed")
+    fix = ("no uniform grid of up to 4 million bins does: narrow --band-hz" if need is None else
+           f"{need} uniform bins on the band resolve it to {100 * res['tolerance']:g} % (--bins {need})")
+    return (f"the {res['n_bins']} bins of {res['df_hz']:g} Hz capture a variance of {res['captured_variance']:.4g} "
+            f"{unit} where the spectrum has {res['band_variance']:.4g} {unit} over {res['f_lo_hz']:g}-"
+            f"{res['f_hi_hz']:g} Hz ({100 * res['relative_difference']:+.1f} %, more than {100 * res['tolerance']:g} "
+            f"%): the bins do not resolve the spectrum; {fix}")
+
+
+def check_resolved(args, res: dict | None, unit: str) -> None:
+    """Refuse (InputError naming --bins) bins that do not resolve the spectrum, before
+    any compile, unless --allow-unresolved; with it, ``res`` (the result's) says
+    resolved false and stderr warns."""
+    if res is None or res["resolved"]:
+        return
+    if getattr(args, "allow_unresolved", False):
+        warn_unresolved(res, unit)
+        return
+    raise InputError("--bins", res["n_bins"], unresolved_text(res, unit) + ", or --allow-unresolved for this grid")
 
 
 def add_psd_convention_option(p: argparse.ArgumentParser) -> None:

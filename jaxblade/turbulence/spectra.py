@@ -76,6 +76,7 @@ __all__ = [
     "RESOLUTION_TOL",
     "alpha_spectrum_fields",
     "alpha_resolution",
+    "bins_needed",
     "band_variance",
     "resolution",
     "read_table",
@@ -396,6 +397,51 @@ def band_variance(spectrum, f_lo_hz, f_hi_hz, *, sigma=None, length_scale=None, 
 
     return float(quad(fn, f_lo_hz, f_hi_hz, points=pts or None, limit=100 + 2 * len(pts), epsabs=0.0,
                       epsrel=1e-10)[0])
+
+
+#: The most uniform bins :func:`bins_needed` looks at, and its evaluation chunk.
+MAX_BINS_NEEDED = 1 << 22
+_CHUNK = 1 << 16
+
+
+def bins_needed(spectrum, f_lo_hz, f_hi_hz, target=None, *, tol=RESOLUTION_TOL, sigma=None, length_scale=None,
+                airspeed=None, component="lateral", table=None) -> int | None:
+    """The fewest uniform bins on [f_lo_hz, f_hi_hz] (Hz) whose midpoint sum captures
+    the spectrum's integral over the band (``target``, units^2; None: computed by
+    :func:`band_variance`) to the relative tolerance ``tol``; None where even
+    MAX_BINS_NEEDED do not. Spectrum and keywords as :func:`band_variance`. Host side:
+    doubling, then bisection between the last count that fails and the first that
+    passes (the count returned passes)."""
+    kw = dict(sigma=sigma, length_scale=length_scale, airspeed=airspeed, component=component, table=table)
+    target = band_variance(spectrum, f_lo_hz, f_hi_hz, **kw) if target is None else float(target)
+    if spectrum == "table":
+        f_t, g_t = (np.asarray(x, dtype=float) for x in table)
+        fn = lambda f: np.interp(f, f_t, g_t)  # noqa: E731
+    else:
+        fun = {"dryden": dryden, "von-karman": von_karman}[choice("spectrum", spectrum, SPECTRA)]
+        args = (float(sigma), float(length_scale), float(airspeed), component)
+
+        def fn(f):
+            # fixed-size chunks: the eager kernels are built once, not once per bin count
+            pad = -f.size % _CHUNK
+            g = np.concatenate([np.asarray(fun(c, *args)) for c in np.pad(f, (0, pad)).reshape(-1, _CHUNK)])
+            return g[:f.size]
+
+    def ok(n):
+        df = (f_hi_hz - f_lo_hz) / n
+        captured = float(np.sum(fn(f_lo_hz + (np.arange(n) + 0.5) * df)) * df)
+        return abs(captured - target) <= tol * abs(target)
+
+    n = 1
+    while not ok(n):
+        n *= 2
+        if n > MAX_BINS_NEEDED:
+            return None
+    lo, hi = n // 2, n
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
 
 
 def resolution(bins: PsdBins, target=None) -> dict:
