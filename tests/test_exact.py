@@ -129,3 +129,17 @@ def test_bad_input_is_refused_before_any_work(case):
         classical_exact_variance(case, n_azimuth=20, method="euler")
     with pytest.raises(InputError, match="u_eta_rms_ratio"):
         onera_exact_variance(replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02)))
+
+
+def test_an_unstable_bin_is_named_with_what_changes_it():
+    """Issue 29 (3): multipliers per gust bin (n_bins, n): the message names the bin of
+    the largest |rho|, the span of unstable bins and the cause given."""
+    from jaxblade.periodic.floquet import check_stable
+
+    mult = np.array([[1.5, 0.2], [1.1, 0.3], [0.9, 0.1], [0.5, 0.4]])
+    with pytest.raises(UnstableSystemError) as e:
+        check_stable(mult, 0.125, "the classical system", bins_hz=[0.5, 1.5, 2.5, 3.5], cause="a higher band")
+    msg = str(e.value)
+    assert "gust bin f = 0.5 Hz (bin 1 of 4)" in msg and "2 of 4 bins unstable, 0.5-1.5 Hz" in msg
+    assert msg.endswith("; a higher band")
+    assert check_stable(mult[2:], 0.125, bins_hz=[2.5, 3.5]) == pytest.approx(0.9)

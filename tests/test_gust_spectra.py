@@ -301,3 +301,40 @@ def test_cli_variance_warns_where_the_bins_do_not_resolve_the_spectrum(capsys):
     assert json.loads(cap.out)["target_variance"] == pytest.approx(1.22135, rel=1e-4)
     assert main([*gust[:-1], "20", "--bins", "4000"]) == 0
     assert "do not resolve" not in capsys.readouterr().err
+
+
+def test_bins_needed_is_the_fewest_uniform_bins_against_the_closed_form():
+    """Issue 29 (4): the Dryden longitudinal spectrum integrates in closed form, to F:
+    sigma^2 (2/pi) atan(2 pi F L / V) (MIL-F-8785C's form; -> sigma^2 as F -> inf). With
+    G written here, the midpoint sum of bins_needed's count is within 1 % of that, and
+    one bin fewer is not."""
+    s, L, V, F = 1.5, 200.0, 25.0, 40.0
+    exact = s**2 * (2 / math.pi) * math.atan(2 * math.pi * F * L / V)
+    assert exact == pytest.approx(s**2, rel=2e-3)  # the band holds nearly all of sigma^2
+
+    def midpoint(n):
+        f = (np.arange(n) + 0.5) * F / n
+        x = 2 * math.pi * f * L / V
+        return float(np.sum(s**2 * 2 * L / math.pi / (1 + x**2) * 2 * math.pi / V) * F / n)
+
+    n = spectra.bins_needed("dryden", 0.0, F, sigma=s, length_scale=L, airspeed=V, component="longitudinal")
+    assert abs(midpoint(n) / exact - 1) <= 0.01 < abs(midpoint(n - 1) / exact - 1)
+    assert n == 1694
+
+
+def test_cli_refuses_unresolved_bins_naming_the_count(capsys):
+    """Issue 29 (4): the issue's gust (Dryden, L = 200 m, 200 bins on 0-40 Hz: 30 % of
+    the band's variance) is refused (exit 2) naming the bins that resolve it; with those
+    it runs and says what part of sigma^2 its target is. The UAV wing's variance at 40
+    bins is refused the same way, before any compile."""
+    gust = ["gust", "--spectrum", "dryden", "--sigma", "1.5", "--length-scale", "200", "--airspeed", "25",
+            "--duration", "2"]
+    assert main([*gust, "--bins", "200"]) == 2
+    err = capsys.readouterr().err
+    assert "--bins = 200" in err and "-69.8 %" in err and "1694 uniform bins" in err and "--allow-unresolved" in err
+    assert main([*gust, "--bins", "1694"]) == 0
+    out = capsys.readouterr().out
+    assert "% of the spectrum's 2.24929 (m/s)^2 on the band (100.0 % of sigma^2 = 2.25 (m/s)^2)" in out
+    assert main(["variance", "--case", "examples/uav_wing.toml", "--method", "classical-exact", "--bins", "40"]) == 2
+    err = capsys.readouterr().err
+    assert "--bins = 40" in err and "958 uniform bins" in err

@@ -117,3 +117,18 @@ def test_rotational_field_sensitivities_against_central_differences():
     at = lambda L: rotor_case(replace(c, rotor=replace(rot, length_scale=L)))  # noqa: E731
     fd = (float(f(at(10.0 + h))) - float(f(at(10.0 - h)))) / (2 * h)
     assert s["derivatives"]["peak_var_w"]["rotor.length_scale"] == pytest.approx(fd, rel=1e-5)
+
+
+def test_sensitivity_refuses_what_its_derivatives_would_not_fit(capsys, monkeypatch):
+    """Issue 29 (7): `sensitivity --case` a UAV wing at 2000 bins took 20 GB of 24 GiB
+    with no refusal. The reverse-mode Jacobian's memory is DERIVATIVE_FACTOR times the
+    variance's own estimate (measured, see its comment): on a 24 GiB machine 2000 bins
+    (about 56 GB) are refused (exit 2, naming the size) before anything compiles; the
+    variance alone (2.3 GB) is not."""
+    from jaxblade import limits
+    from jaxblade.cli.main import main
+
+    monkeypatch.setattr(limits, "machine_memory_bytes", lambda: 24 * 1024**3)
+    assert main(["sensitivity", "--method", "classical-exact", "--bins", "2000"]) == 2
+    err = capsys.readouterr().err
+    assert "bins" in err and "for the derivatives" in err and "memory" in err

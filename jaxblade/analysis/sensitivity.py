@@ -37,6 +37,8 @@ import numpy as np
 from .._jit import jitted
 from ..checks import choice
 from ..errors import InputError
+from ..aero.rotor import rotor_case
+from ..periodic.stepcount import periodic_grid
 from ..periodic.exact import (
     classical_exact_variance,
     classical_variance_curves,
@@ -46,6 +48,12 @@ from ..periodic.exact import (
 
 __all__ = ["METHODS", "variance_summary", "sensitivities", "leaf_names"]
 
+
+#: Memory and work of the reverse-mode Jacobian over the variance's own estimate
+#: (``periodic.stepcount.periodic_grid``): measured, `jaxblade sensitivity --method
+#: classical-exact --bins 40 --azimuth-bins 20` peaked at 1.29 GB RSS (0.18 GB of it
+#: the import) where the variance's estimate is 46.7 MB: 23.8x.
+DERIVATIVE_FACTOR = 24.0
 
 #: method -> (its pure variance curves, its checked host-side variance).
 _METHOD_FUNCTIONS = {
@@ -129,7 +137,11 @@ def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
             raise InputError("method", method, "onera-exact for a rotor case in the rotationally sampled field")
         fc, vals, jac = _rotational(case, n_azimuth)
     else:
-        # bad input and stability first, host-side (the checked variance raises)
+        # what the derivatives need first (issue 29: a run took 20 GB with no refusal), then
+        # bad input and stability, host-side (the checked variance raises)
+        _method(method)
+        periodic_grid(rotor_case(case), n_azimuth, derivatives=DERIVATIVE_FACTOR,
+                      state_size=2 * case.sizes.n_dof if method == "classical-exact" else None)
         _method(method)[1](case, n_azimuth=n_azimuth)
         fc = _float_case(case)
         # compiled once per (method, n_azimuth): the case is an argument, not a closure

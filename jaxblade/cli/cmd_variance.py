@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import api
 from ..aero.rotor import rotor_case
-from ..casefile import variance_options
+from ..casefile import load_case, variance_options
 from ..checks import bins_on_band
 from ..errors import InputError
 from ..integrate.discretize import steps_per_cycle
@@ -146,15 +146,23 @@ def _resolution(args, case):
     """``spectra.alpha_resolution`` of the case's gust bins, with ``bins_needed`` where
     they do not resolve a spectrum of the options (Dryden / von Karman at u0, a table)."""
     res = alpha_resolution(case.gust)
-    if res is None or res["resolved"] or args.spectrum not in ("dryden", "von-karman", "table"):
+    spectrum = case.gust.alpha_spectrum
+    if res is None or res["resolved"] or spectrum not in ("dryden", "von-karman", "table"):
         return res
-    if args.spectrum == "table":
+    # the spectrum's parameters: the options given, else the case file's [gust] table
+    given = getattr(args, "_given", None) or ()
+    filed = load_case(args.case, figure=False).get("gust", {}) if getattr(args, "case", None) else {}
+    pick = lambda dest, key: getattr(args, dest) if dest in given or key not in filed else filed[key]  # noqa: E731
+    if spectrum == "table":
+        if args.table is None:
+            return res  # a case file's table: the refusal without the count
         kw = dict(table=read_table(args.table))
     else:
-        kw = dict(sigma=args.sigma, length_scale=args.length_scale, airspeed=float(case.flow.u0))
+        kw = dict(sigma=pick("sigma", "sigma_m_s"), length_scale=pick("length_scale", "length_scale_m"),
+                  airspeed=float(case.flow.u0))
     u2 = float(case.flow.u0) ** 2  # alpha_G = w_G / u0: the same bins resolve both
-    return dict(res, bins_needed=bins_needed(args.spectrum, res["f_lo_hz"], res["f_hi_hz"],
-                                             res["band_variance"] * u2, **kw))
+    return dict(res, bins_needed=bins_needed(spectrum, res["f_lo_hz"], res["f_hi_hz"], res["band_variance"] * u2,
+                                             **kw))
 
 
 def gust_fields(args, f0, f1, n_bins) -> dict:

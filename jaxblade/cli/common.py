@@ -159,7 +159,7 @@ def add_spectrum_options(p: argparse.ArgumentParser, *, extra=(), spectrum_help:
                    help="band of the Shinozuka bins, Hz (default 0 40)")
     p.add_argument("--allow-unresolved", action="store_true",
                    help="dryden/von-karman/table: go on with bins that miss the spectrum's variance on the band by "
-                   "more than 1 % (refused otherwise, naming the bin count that resolves it); the result then says "
+                   "more than 1 percent (refused otherwise, naming the bin count that resolves it); the result then says "
                    "resolved: false")
 
 

@@ -186,7 +186,8 @@ def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: i
     T = 2 * np.pi / float(case.flow.omega)
     v, rho_max, steps_per_azimuth = _confirmed_curves(
         curves, lambda n: jitted(classical_multipliers, n_steps=n, method=method)(case),
-        T, "the classical system (Eq. 16)", n_azimuth, steps_per_azimuth)
+        T, "the classical system (Eq. 16)", n_azimuth, steps_per_azimuth,
+        bins_hz=bin_centres_hz(case.gust), cause=CLASSICAL_CAUSE)
     mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case)
     return variance_result("classical-exact", v, sample_grid_over_pi(n_azimuth), mean_w=mw, mean_phi=mp,
                            info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
@@ -397,7 +398,7 @@ def onera_exact_variance(case, *, n_azimuth: int | None = None,
         pm = jitted(onera_discrete_maps, dt=discrete_dt, P=P)(case)
         v = jitted(_discrete_curves, dt=discrete_dt, P=P)(case, pm)
         n_az, name, integ = P // stride, "onera-exact-discrete", f"discrete maps of the MC solver, dt = {discrete_dt:g} s"
-        rho_max = check_stable(v.pop("multipliers"), T, "the ONERA system (Eq. 17)")
+        rho_max = check_stable(v.pop("multipliers"), T, "the ONERA system (Eq. 17)", cause=ONERA_CAUSE)
         v = {k: x[::stride] for k, x in v.items()}
         mean_opts = dict(steps_per_azimuth=-(-steps_per_period(case) // n_az))
     else:
@@ -410,7 +411,7 @@ def onera_exact_variance(case, *, n_azimuth: int | None = None,
 
         v, rho_max, steps_per_azimuth = _confirmed_curves(
             curves, lambda n: jitted(onera_multipliers, n_steps=n, method=method)(case),
-            T, "the ONERA system (Eq. 17)", n_azimuth, steps_per_azimuth)
+            T, "the ONERA system (Eq. 17)", n_azimuth, steps_per_azimuth, cause=ONERA_CAUSE)
         n_az, name, integ = n_azimuth, "onera-exact", method
         mean_opts = dict(steps_per_azimuth=steps_per_azimuth)
     mw, mp = jitted(onera_mean_response, n_azimuth=n_az, **mean_opts)(case)
@@ -427,12 +428,33 @@ def _discrete_curves(case, pm, *, dt, P):
     return onera_discrete_variance_curves(case, dt, P=P, pm=pm)
 
 
-def _confirmed_curves(curves, multipliers_at, T, label, n_azimuth, steps_per_azimuth):
+#: What changes an unstable verdict, in the message (issue 29): the classical model's
+#: systems are frequency-matched (C(k) at each bin's own frequency, docs/model.md), and
+#: at low bins such a system can be unstable while the blade itself is stable.
+CLASSICAL_CAUSE = ("the classical model takes Theodorsen's C(k) at each bin's own frequency, and such a "
+                   "frequency-matched system at a low bin can be unstable while the blade is not (compare "
+                   "`jaxblade flutter --model classical`): a band that starts above the unstable bins (--band-hz) "
+                   "avoids it, and the ONERA model (--method onera-exact) has no frequency-matched systems")
+#: The same for the ONERA system: zero structural damping, the apparent-mass placement.
+ONERA_CAUSE = ("with zero structural damping the ONERA branches can be undamped at low speed: structural damping "
+               "([blade] damping_ratio, e.g. 0.02; 0.04 for the rotor strip, docs/rotor.md) or the apparent mass "
+               "at midchord (--apparent-mass-at midchord) changes it; `jaxblade flutter` names the mode")
+
+
+def bin_centres_hz(gust) -> np.ndarray:
+    """The centres (Hz) of a Gust's bins, host side: the frequencies an unstable-bin
+    message names."""
+    return float(gust.f_lo_hz) + (np.arange(gust.n_bins) + 0.5) * float(gust.bin_width_hz)
+
+
+def _confirmed_curves(curves, multipliers_at, T, label, n_azimuth, steps_per_azimuth, **where):
     """The variance curves at a step count whose stability verdict is confirmed
-    (:func:`confirmed_stable`): when the first count was too coarse, the curves again at
-    the confirmed one. Returns (curves, rho_max, steps_per_azimuth)."""
+    (:func:`confirmed_stable`; ``where``: bins_hz and cause for its message): when the
+    first count was too coarse, the curves again at the confirmed one. Returns (curves,
+    rho_max, steps_per_azimuth)."""
     v = curves(steps_per_azimuth)
-    rho_max, n = confirmed_stable(v.pop("multipliers"), T, label, n_azimuth * steps_per_azimuth, multipliers_at)
+    rho_max, n = confirmed_stable(v.pop("multipliers"), T, label, n_azimuth * steps_per_azimuth, multipliers_at,
+                                  **where)
     if n != n_azimuth * steps_per_azimuth:
         steps_per_azimuth = n // n_azimuth
         v = curves(steps_per_azimuth)

@@ -71,15 +71,33 @@ def floquet_multipliers(Phi):
     return rho[jnp.argsort(-jnp.abs(rho))]
 
 
-def check_stable(multipliers, T, what: str = "the periodic system"):
+def _where(rho2, bins_hz, cause) -> str:
+    """What names an instability's cause: with multipliers per gust bin (n_bins, n) and
+    the bins' centres (Hz), the bin of the largest |rho| and the span of unstable bins;
+    then ``cause`` (what changes it)."""
+    s = ""
+    if bins_hz is not None and rho2.ndim == 2 and rho2.shape[0] == np.size(bins_hz) and rho2.shape[0] > 1:
+        m = np.where(np.isfinite(rho2), np.abs(rho2), np.inf).max(axis=1)
+        bad = np.flatnonzero(m >= 1.0 - 1e-12)
+        f = np.asarray(bins_hz, float)
+        i = int(np.argmax(m))
+        s = (f"; the largest at the gust bin f = {f[i]:.4g} Hz (bin {i + 1} of {f.size}); {bad.size} of {f.size} "
+             f"bins unstable, {f[bad].min():.4g}-{f[bad].max():.4g} Hz" if bad.size else "")
+    return s + (f"; {cause}" if cause else "")
+
+
+def check_stable(multipliers, T, what: str = "the periodic system", *, bins_hz=None, cause: str | None = None):
     """Raise UnstableSystemError if any Floquet multiplier lies on or outside the unit
     circle (host side; ``multipliers`` concrete, any shape). Returns the largest |rho|.
     All-zero multipliers (never computed) are an InputError naming ``multipliers``.
+    ``bins_hz`` (n_bins,): the gust bins of multipliers (n_bins, n), so that the
+    message names the unstable bins; ``cause``: what changes the verdict, appended.
 
     On the circle the steady state is unbounded too (resonance of an undamped mode), so
     |rho| >= 1 - 1e-12 counts as unstable.
     """
-    rho = np.asarray(multipliers).ravel()
+    rho2 = np.asarray(multipliers)
+    rho = rho2.ravel()
     if rho.size == 0:
         return 0.0
     if not np.all(np.isfinite(rho)):
@@ -87,7 +105,8 @@ def check_stable(multipliers, T, what: str = "the periodic system"):
         rate = math.log(np.finfo(float).max) / float(T)
         raise UnstableSystemError(
             f"{what} is unstable: Floquet multiplier |rho| > {np.finfo(float).max:.3g} (the monodromy matrix "
-            f"overflows float64; growth rate ln|rho|/T > {rate:.6g} 1/s); no stationary variance exists",
+            f"overflows float64; growth rate ln|rho|/T > {rate:.6g} 1/s); no stationary variance exists"
+            + _where(rho2, bins_hz, cause),
             multiplier=complex(math.inf, 0.0), growth_rate=math.inf)
     if np.all(rho == 0):
         # a monodromy matrix is invertible (det = exp(int tr A dt) > 0): all-zero
@@ -102,7 +121,7 @@ def check_stable(multipliers, T, what: str = "the periodic system"):
     if abs(r) >= 1.0 - 1e-12:
         raise UnstableSystemError(
             f"{what} is unstable: Floquet multiplier {r.real:.6g}{r.imag:+.6g}j, |rho| = {abs(r):.6g} "
-            f"(growth rate ln|rho|/T = {rate:.6g} 1/s); no stationary variance exists",
+            f"(growth rate ln|rho|/T = {rate:.6g} 1/s); no stationary variance exists" + _where(rho2, bins_hz, cause),
             multiplier=r, growth_rate=rate)
     return abs(r)
 
@@ -119,7 +138,7 @@ def _rho_max(mult) -> float:
     return float(np.max(np.abs(a))) if a.size and np.all(np.isfinite(a)) else math.inf
 
 
-def confirmed_stable(multipliers, T, what, n_steps: int, remultiply):
+def confirmed_stable(multipliers, T, what, n_steps: int, remultiply, **where):
     """:func:`check_stable`, with a verdict of instability confirmed first: a stable
     system integrated with too coarse steps (RK4 outside its stability region) gives
     |rho| >= 1 or overflows, so before calling a system unstable its multipliers are
@@ -131,7 +150,8 @@ def confirmed_stable(multipliers, T, what, n_steps: int, remultiply):
     Returns (largest |rho|, n): n is n_steps when the first verdict was stability,
     else the count the verdict was reached with (a stable verdict there means the
     caller's results at n_steps are not to be used: recompute at n). Raises
-    UnstableSystemError (multiplier and growth rate) otherwise."""
+    UnstableSystemError (multiplier and growth rate) otherwise; ``where``: bins_hz and
+    cause for its message (:func:`check_stable`)."""
     try:
         return check_stable(multipliers, T, what), n_steps
     except UnstableSystemError:
@@ -144,4 +164,4 @@ def confirmed_stable(multipliers, T, what, n_steps: int, remultiply):
         if (math.isinf(r) and math.isinf(prev)) or abs(r - prev) <= CONFIRM_RTOL * max(1.0, r):
             break
         prev = r
-    return check_stable(mult, T, f"{what} ({n} steps a period)"), n
+    return check_stable(mult, T, f"{what} ({n} steps a period)", **where), n

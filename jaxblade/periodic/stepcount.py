@@ -45,7 +45,7 @@ def steps_per_period(case) -> int:
 
 
 def periodic_grid(case, n_azimuth, steps_per_azimuth=None, *, state_size=None, n_systems=None,
-                  keep_steps=True, cycles=1) -> int:
+                  keep_steps=True, cycles=1, derivatives: float = 1.0) -> int:
     """Host-side check and choice of the grid of a periodic method: n_azimuth and
     steps_per_azimuth as :func:`jaxblade.periodic.responses.check_grid`; by default
     (None) the fewest steps an azimuth bin that make at least :func:`steps_per_period`.
@@ -53,8 +53,9 @@ def periodic_grid(case, n_azimuth, steps_per_azimuth=None, *, state_size=None, n
     ``n_systems`` (default the gust bins) integrations of an augmented state of
     ``state_size`` (default 2N + NN + 1) over the period, each holding its
     n_steps (n+1)^2 complex matrices when ``keep_steps``, over ``cycles`` periods (a
-    response from rest: a lower bound of the cycles it settles in). Returns
-    steps_per_azimuth."""
+    response from rest: a lower bound of the cycles it settles in), times
+    ``derivatives`` (a reverse-mode derivative's residuals and passes, e.g.
+    ``analysis.sensitivity``). Returns steps_per_azimuth."""
     given = steps_per_azimuth is not None
     steps_per_azimuth = check_grid(n_azimuth, steps_per_azimuth)
     if not given:
@@ -65,11 +66,13 @@ def periodic_grid(case, n_azimuth, steps_per_azimuth=None, *, state_size=None, n
     nb = n_systems or case.gust.n_bins
     mem = 3.0 * nb * (n_steps + 1) * m * m * 16 if keep_steps else 3.0 * nb * m * m * 16
     work = 40.0 * nb * n_steps * m**3 * cycles  # RK4 step map and its product: ~5 complex m x m products a step
+    mem, work = mem * derivatives, work * derivatives
     if not within(mem, work):  # the blame (which mode sets the rate) only for a refusal
         check_resources(*blame(_grid_sizes(case, nb, n_azimuth, n_steps, steps_per_azimuth if given else None)),
                         memory_bytes=mem, work=work,
                         what=f"periodic integration ({nb} systems of {m} states, {n_steps} steps a period"
-                        + ("" if given else f", chosen for the fastest rate {fastest_rate(case):.4g} rad/s") + ")")
+                        + ("" if given else f", chosen for the fastest rate {fastest_rate(case):.4g} rad/s")
+                        + (f"; x{derivatives:g} for the derivatives" if derivatives != 1.0 else "") + ")")
     return steps_per_azimuth
 
 

@@ -37,7 +37,8 @@ from ..errors import UnstableSystemError
 from ..integrate.rk4 import harmonic_rk4_cycle
 from ..systems.classical import bin_aero, bin_table, classical_system, u_eta_components
 from ..systems.classical_rotor import check_classical_rotor
-from .exact import BIN_BATCH, classical_floquet, classical_mean_response, classical_multipliers
+from .exact import (BIN_BATCH, CLASSICAL_CAUSE, bin_centres_hz, classical_floquet, classical_mean_response,
+                    classical_multipliers)
 from .floquet import confirmed_stable, growth_rate
 from .responses import (
     bin_moments,
@@ -121,7 +122,8 @@ def _tf_grid(case, n_azimuth, steps_per_azimuth, what, *, n_systems=None, cycles
                                       n_systems=n_systems, keep_steps=False, cycles=cycles)
     n = n_azimuth * steps_per_azimuth
     mult, T = classical_floquet(case, n_steps=n)
-    rho_max, n = confirmed_stable(mult, T, what, n, lambda k: classical_floquet(case, n_steps=k)[0])
+    rho_max, n = confirmed_stable(mult, T, what, n, lambda k: classical_floquet(case, n_steps=k)[0],
+                                  bins_hz=bin_centres_hz(case.gust), cause=CLASSICAL_CAUSE)
     return n // n_azimuth, rho_max, T
 
 
