@@ -143,3 +143,19 @@ def test_an_unstable_bin_is_named_with_what_changes_it():
     assert "gust bin f = 0.5 Hz (bin 1 of 4)" in msg and "2 of 4 bins unstable, 0.5-1.5 Hz" in msg
     assert msg.endswith("; a higher band")
     assert check_stable(mult[2:], 0.125, bins_hz=[2.5, 3.5]) == pytest.approx(0.9)
+
+
+@pytest.mark.slow
+def test_aft_blade_at_19_m_s_names_the_unstable_low_bins(capsys):
+    """Issue 32 / issue 29 (3): the aft-centroid blade at 19 m/s, classical-exact, is
+    refused (exit 3) although p-k puts its flutter above 19 m/s (20.07 m/s,
+    tests/test_flutter.py): the message names the unstable low bins and what avoids
+    them. Slow: a full classical-exact Floquet check of 40 bins (about 25 s of CPU)."""
+    from jaxblade.cli.main import main
+
+    rc = main(["variance", "--method", "classical-exact", "--centroid", "aft", "--u0", "19", "--n-flap", "2",
+               "--n-torsion", "1", "--azimuth-bins", "4"])
+    err = capsys.readouterr().err
+    assert rc == 3
+    assert "the largest at the gust bin f = 0.5 Hz (bin 1 of 40)" in err and "bins unstable, 0.5-" in err
+    assert "frequency-matched" in err and "--band-hz" in err

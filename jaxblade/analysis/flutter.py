@@ -248,9 +248,12 @@ class FlutterResult:
     (``"torsion 1"``: the structural mode holding most of it). energy_shares: the
     kinetic energy fraction per structural mode (label -> fraction) of the critical
     eigenvector; flap_energy_fraction: its flap part. grid_u_m_s, grid_max_re: the scan
-    (m/s, 1/s); branches: per structural mode the damping Re p (1/s) and frequency
-    (Hz) on the grid (classical p-k branches; ONERA: the eigenvalue nearest each
-    structural frequency). residual: |max Re p| at the refined speed (1/s).
+    (m/s, 1/s); branches: per structural mode the damping Re p (1/s), the V-g damping
+    g = 2 Re p / |Im p| and the frequency (Hz) on the grid (classical p-k branches;
+    ONERA: the eigenvalues tracked by eigenvector continuity, one root each,
+    ``_onera_branches``). residual: |max Re p| at the refined speed (1/s).
+    unstable_at_u_min: the largest undamped eigenvalue at u_min (mode, growth rate
+    1/s, frequency Hz), None where all are damped there; ``status`` sums it up.
     """
 
     model: str
