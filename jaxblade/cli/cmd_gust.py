@@ -125,7 +125,10 @@ def bins_resolution(args, bins):
     if args.spectrum in ("flat", "sweep"):
         return None
     if args.spectrum == "table":
-        kw = dict(table=read_table(args.table))
+        # the table read in its convention, as the bins are (bins_from_args)
+        f, g = read_table(args.table)
+        kw = dict(table=(f, np.asarray(spectra.to_one_sided_per_hz(g, getattr(args, "psd_convention",
+                                                                               "one-sided-per-hz")))))
     else:
         kw = dict(sigma=args.sigma, length_scale=args.length_scale, airspeed=args.airspeed, component=args.component)
     target = spectra.band_variance(args.spectrum, bins.f_lo_hz, bins.f_hi_hz, **kw)
