@@ -143,3 +143,33 @@ def test_the_body_fixed_functions_refuse_the_rotationally_sampled_field(case):
     for fn in (onera_exact_variance, classical_exact_variance, classical_tf_variance):
         with pytest.raises(InputError, match="Rotor.turbulence"):
             fn(rot, n_azimuth=20)
+
+
+def test_an_unstable_bin_is_named_with_what_changes_it():
+    """Issue 29 (3): multipliers per gust bin (n_bins, n): the message names the bin of
+    the largest |rho|, the span of unstable bins and the cause given."""
+    from jaxblade.periodic.floquet import check_stable
+
+    mult = np.array([[1.5, 0.2], [1.1, 0.3], [0.9, 0.1], [0.5, 0.4]])
+    with pytest.raises(UnstableSystemError) as e:
+        check_stable(mult, 0.125, "the classical system", bins_hz=[0.5, 1.5, 2.5, 3.5], cause="a higher band")
+    msg = str(e.value)
+    assert "gust bin f = 0.5 Hz (bin 1 of 4)" in msg and "2 of 4 bins unstable, 0.5-1.5 Hz" in msg
+    assert msg.endswith("; a higher band")
+    assert check_stable(mult[2:], 0.125, bins_hz=[2.5, 3.5]) == pytest.approx(0.9)
+
+
+@pytest.mark.slow
+def test_aft_blade_at_19_m_s_names_the_unstable_low_bins(capsys):
+    """Issue 32 / issue 29 (3): the aft-centroid blade at 19 m/s, classical-exact, is
+    refused (exit 3) although p-k puts its flutter above 19 m/s (20.07 m/s,
+    tests/test_flutter.py): the message names the unstable low bins and what avoids
+    them. Slow: a full classical-exact Floquet check of 40 bins (about 25 s of CPU)."""
+    from jaxblade.cli.main import main
+
+    rc = main(["variance", "--method", "classical-exact", "--centroid", "aft", "--u0", "19", "--n-flap", "2",
+               "--n-torsion", "1", "--azimuth-bins", "4"])
+    err = capsys.readouterr().err
+    assert rc == 3
+    assert "the largest at the gust bin f = 0.5 Hz (bin 1 of 40)" in err and "bins unstable, 0.5-" in err
+    assert "frequency-matched" in err and "--band-hz" in err
