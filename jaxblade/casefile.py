@@ -53,6 +53,7 @@ import numpy as np
 
 from .api import default_case
 from .errors import InputError
+from .files import read_toml
 from .params import APPARENT_MASS_AT, FIELD_SPECTRA, GUST_FORCES, PSD_CONVENTIONS, ROTOR_TURBULENCE, Blade, Case, Rotor
 from .turbulence.spectra import ALPHA_SPECTRA, alpha_spectrum_fields, read_table
 from .units import deg2_per_hz_to_rad2_per_hz
@@ -420,12 +421,9 @@ def load_case(path, quick: bool = False, figure: bool = True) -> dict:
     the [figure] table is required (see :func:`parse_case`)."""
     path = Path(path)
     try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except FileNotFoundError:
-        raise CaseFileError(path, "path", str(path), "an existing TOML file") from None
-    except OSError as exc:  # a directory, no permission, ...
-        raise CaseFileError(path, "path", str(path), f"a readable TOML file ({exc.strerror})") from None
+        data = read_toml(path)  # regular files only, sizes and nesting limited
+    except InputError as exc:
+        raise CaseFileError(path, "path", str(path), exc.allowed) from None
     except UnicodeDecodeError as exc:
         raise CaseFileError(path, "syntax", f"byte {exc.start} is not UTF-8", "a UTF-8 TOML file") from None
     except tomllib.TOMLDecodeError as exc:

@@ -42,6 +42,7 @@ The CLI's own checks (option names such as ``--dt``, combinations of options) ar
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import zipfile
@@ -50,6 +51,7 @@ import jax
 import numpy as np
 
 from .errors import InputError
+from .files import output_target, read_input
 
 __all__ = [
     "number",
@@ -386,9 +388,11 @@ def checkpoint_file(path, *, resume=False, name="checkpoint") -> str:
         raise InputError(name, path, "a file in an existing directory")
     if os.path.isdir(path):
         raise InputError(name, path, "a file, not a directory")
+    output_target(path, name=name)  # the run's writes replace it: never a device or a FIFO
     if resume and os.path.exists(path):
+        raw = read_input(path, name=name, what="checkpoint file")  # regular files only, size limited
         try:
-            with np.load(path, allow_pickle=False) as st:
+            with np.load(io.BytesIO(raw), allow_pickle=False) as st:
                 ok = hasattr(st, "files") and "fingerprint" in st.files
         except (OSError, ValueError, EOFError, zipfile.BadZipFile):
             ok = False
@@ -413,12 +417,15 @@ def _writable_dir(d) -> bool:
         return False
 
 
-def output_path(path, *, name, kind="file") -> str:
+def output_path(path, *, name, kind="file", suffixes=None) -> str:
     """An output path, checked before any computation: a non-empty path, not under
-    /proc or /sys; ``kind`` "file": not a directory, in an existing directory where a
-    file can be created; "dir": not an existing file, and either an existing writable
-    directory or one that can be made (its nearest existing parent a writable
-    directory). InputError naming ``name`` otherwise. Returns the path."""
+    /proc or /sys; ``kind`` "file": a new path or a regular file (never a directory, a
+    device, a FIFO, a socket or a link to one: :func:`jaxblade.files.output_target`),
+    in an existing directory where a file can be created, its extension one of
+    ``suffixes`` (e.g. (".csv",); None: any); "dir": not an existing file, and either
+    an existing writable directory or one that can be made (its nearest existing
+    parent a writable directory). InputError naming ``name`` otherwise. Returns the
+    path."""
     if not isinstance(path, (str, os.PathLike)) or not str(path):
         raise InputError(name, path, "a file path (a non-empty string)")
     a = os.path.realpath(os.path.abspath(path))
@@ -437,6 +444,9 @@ def output_path(path, *, name, kind="file") -> str:
         return str(path)
     if os.path.isdir(a):
         raise InputError(name, str(path), "a file, not a directory")
+    output_target(path, name=name)
+    if suffixes is not None and os.path.splitext(str(path))[1].lower() not in suffixes:
+        raise InputError(name, str(path), f"a file name ending in {' or '.join(suffixes)} (the formats written)")
     d = os.path.dirname(a)
     if not os.path.isdir(d):
         raise InputError(name, str(path), "a file in an existing directory")

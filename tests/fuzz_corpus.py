@@ -80,8 +80,33 @@ BAD = [
     _V + ["onera-mc", "--single-record", "--duration", "1e7"],
 ]
 
-#: files the argv lists name (written in the test's working directory)
-FILES = {"psd308.txt": "# f_hz G\n0 1e-3\n100 1e308\n", "psdnan.txt": "0 1\n100 nan\n"}
+# issue 32: options of another method or mode (the table of cli/options.py; tests/test_fuzz.py
+# also generates one case per rule), output paths onto special files, special and huge input files
+BAD += [
+    _V + ["classical-exact", "--realizations", "100"], _V + ["classical-exact", "--duration", "5"],
+    _V + ["onera-exact", "--seed", "3"], _V + ["classical-tf", "--lambda", "0.3"],
+    _V + ["classical-exact", "--apparent-mass-at", "midchord"], _V + ["onera-exact", "--gust-force", "u2"],
+    _V + ["onera-exact", "--spectrum", "dryden", "--psd-deg2-hz", "0.01"], _V + ["onera-exact", "--sigma", "2"],
+    _V + ["onera-mc", "--overwrite"], ["gust", "--airspeed", "30"], ["flutter", "--model", "classical", "--lambda", "1"],
+    _V + ["onera-exact", "--csv", "/dev/null"], _V + ["onera-exact", "--csv", "."], _V + ["onera-exact", "--csv", ""],
+    _V + ["onera-exact", "--csv", "/proc/self/v.csv"], _V + ["onera-exact", "--csv", "v.txt"],
+    _V + ["onera-exact", "--csv", "pipe"], ["gust", "--out", "pipe"], ["gust", "--out", "/dev/stdout"],
+    ["fan", "--out", "fan.xyz"], ["fan", "--out", "/dev/null"], ["fit-onera", "--plot", "pipe"],
+    ["fit-onera", "--plot", "fit.bmpx"], _V + ["onera-mc", "--checkpoint", "/dev/null", "--overwrite"],
+    _V + ["onera-mc", "--checkpoint", "pipe", "--resume"],
+    _V + ["onera-exact", "--case", "pipe"], _V + ["onera-exact", "--case", "/dev/zero"],
+    _V + ["onera-exact", "--case", "deep.toml"], ["modes", "--case", "/dev/null"],
+    _V + ["onera-exact", "--spectrum", "table", "--table", "pipe"],
+    _V + ["onera-exact", "--spectrum", "table", "--table", "rows.txt"],
+    ["gust", "--spectrum", "table", "--table", "rows.txt"],
+]
+
+#: files the argv lists name (written in the test's working directory); "pipe" is a FIFO
+#: made there (nothing may open it: it would hang)
+FILES = {"psd308.txt": "# f_hz G\n0 1e-3\n100 1e308\n", "psdnan.txt": "0 1\n100 nan\n",
+         "deep.toml": "a = " + "[" * 5000 + "]" * 5000 + "\n",
+         "rows.txt": "".join(f"{i * 1e-3:.6g} 1e-4\n" for i in range(200_001))}
+FIFOS = ["pipe"]
 
 #: argv lists run as real subprocesses (the entry point, its imports, its exit code)
 SUBPROCESS = [
@@ -138,4 +163,8 @@ CASES = [
     "[figure\nkind = 3",
     "\x00\x01\x02binary",
     "[figure]\nkind = 'variance'\n[flow]\nmu = 0.1\nmu = 0.2\n",
+    # issue 32: nesting past the reader's limit (RecursionError must not escape)
+    "x = " + "[" * 2000 + "]" * 2000 + "\n",
+    "x = " + "{a = " * 2000 + "1" + "}" * 2000 + "\n",
+    _FIG + "[blade]\nn_flap = " + "[" * 40 + "1" + "]" * 40 + "\n",
 ]

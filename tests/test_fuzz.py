@@ -69,6 +69,8 @@ def test_fuzz_cli_in_process(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     for name, text in corpus.FILES.items():
         (tmp_path / name).write_text(text)
+    for name in corpus.FIFOS:
+        os.mkfifo(tmp_path / name)
     counts = Counter()
     expected = [(a, "0") for a in corpus.OK] + [(a, "3") for a in corpus.UNSTABLE] + [(a, "2") for a in corpus.BAD]
     for argv, want in expected:
@@ -113,3 +115,112 @@ def test_fuzz_subprocess(argv, want, tmp_path):
     assert "Traceback" not in r.stderr
     if want == 2:
         assert len(_lines(r.stderr)) == 1, r.stderr
+
+
+# ------------------------------------------------ issue 32: the option table drives the cases
+
+def _parsers():
+    import argparse
+
+    from jaxblade.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return parser, sub.choices
+
+
+def test_every_option_has_a_rule():
+    """Each option of each subcommand is in exactly one of ALWAYS and RULES, so a new
+    option without a rule fails here."""
+    from jaxblade.cli.options import ALWAYS, RULES
+
+    _, subs = _parsers()
+    assert set(subs) == set(ALWAYS)
+    for cmd, p in subs.items():
+        dests = {a.dest for a in p._actions if a.dest != "help"}
+        ruled = set(RULES.get(cmd, {}))
+        assert not (ruled & ALWAYS[cmd]), (cmd, ruled & ALWAYS[cmd])
+        assert dests == ruled | ALWAYS[cmd], (cmd, dests ^ (ruled | ALWAYS[cmd]))
+
+
+def _typed(action):
+    """argv words that type ``action``'s option with a plausible value."""
+    opt = max(action.option_strings, key=len)
+    if action.nargs == 0:
+        return [opt]
+    if action.choices:
+        return [opt, list(action.choices)[-1]]
+    if action.type is int:
+        return [opt, "2"]
+    if action.type is float:
+        return [opt, "0.5"]
+    return [opt, "x.csv"]
+
+
+def _generated():
+    from jaxblade.cli.options import RULES
+
+    _, subs = _parsers()
+    for cmd, rules in RULES.items():
+        acts = {a.dest: a for a in subs[cmd]._actions}
+        for dest, rule in rules.items():
+            if rule.example is not None:
+                yield [cmd, *rule.example], _typed(acts[dest])
+
+
+def test_option_rules_refuse_generated(tmp_path, monkeypatch):
+    """One command per rule of the table: the option typed where it does not apply is
+    refused (exit 2, one line naming the option) before any work; the same command
+    without it is not refused by the table (a default is never taken as typed)."""
+    from jaxblade.cli.main import build_parser, given_options
+    from jaxblade.cli.options import check_given
+
+    monkeypatch.chdir(tmp_path)
+    n = 0
+    for base, typed in _generated():
+        argv = base + typed
+        rc, out, err = _run(argv)
+        assert check_contract(argv, rc, out, err) == "2", argv
+        assert f"{typed[0]} =" in _lines(err)[0] and "only with" in _lines(err)[0], (argv, err)
+        parser = build_parser()
+        args = parser.parse_args(base)
+        check_given(args, given_options(parser, base))  # untyped: the default is not refused
+        n += 1
+    assert n >= 25
+    print("generated option cases:", n)
+
+
+def test_every_output_option_is_checked():
+    """Every option that names a file written is in cli/checks.OUTPUTS (the one
+    output-path check before any work)."""
+    from jaxblade.cli.checks import OUTPUTS
+
+    _, subs = _parsers()
+    for cmd, p in subs.items():
+        writes = {a.dest for a in p._actions if a.dest in ("out", "csv", "plot", "checkpoint", "png")}
+        assert writes == {attr for attr, *_ in OUTPUTS.get(cmd, [])}, cmd
+
+
+def test_output_paths_refuse_special_files_generated(tmp_path, monkeypatch):
+    """Every file output of OUTPUTS onto a character device, a FIFO, a link to a FIFO
+    and a directory: exit 2 naming the option, nothing replaced, before any work."""
+    from jaxblade.cli.checks import OUTPUTS
+
+    monkeypatch.chdir(tmp_path)
+    os.mkfifo("fifo")
+    os.symlink("fifo", "link")
+    os.mkdir("d")
+    need = {"--checkpoint": ["--method", "onera-mc"]}
+    n = 0
+    for cmd, outs in OUTPUTS.items():
+        for _attr, opt, kind, _suffixes in outs:
+            if kind != "file":
+                continue
+            for target in ("/dev/null", "fifo", "link", "d"):
+                argv = [cmd, *need.get(opt, []), opt, target]
+                rc, out, err = _run(argv)
+                assert check_contract(argv, rc, out, err) == "2", argv
+                assert f"{opt} = " in _lines(err)[0], (argv, err)
+                n += 1
+    assert os.path.islink("link") and os.path.exists("/dev/null") and not os.path.isfile("/dev/null")
+    assert n >= 20

@@ -86,10 +86,14 @@ def case_args(case, args) -> None:
 
 # ------------------------------------------------------------ every command, before it runs
 
-#: Output paths of each command: (attribute, option, kind).
-OUTPUTS = {"paper": [("out", "--out", "dir")], "run": [("out", "--out", "dir")],
-           "gust": [("out", "--out", "file")], "fit-onera": [("plot", "--plot", "file")],
-           "fan": [("out", "--out", "file")]}
+#: The figure formats written (matplotlib's, by the file's extension).
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+#: Output paths of each command: (attribute, option, kind, extensions or None). Every
+#: option that writes a file is here (tests/test_fuzz.py holds every parser to it).
+OUTPUTS = {"paper": [("out", "--out", "dir", None)], "run": [("out", "--out", "dir", None)],
+           "gust": [("out", "--out", "file", (".csv",))], "fit-onera": [("plot", "--plot", "file", FIGURE_SUFFIXES)],
+           "fan": [("out", "--out", "file", FIGURE_SUFFIXES)],
+           "variance": [("csv", "--csv", "file", (".csv",)), ("checkpoint", "--checkpoint", "file", None)]}
 
 
 def _finite_pos(*vals) -> bool:
@@ -104,12 +108,11 @@ def preflight(args) -> None:
     it was given (:mod:`jaxblade.limits`). Options that are not finite numbers are left
     to the command's own checks."""
     cmd = getattr(args, "command", None)
-    for attr, opt, kind in OUTPUTS.get(cmd, []):
+    for attr, opt, kind, suffixes in OUTPUTS.get(cmd, []):
         if getattr(args, attr, None) is not None:
-            output_path(getattr(args, attr), name=opt, kind=kind)
+            output_path(getattr(args, attr), name=opt, kind=kind, suffixes=suffixes)
     if cmd == "variance" and getattr(args, "checkpoint", None):
         path = args.checkpoint
-        output_path(path, name="--checkpoint")
         if os.path.exists(path) and not args.resume and not getattr(args, "overwrite", False):
             try:
                 read_state(path)

@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import api
 from ..errors import InputError
+from ..report.io import atomic_savefig
 from .common import add_blade_options, add_json_flag, blade_label, case_from_args, emit
 
 #: speeds of the default sweep (0 to 1.5 times the case's speed)
@@ -60,7 +61,7 @@ def run(args) -> int:
 
         mark = None if case.rotor is None else float(case.rotor.speed)
         fig = plot_fan(fan, title=f"fan diagram: {payload['blade']}", mark_rad_s=mark)
-        fig.savefig(args.out, dpi=130)
+        atomic_savefig(fig, args.out, dpi=130)
     labels = fan.labels[-1]
     head = f"{'rad/s':>9s} {'rpm':>8s} " + " ".join(f"{lab:>10s}" for lab in labels)
     lines = [f"blade: {payload['blade']}, hub radius {fan.hub_radius_m:g} m; natural frequencies (Hz), "

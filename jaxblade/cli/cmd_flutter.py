@@ -11,6 +11,7 @@ from .. import api
 from ..checks import choice, integer, number
 from ..errors import InputError
 from .common import add_apparent_mass_option, add_blade_options, add_json_flag, blade_label, case_from_args, emit
+from .options import check_case
 
 
 def register(sub) -> None:
@@ -52,6 +53,7 @@ def _check(args):
 def run(args) -> int:
     _check(args)  # before anything is built or compiled
     case = case_from_args(args, n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
+    check_case(args, case, getattr(args, "_given", ()))  # --u-max/--u-min: not a rotor's sweep
     if case.rotor is not None:
         return _rotor(args, case)
     for name in ("--speed-min", "--speed-max"):

@@ -30,6 +30,7 @@ from . import checks
 from ..turbulence.spectra import alpha_spectrum_fields, read_table
 from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
                      add_psd_convention_option, add_spectrum_options, case_from_args, emit, warn_unresolved)
+from .options import check_case
 from .progress import Progress
 
 #: --bins when neither --bins nor --bin-width-hz is given
@@ -195,6 +196,7 @@ def run(args) -> int:
     grp = join(args)  # before JAX's backends start
     lead = grp is None or grp.index == 0  # prints and writes
     case = variance_case(args)
+    check_case(args, case, getattr(args, "_given", ()))  # options a rotor does not use
     checks.case_args(case, args)  # --dt against the band's and the model's Nyquist limits
     opts = variance_opts(args, case)
     bar = None

@@ -13,6 +13,7 @@ from .. import api
 from ..casefile import CaseFileError, load_case, to_case
 from ..checks import bins_on_band
 from ..errors import InputError
+from ..files import read_toml
 from ..params import APPARENT_MASS_AT, GUST_FORCES, PSD_CONVENTIONS
 from ..turbulence.spectra import ALPHA_SPECTRA
 from .output import case_echo, options_echo
@@ -135,6 +136,19 @@ def note_unused_run_keys(args, keys) -> None:
     if keys:
         sys.stderr.write(f"jaxblade: note: {args.case}: [run] {', '.join(keys)} not used by `jaxblade "
                          f"{args.command}` (it has no such option)\n")
+
+
+#: a case file's tables that only ``jaxblade run`` reads
+RUN_ONLY_TABLES = ("sweep", "lift", "quick")
+
+
+def note_run_only_tables(args) -> None:
+    """One line on stderr naming the --case file's tables that only ``jaxblade run``
+    reads ([sweep], [lift], [quick]): a subcommand's --case run does not apply them."""
+    tables = [f"[{t}]" for t in RUN_ONLY_TABLES if t in read_toml(args.case, name="--case")]
+    if tables:
+        sys.stderr.write(f"jaxblade: note: {args.case}: {', '.join(tables)} not used by `jaxblade {args.command} "
+                         f"--case` (only `jaxblade run` reads {'it' if len(tables) == 1 else 'them'})\n")
 
 
 def blade_label(args) -> str:

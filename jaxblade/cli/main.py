@@ -9,6 +9,7 @@ import sys
 
 from .. import __version__
 from ..errors import DistributedError, InputError, UnstableSystemError
+from .options import check_given
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -71,8 +72,7 @@ def main(argv=None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        if getattr(args, "case", None):
-            args._given = given_options(parser, sys.argv[1:] if argv is None else argv)
+        args._given = given_options(parser, sys.argv[1:] if argv is None else argv)
     except KeyboardInterrupt:
         print("jaxblade: interrupted", file=sys.stderr)
         return 130
@@ -82,9 +82,11 @@ def main(argv=None) -> int:
         if getattr(args, "case", None) and args.command != "run":
             # --case FILE: the file's [run] table under the typed options (`jaxblade run
             # CASE` reads its [run] table itself)
-            from .common import apply_run_table, note_unused_run_keys
+            from .common import apply_run_table, note_run_only_tables, note_unused_run_keys
 
             note_unused_run_keys(args, apply_run_table(args, _subparser(parser, args.command)))
+            note_run_only_tables(args)
+        check_given(args, args._given, _subparser(parser, args.command))  # options that do not apply: refused
         preflight(args)  # output paths, the checkpoint file, the resource estimate: before any work
         return int(args.func(args) or 0)
     except InputError as exc:

@@ -18,6 +18,7 @@ partial batch is computed again, whole, so that the bits are those of a fresh ru
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import zipfile
@@ -26,6 +27,7 @@ import zlib
 import numpy as np
 
 from ..errors import InputError
+from ..files import read_input
 from ..params import as_dict
 from .sums import FIELDS, Accumulator
 
@@ -65,8 +67,9 @@ def read_state(path, fp: str | None = None) -> dict:
     (name "checkpoint", the file) naming what is wrong otherwise; never the archive's
     internals. With ``fp``: a whole archive of another run (another fingerprint) is an
     InputError named "resume"."""
+    raw = read_input(path, name="checkpoint", what="checkpoint file")  # regular files only, size limited
     try:
-        with np.load(path, allow_pickle=False) as st:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as st:
             if not hasattr(st, "files"):
                 raise _bad(path, "this file is a single array, not an archive")
             arrays = {k: st[k] for k in st.files}

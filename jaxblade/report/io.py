@@ -11,13 +11,25 @@ import tempfile
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import output_target
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` whole or not at all, mode 0666 under the umask (0644 by
+    default, as any other output); only over a regular file or a new path (renaming
+    over a device, a FIFO or a link to one would replace it: InputError)."""
     path = Path(path)
+    output_target(path, name=str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp's 0600 is for the temporary only
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()

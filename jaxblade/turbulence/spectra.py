@@ -50,6 +50,7 @@ import numpy as np
 from .. import units
 from ..checks import band, choice, concrete, integer, leaf, number, psd as check_psd_values, scalar, traced
 from ..errors import InputError
+from ..files import read_table_lines
 from ..limits import MAX_PSD, MAX_SIGMA
 from ..params import PSD_CONVENTIONS, pytree_dataclass, static_field
 
@@ -346,33 +347,28 @@ def read_table(path, name="--table"):
     separated, # comments, one header line allowed); InputError naming ``name`` if
     unreadable or not finite, or a G beyond limits.MAX_PSD (the line named)."""
     rows, lines = [], []
-    try:
-        with open(path, encoding="utf-8") as fh:
-            for k, line in enumerate(fh, 1):
-                s = line.split("#", 1)[0].replace(",", " ").split()
-                if not s:
-                    continue
-                try:
-                    vals = [float(x) for x in s]
-                except ValueError:
-                    if not rows:  # a header line
-                        continue
-                    raise InputError(name, f"{path}: line {k}: {line.strip()!r}", "two numbers per row: f_hz G")
-                if len(vals) != 2:
-                    raise InputError(name, f"{path}: line {k}: {line.strip()!r}", "two numbers per row: f_hz G")
-                rows.append(vals)
-                lines.append((k, line.strip()))
-    except OSError as exc:
-        raise InputError(name, path, f"a readable file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:  # a binary file
-        raise InputError(name, path, f"a text file of rows 'f_hz G' (byte {exc.start} is not UTF-8)") from None
+    for k, line in enumerate(read_table_lines(path, name=name), 1):  # regular files, rows limited
+        s = line.split("#", 1)[0].replace(",", " ").split()
+        if not s:
+            continue
+        try:
+            vals = [float(x) for x in s]
+        except ValueError:
+            if not rows:  # a header line
+                continue
+            raise InputError(name, f"{path}: line {k}: {line.strip()!r}", "two numbers per row: f_hz G")
+        if len(vals) != 2:
+            raise InputError(name, f"{path}: line {k}: {line.strip()!r}", "two numbers per row: f_hz G")
+        rows.append(vals)
+        lines.append((k, line.strip()))
     if len(rows) < 2:
         raise InputError(name, path, "a table of at least 2 rows 'f_hz G'")
     a = np.asarray(rows, dtype=float)
-    for (k, line), (f, g) in zip(lines, a):
-        if not (math.isfinite(f) and math.isfinite(g) and abs(g) <= MAX_PSD):
-            raise InputError(name, f"{path}: line {k}: {line!r}", f"finite numbers f_hz G with |G| <= {MAX_PSD:g} "
-                             "(the records' powers and the variances must stay finite in float64)")
+    bad = np.flatnonzero(~(np.isfinite(a).all(axis=1) & (np.abs(a[:, 1]) <= MAX_PSD)))  # vectorized: long tables
+    if bad.size:
+        k, line = lines[bad[0]]
+        raise InputError(name, f"{path}: line {k}: {line!r}", f"finite numbers f_hz G with |G| <= {MAX_PSD:g} "
+                         "(the records' powers and the variances must stay finite in float64)")
     return a[:, 0], a[:, 1]
 
 

@@ -1,0 +1,174 @@
+"""The one table of which option belongs to which command, method and mode.
+
+Every option (argparse dest) of every subcommand is either in :data:`ALWAYS` (it
+applies whatever else is given) or has a :class:`Rule` in :data:`RULES`: when it
+applies, and in words which methods or modes take it. An option the user typed
+(cli/main.py's ``given_options``, never a default) where its rule does not apply is
+refused, exit 2, naming the option and what takes it (:func:`check_given`); rules
+that need the built Case (a rotor) run once it is built (:func:`check_case`).
+tests/test_fuzz.py holds every parser to this table and generates one refused
+command per rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from ..errors import InputError
+
+__all__ = ["ALWAYS", "RULES", "Rule", "check_case", "check_given"]
+
+_CLASSICAL = ("classical-tf", "classical-exact")
+_ONERA = ("onera-exact", "onera-mc", "onera-superposed")
+_TIME_DOMAIN = ("onera-mc", "onera-superposed")
+_SHAPED = ("dryden", "von-karman")
+
+
+@dataclass(frozen=True)
+class Rule:
+    """When an option applies: ``applies(args)`` (or ``applies(args, case)`` with
+    ``case=True``), and ``takes``, what does take it, for the error. ``example``: argv
+    (after the command) under which the option does NOT apply, for the generated
+    fuzz cases (None: the rule needs a case file)."""
+
+    applies: Callable
+    takes: str
+    example: tuple | None = None
+    case: bool = False
+
+
+def _method(*methods, extra="", other=None):
+    return Rule(lambda a: getattr(a, "method", None) in methods,
+                f"--method {' or '.join(methods)}{extra}", ("--method", other or _other(methods)))
+
+
+def _other(methods) -> str:
+    """A variance method not in ``methods``."""
+    return next(m for m in (*_CLASSICAL, *_ONERA) if m not in methods)
+
+
+def _no_case(a) -> bool:
+    return not getattr(a, "case", None)
+
+
+def _rotor(case) -> bool:
+    return getattr(case, "rotor", None) is not None
+
+
+RULES = {
+    "variance": {
+        "realizations": Rule(lambda a: a.method in _TIME_DOMAIN or (a.method == "classical-tf" and
+                                                                    (a.u_eta_rms_ratio or 0) > 0),
+                             "--method onera-mc or onera-superposed, or classical-tf with --u-eta-rms-ratio > 0",
+                             ("--method", "classical-exact")),
+        "seed": Rule(lambda a: a.method in _TIME_DOMAIN or (a.method == "classical-tf" and (a.u_eta_rms_ratio or 0) > 0),
+                     "--method onera-mc or onera-superposed, or classical-tf with --u-eta-rms-ratio > 0",
+                     ("--method", "onera-exact")),
+        "dt": Rule(lambda a: a.method in _TIME_DOMAIN or (a.method == "onera-exact" and a.discrete),
+                   "--method onera-mc or onera-superposed, or onera-exact --discrete", ("--method", "classical-exact")),
+        "duration": _method(*_TIME_DOMAIN),
+        "lam": _method(*_ONERA, extra=" (the ONERA lift)"),
+        "apparent_mass_at": _method(*_ONERA, extra=" (the ONERA lift)"),
+        "gust_force": _method(*_CLASSICAL, extra=" (the classical gust lift)"),
+        "chunk": _method("onera-mc"),
+        "single_record": _method("onera-mc"),
+        "checkpoint": _method("onera-mc"),
+        "resume": Rule(lambda a: a.checkpoint is not None, "--checkpoint FILE (the run to continue)", ()),
+        "overwrite": Rule(lambda a: a.checkpoint is not None, "--checkpoint FILE (the file it lets be replaced)",
+                          ("--method", "onera-mc")),
+        "target_stderr": _method("onera-mc"),
+        "coordinator": _method("onera-mc"), "num_processes": _method("onera-mc"),
+        "process_id": _method("onera-mc"), "connect_timeout": _method("onera-mc"),
+        "discrete": _method("onera-exact"),
+        "pair_tol": _method(*_CLASSICAL, extra=" (a rotationally sampled field)"),
+        "psd_deg2_hz": Rule(lambda a: a.spectrum == "flat" and _no_case(a), "--spectrum flat, without --case "
+                            "(a case file's gust.psd_deg2_hz)", ("--spectrum", "dryden")),
+        "sigma": Rule(lambda a: a.spectrum in _SHAPED and _no_case(a), "--spectrum dryden or von-karman, without "
+                      "--case", ()),
+        "length_scale": Rule(lambda a: a.spectrum in _SHAPED and _no_case(a), "--spectrum dryden or von-karman, "
+                             "without --case", ()),
+        "table": Rule(lambda a: a.spectrum == "table" and _no_case(a), "--spectrum table, without --case", ()),
+        "spectrum": Rule(_no_case, "no --case (the case file's [gust] table sets the spectrum)", None),
+        "psd_convention": Rule(_no_case, "no --case (the case file's gust.psd_convention)", None),
+        "u0": Rule(lambda a, case: not _rotor(case), "a case without a [rotor] (a rotor's stream is its own "
+                   "rotation, forward speed and inflow: u0 changes nothing)", None, case=True),
+    },
+    "gust": {
+        "sigma": Rule(lambda a: a.spectrum in _SHAPED, "--spectrum dryden or von-karman", ()),
+        "length_scale": Rule(lambda a: a.spectrum in _SHAPED, "--spectrum dryden or von-karman", ()),
+        "airspeed": Rule(lambda a: a.spectrum in _SHAPED, "--spectrum dryden or von-karman (a flat gust, a table "
+                         "and a sweep have no airspeed)", ()),
+        "component": Rule(lambda a: a.spectrum in _SHAPED, "--spectrum dryden or von-karman", ()),
+        "psd_deg2_hz": Rule(lambda a: a.spectrum in ("flat", "sweep"), "--spectrum flat or sweep",
+                            ("--spectrum", "dryden")),
+    },
+    "flutter": {
+        "u_max": Rule(lambda a, case: not _rotor(case), "a case without a [rotor] (a rotor's sweep is over its "
+                      "rotation speed: --speed-min/--speed-max)", None, case=True),
+        "u_min": Rule(lambda a, case: not _rotor(case), "a case without a [rotor] (a rotor's sweep is over its "
+                      "rotation speed: --speed-min/--speed-max)", None, case=True),
+        "lam": Rule(lambda a: a.model == "onera", "--model onera (the ONERA lift)", ("--model", "classical")),
+        "apparent_mass_at": Rule(lambda a: a.model == "onera", "--model onera (the ONERA lift)",
+                                 ("--model", "classical")),
+        "n_elements": Rule(lambda a: a.model == "onera", "--model onera (the ONERA spanwise elements)",
+                           ("--model", "classical")),
+    },
+    "lift": {
+        "lam": Rule(lambda a: a.model == "onera", "--model onera (the ONERA lift)", ("--model", "classical")),
+        "apparent_mass_at": Rule(lambda a: a.model == "onera", "--model onera (the ONERA lift)",
+                                 ("--model", "classical")),
+    },
+    "sensitivity": {
+        "lam": _method("onera-exact", extra=" (the ONERA lift)", other="classical-exact"),
+        "apparent_mass_at": _method("onera-exact", extra=" (the ONERA lift)", other="classical-exact"),
+    },
+}
+
+#: The options that apply whatever else is given, per command.
+ALWAYS = {
+    "variance": {"method", "mu", "omega_hz", "theta0_deg", "raw", "centroid", "case", "band_hz", "bins",
+                 "bin_width_hz", "u_eta_rms_ratio", "azimuth_bins", "n_elements", "n_flap", "n_torsion", "csv",
+                 "json", "no_progress"},
+    "gust": {"spectrum", "table", "band_hz", "sweep_s", "bins", "duration", "dt", "realizations", "seed", "method",
+             "psd_convention", "case", "out", "json"},
+    "flutter": {"model", "raw", "centroid", "case", "grid", "speed_min", "speed_max", "n_flap", "n_torsion", "json"},
+    "lift": {"model", "u0", "mu", "omega_hz", "theta0_deg", "k_omega", "n_steps", "case", "json"},
+    "fan": {"raw", "centroid", "case", "n_flap", "n_torsion", "speeds", "rpm", "out", "json"},
+    "fit-onera": {"target", "fit", "u0", "mu", "k_omega", "normalize", "k_band", "tau_max", "lam",
+                  "apparent_mass_at", "max_iter", "plot", "json"},
+    "modes": {"raw", "centroid", "case", "n_flap", "n_torsion", "json"},
+    "paper": {"out", "quick", "only", "json"},
+    "run": {"case", "out", "quick", "json"},
+    "sensitivity": {"method", "u0", "mu", "omega_hz", "theta0_deg", "raw", "centroid", "case", "psd_deg2_hz",
+                    "bins", "azimuth_bins", "top", "json"},
+}
+
+
+def _option(parser, dest) -> str:
+    for a in getattr(parser, "_actions", []):
+        if a.dest == dest and a.option_strings:
+            return max(a.option_strings, key=len)
+    return "--lambda" if dest == "lam" else "--" + dest.replace("_", "-")
+
+
+def _refuse(args, dest, rule, parser=None):
+    opt = _option(parser, dest)
+    raise InputError(opt, getattr(args, dest, None), f"only with {rule.takes}; `jaxblade {args.command}` would "
+                     "not use it here")
+
+
+def check_given(args, given, parser=None) -> None:
+    """Refuse every option in ``given`` (the dests the user typed) whose rule for
+    ``args.command`` does not apply to ``args`` (rules needing the Case wait for
+    :func:`check_case`)."""
+    for dest, rule in RULES.get(getattr(args, "command", None), {}).items():
+        if dest in given and not rule.case and not rule.applies(args):
+            _refuse(args, dest, rule, parser)
+
+
+def check_case(args, case, given) -> None:
+    """The rules that need the built Case (a rotor's), for the options in ``given``."""
+    for dest, rule in RULES.get(getattr(args, "command", None), {}).items():
+        if dest in given and rule.case and not rule.applies(args, case):
+            _refuse(args, dest, rule)
