@@ -148,3 +148,20 @@ def test_energy_is_conserved_without_air(case):
             x = pmc.Phi[k] @ x
         Es.append(float(sysm.energy(x)))
     assert np.max(np.abs(np.array(Es) / E0 - 1.0)) < 1e-9
+
+
+def test_magnus_step_map_of_a_stiff_step_is_finite_and_exact():
+    """A stiff step (a lag rate of 1e6 1/s over the step, ||Omega||_1 ~ 1e6: beyond the
+    16 squarings of jax.scipy.linalg.expm's default, which return NaN) gives the
+    exponential scipy.linalg.expm computes independently; a constant generator makes
+    Magnus-4 exact (the commutator is zero)."""
+    import scipy.linalg
+
+    from jaxblade.integrate.magnus import magnus4_map_of_stages
+
+    rng = np.random.default_rng(3)
+    G = np.diag([-1e6, -3.0, -0.5, -20.0]) + 5.0 * rng.normal(size=(4, 4))
+    assert np.isnan(np.asarray(jax.scipy.linalg.expm(jnp.asarray(G)))).any()  # the default's defect
+    for Gc in (G, G.astype(complex) - 2j * np.eye(4)):
+        M = np.asarray(magnus4_map_of_stages(jnp.stack([jnp.asarray(Gc)] * 2), 1.0))
+        np.testing.assert_allclose(M, scipy.linalg.expm(Gc), rtol=1e-9, atol=1e-14)
