@@ -487,12 +487,22 @@ def _case(case) -> Case:
     return case
 
 
+def _concrete_only(case, entry: str) -> None:
+    """InputError naming ``case`` where its leaves are tracers (jax.jit, grad or vmap
+    over a host-side entry point), before a tracer reaches NumPy."""
+    if checks.traced(case):
+        raise InputError("case", "traced leaves", f"concrete values: {entry}() computes on the host (NumPy "
+                         "results) and cannot run under jax.jit, grad or vmap; call it outside the transformation")
+
+
 def modes(case: Case) -> Modes:
     """The coupled natural modes of ``case.blade`` with ``case.sizes`` (in vacuo,
     gravity included, rotating with ``case.rotor`` where there is one): frequencies
     (Hz, ascending), labels, M-orthonormal vectors. InputError if the blade buckles
-    under its own weight (an imaginary frequency)."""
+    under its own weight (an imaginary frequency). Host-side (NumPy results): not
+    under jax.jit/grad/vmap (InputError naming ``case``)."""
     _case(case)
+    _concrete_only(case, "modes")
     f, v = standing_frequencies(case, v=True)
     frac = np.asarray(jitted(flap_energy_fraction)(case.blade, case.sizes, v))
     return Modes(frequencies_hz=f, labels=labels_from_flap_fraction(frac), vectors=np.asarray(v),
@@ -501,19 +511,30 @@ def modes(case: Case) -> Modes:
 
 #: the most rotation speeds of one fan diagram
 MAX_FAN_SPEEDS = 10_000
+#: the fastest tip speed of a fan diagram (m/s): ten times a fast rotor's (~250 m/s)
+#: and well past any blade material's strength (the hoop stress rho v^2 of steel at
+#: 1e4 m/s is ~8e11 Pa)
+MAX_TIP_SPEED_M_S = 1.0e4
 
 
 def fan(case: Case, speeds_rad_s) -> Fan:
     """The fan (Southwell) diagram: the coupled natural frequencies of ``case.blade``
     (``case.sizes``; in vacuo, its gravity included) at each rotation speed Omega_R of
     ``speeds_rad_s`` (rad/s, finite, >= 0; at most MAX_FAN_SPEEDS), at the hub radius
-    of ``case.rotor`` (0 where the case has none). docs/model.md section 3.2."""
+    of ``case.rotor`` (0 where the case has none). docs/model.md section 3.2. Host-side:
+    not under jax transformations."""
     _case(case)
+    _concrete_only(case, "fan")
     speeds = np.atleast_1d(checks.numbers("speeds_rad_s", speeds_rad_s, lo=0.0,
                                           allowed="rotation speeds >= 0 (rad/s)"))
     if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_FAN_SPEEDS:
         raise InputError("speeds_rad_s", f"shape {speeds.shape}", f"a list of 1 to {MAX_FAN_SPEEDS} speeds (rad/s)")
     rotor = case.rotor if case.rotor is not None else Rotor()
+    reach = float(case.blade.R) + float(rotor.hub_radius)  # m, the tip's radius
+    if float(np.max(speeds)) * reach > MAX_TIP_SPEED_M_S:
+        raise InputError("speeds_rad_s", float(np.max(speeds)), f"rotation speeds <= {MAX_TIP_SPEED_M_S / reach:.6g} "
+                         f"rad/s (a tip speed (R + hub radius) Omega_R <= {MAX_TIP_SPEED_M_S:g} m/s: beyond, no blade "
+                         "material holds the centrifugal load, and the stiffening swamps the bending in float64)")
     freqs, labels = [], []
     for w in speeds:
         c = dataclasses.replace(case, rotor=dataclasses.replace(rotor, speed=float(w)))

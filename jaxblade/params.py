@@ -445,6 +445,7 @@ class Rotor:
         _positive(self, "length_scale")
         checks.choice(f"{n}.turbulence", self.turbulence, ROTOR_TURBULENCE)
         checks.choice(f"{n}.field_spectrum", self.field_spectrum, FIELD_SPECTRA)
+        checks.flag(f"{n}.stiffening", self.stiffening)
 
 
 @pytree_dataclass

@@ -320,3 +320,24 @@ def test_the_readme_example_runs(capsys):
     exact, mc = (float(x) for x in re.findall(r"(\d\.\d+) in", out[1]))
     assert mc == pytest.approx(exact, rel=0.25)  # 32 realizations of 4 s
     assert float(out[2]) > 0  # the peak flap variance grows with the speed
+
+
+def test_host_side_entry_points_refuse_tracers_by_name():
+    """modes and fan compute on the host: under jax.jit one InputError naming the case,
+    never a tracer conversion error from inside NumPy (issue 32)."""
+    case = api.default_case()
+    for fn in (lambda c: api.modes(c).frequencies_hz, lambda c: api.fan(c, [0.0, 10.0]).frequencies_hz):
+        with pytest.raises(InputError, match="cannot run under jax.jit") as e:
+            jax.jit(lambda mu: fn(dataclasses.replace(case, flow=dataclasses.replace(case.flow, mu=mu))))(0.1)
+        assert e.value.name == "case"
+
+
+def test_fan_refuses_a_tip_speed_past_any_material():
+    """A rotation speed whose tip speed passes MAX_TIP_SPEED_M_S is named as the speed
+    (not as the gravity whose buckling check the overflowed stiffening would trip)."""
+    case = api.default_case()
+    top = api.MAX_TIP_SPEED_M_S / float(case.blade.R)
+    with pytest.raises(InputError) as e:
+        api.fan(case, [0.0, 1e300])
+    assert e.value.name == "speeds_rad_s" and e.value.value == 1e300
+    assert api.fan(case, [0.99 * top]).frequencies_hz.shape[0] == 1

@@ -63,3 +63,13 @@ def test_defaults_are_the_papers():
     assert units.rad2_per_hz_to_deg2_per_hz(g.alpha_psd) == pytest.approx(0.0027)
     np.testing.assert_allclose(g.bin_centres_hz()[:2], [0.5, 1.5])
     assert Sizes().n_state == 14
+
+
+def test_rotor_flags_and_names_are_type_checked():
+    """Rotor.stiffening is a bool (not "yes", 1 or None), as every other flag (issue 32)."""
+    from jaxblade.params import Rotor
+
+    assert Rotor(speed=10.0, stiffening=False).stiffening is False
+    for bad in ("yes", 1, None):
+        with pytest.raises(InputError, match="Rotor.stiffening"):
+            Rotor(speed=10.0, stiffening=bad)

@@ -203,5 +203,9 @@ def test_settings_from_options_and_environment():
         processes.settings(None, 2, 0, environ={})
     with pytest.raises(InputError, match="JAXBLADE_NUM_PROCESSES"):
         processes.settings(environ=dict(JAXBLADE_NUM_PROCESSES="two"))
+    for v, why in (("abc", "a number"), ("-1", "a time > 0"), ("nan", "a time > 0")):  # named, never a ValueError
+        with pytest.raises(InputError, match=why) as e:
+            processes.settings(environ={processes.ENV["timeout_s"]: v})
+        assert e.value.name == processes.ENV["timeout_s"]
     assert [processes.share(5, 3, i) for i in range(3)] == [(0, 1), (1, 3), (3, 5)]
     assert processes.share(1, 3, 0) == (0, 0) and processes.share(1, 3, 2) == (0, 1)

@@ -44,7 +44,14 @@ def _speeds(args, case) -> np.ndarray:
 
 def run(args) -> int:
     case = case_from_args(args, n_flap=args.n_flap, n_torsion=args.n_torsion)
-    fan = api.fan(case, _speeds(args, case))
+    try:
+        fan = api.fan(case, _speeds(args, case))
+    except InputError as exc:
+        given = args.speeds if args.speeds is not None else args.rpm
+        if exc.name != "speeds_rad_s" or given is None:
+            raise
+        opt = "--speeds" if args.speeds is not None else "--rpm (rpm = rad/s x 60 / 2 pi)"
+        raise InputError(opt, max(given), exc.allowed) from None
     per_rev = fan.per_rev()
     payload = {
         "blade": blade_label(args),

@@ -200,9 +200,12 @@ def settings(coordinator=None, num_processes=None, process_id=None, timeout_s=No
         num_processes = _env_int(ENV["num_processes"], env)
     if process_id is None and env.get(ENV["process_id"]):
         process_id = _env_int(ENV["process_id"], env)
+    name = "--connect-timeout"
+    if timeout_s is None and env.get(ENV["timeout_s"]):
+        timeout_s, name = _env_float(ENV["timeout_s"], env), ENV["timeout_s"]
     if timeout_s is None:
-        timeout_s = float(env.get(ENV["timeout_s"]) or DEFAULT_TIMEOUT_S)
-    timeout_s = number("--connect-timeout", timeout_s, lo=0.0, lo_open=True, hi=86400.0,
+        timeout_s = DEFAULT_TIMEOUT_S
+    timeout_s = number(name, timeout_s, lo=0.0, lo_open=True, hi=86400.0,
                        allowed="a time > 0 (s), at most a day")
     if coordinator is None and num_processes is None and process_id is None:
         coordinator, num_processes, process_id = _detected(timeout_s)
@@ -225,10 +228,8 @@ def _lost_after() -> float:
     v = os.environ.get(ENV["lost_after_s"])
     if not v:
         return LOST_AFTER_S
-    try:
-        return number(ENV["lost_after_s"], float(v), lo=1.0, hi=86400.0, allowed="seconds in [1, 86400]")
-    except ValueError:
-        raise InputError(ENV["lost_after_s"], v, "seconds in [1, 86400]") from None
+    return number(ENV["lost_after_s"], _env_float(ENV["lost_after_s"], os.environ), lo=1.0, hi=86400.0,
+                  allowed="seconds in [1, 86400]")
 
 
 def _env_int(name, env):
@@ -236,6 +237,13 @@ def _env_int(name, env):
         return int(env[name])
     except ValueError:
         raise InputError(name, env[name], "an integer") from None
+
+
+def _env_float(name, env):
+    try:
+        return float(env[name])
+    except ValueError:
+        raise InputError(name, env[name], "a number (seconds)") from None
 
 
 def _detected(timeout_s):

@@ -112,7 +112,7 @@ def structural_matrices(blade: Blade, sizes: Sizes, rotor: Rotor | None = None) 
         K = K + rotation_stiffness(blade, sizes, rotor)
     zeta = jnp.asarray(blade.zeta)
     if zeta.ndim != 0 and zeta.shape != (nf + nt,):
-        raise InputError("Blade.zeta", checks.shown(blade.zeta) if not checks.traced(blade.zeta) else "(traced)",
+        raise InputError("Blade.zeta", f"an array of shape {zeta.shape}",  # the shape is known under jit too
                          f"one damping ratio, or one per Galerkin coordinate (n_flap + n_torsion = {nf + nt})")
     C = jnp.diag(2.0 * blade.zeta * jnp.sqrt(jnp.diag(K) * jnp.diag(M)))
     return StructuralMatrices(M=M, C=C, K=K)
