@@ -224,3 +224,39 @@ def test_output_paths_refuse_special_files_generated(tmp_path, monkeypatch):
                 n += 1
     assert os.path.islink("link") and os.path.exists("/dev/null") and not os.path.isfile("/dev/null")
     assert n >= 20
+
+
+def test_case_rules_refuse_with_a_rotor(tmp_path, monkeypatch):
+    """The rules that need the built Case (cli/options.py, case=True): each option typed
+    with a rotor case, where it changes nothing, is refused naming the option."""
+    from jaxblade.cli.options import RULES
+
+    monkeypatch.chdir(tmp_path)
+    rotor = os.path.join(ROOT, "examples", "rotor_blade.toml")
+    _, subs = _parsers()
+    n = 0
+    for cmd, rules in RULES.items():
+        acts = {a.dest: a for a in subs[cmd]._actions}
+        for dest, rule in rules.items():
+            if rule.case:
+                typed = _typed(acts[dest])
+                typed[-1] = "30" if typed[-1] == "0.5" else typed[-1]
+                argv = [cmd, "--case", rotor, *typed]
+                rc, out, err = _run(argv)
+                assert check_contract(argv, rc, out, err) == "2", argv
+                assert f"{typed[0]} =" in _lines(err)[0] and "[rotor]" in _lines(err)[0], (argv, err)
+                n += 1
+    assert n >= 3
+
+
+def test_run_only_tables_noted_with_case(tmp_path):
+    """A --case file's [sweep] / [quick] tables, which only `jaxblade run` reads, are
+    named on stderr by the other commands (the result is that of the file without them)."""
+    p = tmp_path / "c.toml"
+    p.write_text('[sweep]\nparameter = "mu"\nvalues = [0.1, 0.2]\n[quick]\nbins = 4\n')
+    rc, out, err = _run(["modes", "--case", str(p)])
+    assert rc == 0
+    note = [ln for ln in err.splitlines() if "note" in ln]
+    assert len(note) == 1 and "[sweep], [quick]" in note[0] and "jaxblade run" in note[0], err
+    p.write_text('[flow]\nmu = 0.2\n')
+    assert "note" not in _run(["modes", "--case", str(p)])[2]

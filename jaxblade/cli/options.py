@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from ..aero.rotor import not_for_rotor
 from ..errors import InputError
 
 __all__ = ["ALWAYS", "RULES", "Rule", "check_case", "check_given"]
@@ -53,7 +54,12 @@ def _no_case(a) -> bool:
 
 
 def _rotor(case) -> bool:
-    return getattr(case, "rotor", None) is not None
+    """Whether ``case`` has a rotor (aero.rotor's one test of it)."""
+    try:
+        not_for_rotor(case, "this option")
+    except InputError:
+        return True
+    return False
 
 
 RULES = {
