@@ -468,6 +468,7 @@ class Rotor:
         _positive(self, "length_scale")
         checks.choice(f"{n}.turbulence", self.turbulence, ROTOR_TURBULENCE)
         checks.choice(f"{n}.field_spectrum", self.field_spectrum, FIELD_SPECTRA)
+        checks.flag(f"{n}.stiffening", self.stiffening)
 
     def forward_speed(self, tip_radius):
         """V = mu_R Omega_R R_tip (m/s), the air's speed past the hub, for the tip radius

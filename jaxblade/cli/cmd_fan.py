@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import api
 from ..errors import InputError
+from ..report.io import atomic_savefig
 from .common import add_blade_options, add_json_flag, blade_label, case_from_args, emit
 
 #: speeds of the default sweep (0 to 1.5 times the case's speed)
@@ -44,7 +45,14 @@ def _speeds(args, case) -> np.ndarray:
 
 def run(args) -> int:
     case = case_from_args(args, n_flap=args.n_flap, n_torsion=args.n_torsion)
-    fan = api.fan(case, _speeds(args, case))
+    try:
+        fan = api.fan(case, _speeds(args, case))
+    except InputError as exc:
+        given = args.speeds if args.speeds is not None else args.rpm
+        if exc.name != "speeds_rad_s" or given is None:
+            raise
+        opt = "--speeds" if args.speeds is not None else "--rpm (rpm = rad/s x 60 / 2 pi)"
+        raise InputError(opt, max(given), exc.allowed) from None
     per_rev = fan.per_rev()
     payload = {
         "blade": blade_label(args),
@@ -63,7 +71,7 @@ def run(args) -> int:
         # the file's name, not the path it was given (an absolute path says nothing in a title)
         name = f"case {os.path.basename(args.case)}" if getattr(args, "case", None) else payload["blade"]
         fig = plot_fan(fan, title=f"fan diagram: {name}", mark_rad_s=mark)
-        fig.savefig(args.out, dpi=130)
+        atomic_savefig(fig, args.out, dpi=130)
     labels = fan.labels[0]
     head = f"{'rad/s':>9s} {'rpm':>8s} " + " ".join(f"{lab:>10s}" for lab in labels)
     lines = [f"blade: {payload['blade']}, hub radius {fan.hub_radius_m:g} m; natural frequencies (Hz), each "
