@@ -295,11 +295,7 @@ def test_fit_onera_refuses_an_option_of_no_target():
     assert e.value.name == "k_points"
 
 
-@pytest.mark.slow
-def test_sensitivity_compiles_once(case):
-    s = assert_no_recompile(lambda c: api.sensitivity(c, "classical-exact", n_azimuth=N_AZ),
-                            with_flow(case, u0=21.0), case)
-    assert s["derivatives"]["peak_var_w"]["flow.u0"] != 0
+# sensitivity: tests/test_sensitivity.py (a second case of the same sizes compiles nothing)
 
 
 def test_default_case_compiles_nothing_the_second_time():
