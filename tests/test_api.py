@@ -216,6 +216,10 @@ def test_jacfwd_matches_finite_differences(case, method, opts):
 
 @pytest.mark.slow
 def test_grad_through_onera_exact_equals_jacfwd(case):
+    """Reverse mode through onera-exact (a Case of cotangents) against forward mode. At
+    the module's smallest sizes; its time is the two compiles of the periodic solve's
+    derivatives (the heaviest of this file: 191 s in a CI-like run on a loaded 2-core
+    machine, 2026-12-23)."""
     f = lambda c: api.variance(c, "onera-exact", n_azimuth=N_AZ).var_w  # noqa: E731
     k = int(np.argmax(np.asarray(api.variance(case, "onera-exact", n_azimuth=N_AZ).var_w)))
     g = jax.grad(lambda c: f(c)[k])(case)
@@ -307,6 +311,9 @@ def test_default_case_compiles_nothing_the_second_time():
 
 @pytest.mark.slow
 def test_the_readme_example_runs(capsys):
+    """The README's example as written (the paper's blade, 8 bins, 32 Monte Carlo
+    realizations and a gradient through onera-exact): its sizes are the README's, not the
+    test's (290 s in a CI-like run on a loaded 2-core machine, 2026-12-23)."""
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
     assert len(blocks) == 1 and 5 <= len(blocks[0].strip().splitlines()) <= 14
