@@ -252,8 +252,10 @@ def test_goland_flutter_both_inertia_readings():
     """Classical (Theodorsen, p-k) flutter of the Goland wing beside Goland's 137.2 m/s,
     70.7 rad/s: I about the elastic axis gives 136.95 m/s, 70.0 rad/s (within 0.2 % and
     1 %); I about the centroid (I_ea = 9.83 kg m) 128.1 m/s, 68.5 rad/s (7 % low)."""
-    ea = jaxblade.flutter(_goland("ea"), "classical", u_min=50.0, u_max=250.0, n_grid=60)
-    cg = jaxblade.flutter(_goland("cg"), "classical", u_min=50.0, u_max=250.0, n_grid=60)
+    # the grid only brackets (refined until resolved), brentq refines: 16 speeds give the
+    # speeds of 60 to 1e-12 (Goland) and 5e-10 (HALE), relative
+    ea = jaxblade.flutter(_goland("ea"), "classical", u_min=50.0, u_max=250.0, n_grid=16)
+    cg = jaxblade.flutter(_goland("cg"), "classical", u_min=50.0, u_max=250.0, n_grid=16)
     assert abs(ea.flutter_speed_m_s / ref.GOLAND_FLUTTER_M_S - 1) < 0.005
     assert abs(ea.flutter_frequency_hz * 2 * np.pi / ref.GOLAND_FLUTTER_RAD_S - 1) < 0.015
     assert cg.flutter_speed_m_s < 0.95 * ref.GOLAND_FLUTTER_M_S
@@ -266,6 +268,6 @@ def test_hale_flutter():
     (+0.9 %, -1.1 %; theirs is a geometrically exact beam with finite-state
     aerodynamics)."""
     c = to_case(load_case(EXAMPLES / "hale_wing.toml", figure=False))
-    r = jaxblade.flutter(c, "classical", u_min=5.0, u_max=60.0, n_grid=60)
+    r = jaxblade.flutter(c, "classical", u_min=5.0, u_max=60.0, n_grid=16)
     assert abs(r.flutter_speed_m_s / ref.HALE_FLUTTER_M_S - 1) < 0.015
     assert abs(r.flutter_frequency_hz * 2 * np.pi / ref.HALE_FLUTTER_RAD_S - 1) < 0.015
