@@ -42,21 +42,27 @@ def _flap(blade, n_flap, speed, hub=0.0, n_quad=160):
     return 2 * np.pi * np.asarray(f)[frac >= 0.5]
 
 
-def test_the_power_series_reproduces_the_published_table():
+@pytest.fixture(scope="module")
+def series():
+    """The exact power series' modes 1-3 at each tabulated lambda (one root search each)."""
+    return {lam: rotating_flap_frequencies(lam, n_modes=3) for lam in SPEEDS}
+
+
+def test_the_power_series_reproduces_the_published_table(series):
     # the second method of our own, against the table (modes 1-3) to its last digit: the
     # four decimals, within one unit (seen: 8.6e-5 at most, mode 3 at lambda = 6)
     for mode, table in enumerate(ROTATING_CANTILEVER_FLAP):
         for lam, ref in table.items():
-            assert rotating_flap_frequencies(lam, n_modes=3)[mode] == pytest.approx(ref, abs=1e-4), (mode, lam)
+            assert series[lam][mode] == pytest.approx(ref, abs=1e-4), (mode, lam)
 
 
-def test_rotating_cantilever_flap_frequencies_to_a_tenth_of_a_percent():
+def test_rotating_cantilever_flap_frequencies_to_a_tenth_of_a_percent(series):
     """Modes 1-3 at lambda = 0..12 with 10 Galerkin flap modes against the published table
     and against the exact series, each to 0.1 % (seen: 2e-5)."""
     worst = 0.0
     for lam in SPEEDS:
         ours = _flap(UNIFORM, 10, lam)[:3]
-        exact = rotating_flap_frequencies(lam, n_modes=3)
+        exact = series[lam]
         published = [table[lam] for table in ROTATING_CANTILEVER_FLAP]
         assert ours == pytest.approx(published, rel=1e-3), lam
         assert ours == pytest.approx(exact, rel=1e-3), lam
@@ -64,8 +70,8 @@ def test_rotating_cantilever_flap_frequencies_to_a_tenth_of_a_percent():
     assert worst < 1e-4  # what 10 modes give (docs/model.md section 3.2, the check table)
 
 
-def test_the_galerkin_frequencies_converge_from_above_with_the_mode_count():
-    exact = rotating_flap_frequencies(12.0, n_modes=3)
+def test_the_galerkin_frequencies_converge_from_above_with_the_mode_count(series):
+    exact = series[12]
     errs = [(_flap(UNIFORM, n, 12.0)[:3] - exact) / exact for n in (3, 4, 6, 8, 10)]
     for e0, e1 in zip(errs, errs[1:]):
         assert np.all(e1 >= -1e-9) and np.all(e1 <= e0 + 1e-12)  # Rayleigh-Ritz: upper bounds, falling
