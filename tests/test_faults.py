@@ -412,7 +412,7 @@ def test_sigint_mid_run_exits_130_and_the_checkpoint_resumes(tmp_path, capsys):
 
     from jaxblade.cli.main import main
 
-    from .test_resume import ARGV, CHUNK, REALIZATIONS, signal_at_first_checkpoint
+    from .test_mc_checkpoint import ARGV, CHUNK, REALIZATIONS, signal_at_first_checkpoint
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ck = tmp_path / "run.ckpt.npz"

@@ -22,8 +22,8 @@ from jaxblade.mc.driver import onera_mc_variance
 from jaxblade.mc.kernel import run_grid
 from jaxblade.mc.superposed import superposed_variance
 
-from .test_output import _check
-from .test_rotational_mc import DT, OMEGA_R, ROT_TOML, small_case
+from .test_cli_output import _check
+from .test_mc_rotational import DT, OMEGA_R, ROT_TOML, small_case
 
 FIELDS = ("var_w", "var_phi", "var_wdot", "var_phidot", "mean_w", "mean_phi")
 # 8 revolutions of 0.125 s, statistics from revolution 2 on; 256 realizations = 2 lane batches
@@ -154,7 +154,7 @@ DEVICE_SCRIPT = """
 import json, sys
 sys.path.insert(0, ".")
 import jax
-from tests.test_rotational_mc import small_case, DT
+from tests.test_mc_rotational import small_case, DT
 from jaxblade.mc.superposed import superposed_variance
 r = superposed_variance(small_case(), realizations=300, seed=3, dt=DT, duration=0.5, settle_time=0.25, groups=30)
 json.dump(dict(n=len(jax.devices()), v=[r.var_w.tolist(), r.var_phi.tolist(), r.stderr_var_w.tolist()]), sys.stdout)
