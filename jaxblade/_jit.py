@@ -6,7 +6,7 @@ And, when the program cache is on (:func:`jaxblade._cache.use_program_cache`, wh
 lowered program itself is kept on disk (``jax.export``), so that a new process skips
 the Python tracing and the lowering to StableHLO too; XLA's cache then skips the
 compile. The exported program is the same StableHLO the plain ``jax.jit`` path lowers,
-and its results are the same bits (tests/test_program_cache.py). Calls under a JAX
+and its results are the same bits (tests/test_cache.py). Calls under a JAX
 trace (``jax.grad``, ``jax.vmap``, an outer ``jax.jit``) always take the plain path.
 """
 

@@ -1,5 +1,5 @@
 """A fixed corpus of hostile inputs for the CLI and the case reader (issue 21):
-argv lists for ``jaxblade`` and case-file texts. tests/test_fuzz.py runs them and
+argv lists for ``jaxblade`` and case-file texts. tests/test_cli_fuzz.py runs them and
 checks the contract: exit 0 with finite results, 2 with one named line on stderr, or
 3 with the Floquet multiplier -- never a traceback."""
 

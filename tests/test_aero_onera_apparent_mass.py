@@ -27,7 +27,7 @@ FLAT = dict(a0=2 * math.pi, s=math.pi, delta=math.pi)
 KS = np.array([1e-3, 0.05, 0.3, 1.0, 3.0, 30.0])
 #: elastic axes (semichords aft of midchord), a column: every function broadcasts over (a, k)
 A = np.array([-0.4, -0.2, 0.0, 0.3])[:, None]
-# Hodges & Pierce's section (tests/test_flutter.py): classical U_F/(b omega_theta) = 2.184
+# Hodges & Pierce's section (tests/test_analysis_flutter.py): classical U_F/(b omega_theta) = 2.184
 HP = dict(a=-0.2, x_theta=0.1, mu_mass=20.0, r2=6 / 25, sigma=0.4)
 
 

@@ -5,7 +5,7 @@ killed with SIGKILL as soon as its first checkpoint is on disk, with most of its
 chunks still to run; the checkpoint it leaves must load (written atomically: a kill
 never leaves half a file under the name), hold a realization count between one chunk
 and the total, and ``--resume`` from it must print exactly, bit for bit, the JSON of an
-uninterrupted run. (tests/test_montecarlo.py covers the in-process stop and resume
+uninterrupted run. (tests/test_mc_kernel.py covers the in-process stop and resume
 and a checkpoint of another run.)
 
 Small sizes: 2 flap + 1 torsion modes, 2 elements, 8 gust bins, many small chunks so

@@ -167,8 +167,8 @@ def test_result_keys_match_body_fixed():
 
 
 def test_every_rotor_method_takes_the_field():
-    # onera-superposed (tests/test_rotational_superposed.py) and the classical methods
-    # (tests/test_classical_rotational.py) too
+    # onera-superposed (tests/test_mc_rotational_superposed.py) and the classical methods
+    # (tests/test_periodic_classical_rotational.py) too
     from jaxblade.api import ROTATIONAL_METHODS, ROTOR_METHODS
 
     assert set(ROTATIONAL_METHODS) == set(ROTOR_METHODS)

@@ -3,7 +3,7 @@ every output of every revolution equal to the onera-mc kernel's (mc.rotational) 
 same realizations, the estimate and (groups = realizations) its standard error equal to
 onera-mc's to rounding, the batch-means error of the size of onera-mc's, hover flat in
 azimuth, resources refused before compile, and the CLI. The small rotor of
-tests/test_rotational_mc.py (2 flap, 1 torsion, 3 elements, P = 50)."""
+tests/test_mc_rotational.py (2 flap, 1 torsion, 3 elements, P = 50)."""
 
 import dataclasses
 import json

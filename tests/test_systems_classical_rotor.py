@@ -111,7 +111,7 @@ def test_rotor_methods_and_refusals():
     c = rotor_case_of()
     with pytest.raises(InputError, match="Classical.gust_force.*u2"):
         jb.variance(dataclasses.replace(c, classical=Classical(gust_force="u2")), "classical-exact")
-    # the rotationally sampled field is taken too (tests/test_classical_rotational.py)
+    # the rotationally sampled field is taken too (tests/test_periodic_classical_rotational.py)
     assert "classical-exact" in ROTATIONAL_METHODS and "classical-tf" in ROTATIONAL_METHODS
     with pytest.raises(InputError, match="u_eta_rms_ratio"):
         jb.variance(rotor_case_of(case=dict(u_eta_rms_ratio=0.05)), "classical-tf")
