@@ -18,26 +18,34 @@ The package reads as the pipeline it computes (Tang & Dowell 1995; docs/model.md
                                fit_onera, sensitivity: the public API, re-exported here
     cli/, report/, plots/      the faces: they call the API; the core never imports them
 
-Float64 is switched on at import: the physics needs it. The CPU backend's async
-dispatch is switched off: with it, a host read of a result (np.asarray) can wait forever
-on a buffer that never becomes ready (jax-ml/jax#25861, seen here in eager lax.scan
-calls), and on 2 cores it buys nothing.
+Float64: the first use of any computing part of the package (``jaxblade.variance``,
+``from jaxblade import Case``, ``import jaxblade.structure``) switches on
+``jax_enable_x64`` for the whole process (:mod:`jaxblade.jax_config`), so that a
+caller's own JAX code in the same process also runs in float64 from then on; it is not
+scoped, because arrays made under one setting and used under the other would change
+dtype mid-computation. The CPU backend's async dispatch is switched off with it
+(jax-ml/jax#25861).
+
+The top level is lazy (PEP 562): ``import jaxblade`` alone imports no JAX, so that
+``jaxblade --help`` answers at once; each name below is imported when first read.
 """
 
-import jax as _jax
+import importlib.util
 
-_jax.config.update("jax_enable_x64", True)
-_jax.config.update("jax_cpu_enable_async_dispatch", False)
-
-from . import units  # noqa: E402
-from .api import METHODS, default_case, fan, fit_onera, flutter, lift, modes, rotor_stability, sensitivity, variance  # noqa: E402
-from .errors import InputError, UnstableSystemError  # noqa: E402
-from .params import Blade, Case, Classical, Flow, Gust, Onera, Rotor, Sizes, raw_blade  # noqa: E402
-from .results import Fan, LiftCycle, Modes, VarianceResult  # noqa: E402
-from .structure.calibrate import calibrated_blade, default_blade  # noqa: E402
-from .structure.galerkin import natural_frequencies  # noqa: E402
+from . import errors, units  # noqa: F401  (JAX-free)
+from .errors import InputError, UnstableSystemError
 
 __version__ = "0.1.0"
+
+#: public name -> the module it comes from (imported on first use)
+_EXPORTS = {
+    **dict.fromkeys(["METHODS", "default_case", "fan", "fit_onera", "flutter", "lift", "modes", "rotor_stability",
+                     "sensitivity", "variance"], "api"),
+    **dict.fromkeys(["Blade", "Case", "Classical", "Flow", "Gust", "Onera", "Rotor", "Sizes", "raw_blade"], "params"),
+    **dict.fromkeys(["Fan", "LiftCycle", "Modes", "VarianceResult"], "results"),
+    **dict.fromkeys(["calibrated_blade", "default_blade"], "structure.calibrate"),
+    "natural_frequencies": "structure.galerkin",
+}
 
 __all__ = [
     "default_case", "variance", "METHODS", "modes", "fan", "flutter", "rotor_stability", "lift", "fit_onera", "sensitivity", "Fan",
@@ -45,3 +53,19 @@ __all__ = [
     "InputError", "UnstableSystemError", "raw_blade", "calibrated_blade", "default_blade",
     "natural_frequencies", "units",
 ]
+
+
+def __getattr__(name: str):
+    """The public names (and the subpackages, ``jaxblade.structure`` ...) on first use."""
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    elif not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        value = importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -18,7 +18,7 @@ import threading
 import jax
 import numpy as np
 
-from . import _cache
+from . import _cache, jax_config  # noqa: F401  (jax_config: float64 before any of our computations)
 
 #: keys whose function could not be exported or stored (a host callback, an output
 #: that is not a pytree of arrays, ...): they stay on the plain jit path in this process

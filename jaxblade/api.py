@@ -503,12 +503,14 @@ def modes(case: Case) -> Modes:
 MAX_FAN_SPEEDS = 10_000
 
 
-def fan(case: Case, speeds_rad_s) -> Fan:
+def fan(case: Case, speeds_rad_s, *, progress=None) -> Fan:
     """The fan (Southwell) diagram: the coupled natural frequencies of ``case.blade``
     (``case.sizes``; in vacuo, its gravity included) at each rotation speed Omega_R of
     ``speeds_rad_s`` (rad/s, finite, >= 0; at most MAX_FAN_SPEEDS), at the hub radius
-    of ``case.rotor`` (0 where the case has none). docs/model.md section 3.2."""
+    of ``case.rotor`` (0 where the case has none). docs/model.md section 3.2.
+    progress: None or progress(done, total), called after each speed."""
     _case(case)
+    _optional_callable("progress", progress)
     speeds = np.atleast_1d(checks.numbers("speeds_rad_s", speeds_rad_s, lo=0.0,
                                           allowed="rotation speeds >= 0 (rad/s)"))
     if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_FAN_SPEEDS:
@@ -521,32 +523,40 @@ def fan(case: Case, speeds_rad_s) -> Fan:
         frac = np.asarray(jitted(flap_energy_fraction)(case.blade, case.sizes, v))
         freqs.append(f)
         labels.append(labels_from_flap_fraction(frac))
+        if progress is not None:
+            progress(len(freqs), speeds.size)
     return Fan(speeds_rad_s=speeds, frequencies_hz=np.array(freqs), labels=labels,
                hub_radius_m=float(rotor.hub_radius))
 
 
 def flutter(case: Case, model: str = "onera", *, u_min: float = 0.5, u_max: float = 100.0, n_grid: int = 200,
-            xtol: float = 1e-7) -> FlutterResult:
+            xtol: float = 1e-7, progress=None) -> FlutterResult:
     """The blade's flutter (or divergence) speed at mu = 0 (m/s): the lowest u0 in
     [u_min, u_max] where a damped branch becomes undamped, bracketed on a grid of
     ``n_grid`` speeds and refined to ``xtol`` (m/s). model: "onera" (eigenvalues of
     Eq. 17 at mu = 0) or "classical" (Theodorsen, p-k). The case's u0 and mu are
-    ignored. See :mod:`jaxblade.analysis.flutter`. A rotor case: :func:`rotor_stability`."""
+    ignored. See :mod:`jaxblade.analysis.flutter`. A rotor case: :func:`rotor_stability`.
+    progress: None or progress(done, total), called after each stage of the search
+    (each eigenvalue grid, the refinement)."""
     if _case(case).rotor is not None:
         raise InputError("Case.rotor", "a Rotor", "None for flutter (the u0 sweep of the nonrotating blade); a "
                          "rotor's stability against its rotation speed is jaxblade.rotor_stability")
-    return flutter_speed(_case(case), model, u_min=u_min, u_max=u_max, n_grid=n_grid, xtol=xtol)
+    return flutter_speed(_case(case), model, u_min=u_min, u_max=u_max, n_grid=n_grid, xtol=xtol,
+                         progress=_optional_callable("progress", progress))
 
 
-def rotor_stability(case: Case, speed_min: float, speed_max: float, *, n_grid: int = 40, xtol: float = 1e-6):
+def rotor_stability(case: Case, speed_min: float, speed_max: float, *, n_grid: int = 40, xtol: float = 1e-6,
+                    progress=None):
     """The stability of a rotor case against its rotation speed: the Floquet growth rate
     of the ONERA forward-flight system at ``n_grid`` speeds Omega_R in [speed_min,
     speed_max] (rad/s; the case's advance ratio, inflow, pitch and hub held), every
     sign change refined to ``xtol`` (relative) and checked at half the step. See
-    :mod:`jaxblade.analysis.rotor_stability`."""
+    :mod:`jaxblade.analysis.rotor_stability`. progress: None or progress(done, total),
+    called after each speed of the grid and each boundary refined."""
     from .analysis.rotor_stability import rotor_stability as sweep
 
-    return sweep(_case(case), speed_min, speed_max, n_grid=n_grid, xtol=xtol)
+    return sweep(_case(case), speed_min, speed_max, n_grid=n_grid, xtol=xtol,
+                 progress=_optional_callable("progress", progress))
 
 
 def lift(*, model: str = "onera", onera: Onera | None = None, u0: float = 20.0, mu: float = 0.1,
@@ -613,13 +623,14 @@ _PROBLEM_OPTIONS = tuple(p for p in inspect.signature(identify.make_problem).par
 
 
 def fit_onera(target: str = "lift", *, fit=("lam",), start: Onera | None = None, max_iter: int = 200,
-              gtol: float = 1e-10, ftol: float = 1e-12, **problem) -> identify.FitResult:
+              gtol: float = 1e-10, ftol: float = 1e-12, progress=None, **problem) -> identify.FitResult:
     """Fit the ONERA coefficients ``fit`` (Onera field names among lam, a0, s, delta) to
     ``target`` ("lift": the classical L/L0 cycles; "wagner", "kussner": the indicial
     functions; "theodorsen": C(k)) by L-BFGS through the model, from ``start``
     (default NACA 0012). problem: the target's options (u0, mu, k_omega, normalize,
     n_steps, tau_max, n_tau, k_band, n_k; see
-    :func:`jaxblade.analysis.identify.make_problem`). Returns a FitResult."""
+    :func:`jaxblade.analysis.identify.make_problem`). progress: None or
+    progress(done, total), called after each iteration (total: max_iter). Returns a FitResult."""
     fit = (fit,) if isinstance(fit, str) else fit
     if not isinstance(fit, (tuple, list)) or not all(isinstance(n, str) for n in fit):
         raise InputError("fit", fit, "Onera field names among lam, a0, s, delta")
@@ -630,15 +641,18 @@ def fit_onera(target: str = "lift", *, fit=("lam",), start: Onera | None = None,
             raise InputError(k, v, f"an option of the fit's target: {', '.join(_PROBLEM_OPTIONS)}")
     checks.integer("max_iter", max_iter, lo=1)
     p = identify.make_problem(target, fit=tuple(fit), **problem)
-    return identify.fit_onera(p, tuple(fit), start, max_iter=max_iter, gtol=gtol, ftol=ftol)
+    return identify.fit_onera(p, tuple(fit), start, max_iter=max_iter, gtol=gtol, ftol=ftol,
+                              progress=_optional_callable("progress", progress))
 
 
-def sensitivity(case: Case, method: str = "onera-exact", *, n_azimuth: int = 100) -> dict:
+def sensitivity(case: Case, method: str = "onera-exact", *, n_azimuth: int = 100, progress=None) -> dict:
     """Values, gradients and elasticities of the exact tip variances (peak and cycle
     mean of sigma_w^2 and sigma_phi^2) with respect to every physical leaf of ``case``
     (reverse mode, one pass). method: "onera-exact" or "classical-exact". A rotor
     case adds the rotor's leaves (its flow's u0, mu, omega, theta0 then have zero
-    derivatives: the stream is the rotor's). Checks stability first. See :mod:`jaxblade.analysis.sensitivity`."""
+    derivatives: the stream is the rotor's). Checks stability first. See :mod:`jaxblade.analysis.sensitivity`.
+    progress: None or progress(done, total), called after each stage (the stability
+    check, the values, the gradients)."""
     checks.choice("method", method, ("onera-exact", "classical-exact"))
     checks.integer("n_azimuth", n_azimuth, lo=4, hi=100_000)
-    return sensitivities(_case(case), method, n_azimuth=n_azimuth)
+    return sensitivities(_case(case), method, n_azimuth=n_azimuth, progress=_optional_callable("progress", progress))

@@ -49,6 +49,7 @@ import zipfile
 import jax
 import numpy as np
 
+from . import jax_config  # noqa: F401  (float64 before any of our computations)
 from .errors import InputError
 
 __all__ = [

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field, fields, replace
 import jax
 import numpy as np
 
-from . import checks, units
+from . import checks, jax_config, units  # noqa: F401  (jax_config: float64 first)
+from .choices import APPARENT_MASS_AT, FIELD_SPECTRA, GUST_FORCES, PSD_CONVENTIONS, ROTOR_TURBULENCE
 from .errors import InputError
 
 __all__ = [
@@ -219,10 +220,6 @@ class Flow:
                     allowed="an angle in [-45, 45] deg (linear aerodynamics)")
 
 
-#: Where the ONERA apparent-mass lift acts (``Onera.apparent_mass_at``; docs/model.md 6.1).
-APPARENT_MASS_AT = ("quarter-chord", "midchord")
-
-
 @pytree_dataclass
 class Onera:
     """Linear modified ONERA coefficients (Peters' circulation form), NACA 0012.
@@ -250,14 +247,6 @@ class Onera:
         checks.leaf(f"{n}.s", self.s)
         checks.leaf(f"{n}.s_m", self.s_m)
 
-
-#: How a spectrum input's numbers are read (converted to one-sided per Hz in one place,
-#: ``turbulence.spectra.to_one_sided_per_hz``; docs/model.md "The paper's numbers").
-PSD_CONVENTIONS = ("one-sided-per-hz", "two-sided-per-rad-s", "paper")
-
-#: The classical gust force's stream scaling: 2 pi rho b U u0 S alpha_G (the paper's
-#: Eq. 8) or 2 pi rho b U^2 S alpha_G (as the paper's ONERA model, U_z = U alpha).
-GUST_FORCES = ("u-u0", "u2")
 
 
 @pytree_dataclass
@@ -383,14 +372,6 @@ class Classical:
     def __post_init__(self):
         _positive(self, "lift_slope")
         checks.choice("Classical.gust_force", self.gust_force, GUST_FORCES)
-
-
-#: How the rotor's turbulence is sampled (``Rotor.turbulence``): one vertical gust
-#: w_G(t) over the whole disk ("body-fixed"), or a frozen field over the disk plane
-#: sampled at each element's moving position ("rotational").
-ROTOR_TURBULENCE = ("body-fixed", "rotational")
-#: The frozen field's spectrum (``Rotor.field_spectrum``).
-FIELD_SPECTRA = ("von-karman", "dryden")
 
 
 @pytree_dataclass

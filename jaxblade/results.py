@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import jax
 import numpy as np
 
+from . import jax_config  # noqa: F401  (float64 before any of our computations)
 from .units import DEG, INCH
 
 __all__ = ["VarianceResult", "Modes", "Fan", "LiftCycle", "frozen"]

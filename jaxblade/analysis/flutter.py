@@ -314,7 +314,7 @@ MAX_GRID = 3_201
 
 def flutter_search(model: str, *, case: Case | None = None, system: Strip | None = None,
                    onera=None, u_min: float = 0.5, u_max: float = 100.0, n_grid: int = 200,
-                   xtol: float = 1e-7) -> FlutterResult:
+                   xtol: float = 1e-7, progress=None) -> FlutterResult:
     """Lowest u0 in [u_min, u_max] (m/s) at which max Re(p) crosses zero, for ``model``
     in MODELS, at mu = 0.
 
@@ -325,6 +325,8 @@ def flutter_search(model: str, *, case: Case | None = None, system: Strip | None
     at u_i+1 is refined by brentq to ``xtol`` (m/s). The grid is checked first: it is
     doubled until no branch moves more than MAX_BRANCH_MOVE between neighbours (a
     coarse grid misses crossings between its points), at most to MAX_GRID speeds.
+    progress: None or progress(done, total), called after each grid (total: the grids
+    so far and the refinement still to come) and once at the end.
     """
     _check_search_args(model, u_min, u_max, n_grid, xtol)
     if (case is None) == (system is None):
@@ -378,8 +380,12 @@ def flutter_search(model: str, *, case: Case | None = None, system: Strip | None
     # its in-vacuo one) between neighbours, or it has MAX_GRID points (the result's grid
     # is the one used)
     floor, last_move = np.abs(p_struct), np.inf
+    say = progress or (lambda done, total: None)
+    grids = 0
     while True:
         us, branch_p, max_re = eigen_grid(n_grid)
+        grids += 1
+        say(grids, grids + 1)
         scale = np.maximum(np.maximum(np.abs(branch_p[:-1]), np.abs(branch_p[1:])), floor)
         move = float(np.max(np.abs(np.diff(branch_p, axis=0)) / scale))
         if move <= MAX_BRANCH_MOVE or 2 * n_grid - 1 > MAX_GRID or move > 0.9 * last_move:

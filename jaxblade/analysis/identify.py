@@ -315,7 +315,7 @@ def loss_function(problem, names, start):
     return lambda z: f(z, start, target, problem.data)
 
 
-def fit_onera(problem, fit=("lam",), start=None, *, max_iter=200, gtol=1e-10, ftol=1e-12):
+def fit_onera(problem, fit=("lam",), start=None, *, max_iter=200, gtol=1e-10, ftol=1e-12, progress=None):
     """Fit the named ONERA coefficients to ``problem`` with optax L-BFGS.
 
     problem: from :func:`make_problem` (or a custom :class:`Problem`); fit: Onera field
@@ -351,6 +351,8 @@ def fit_onera(problem, fit=("lam",), start=None, *, max_iter=200, gtol=1e-10, ft
             raise InputError("start", {n: float(getattr(start, n)) for n in names},
                              "a start where the ONERA loss is finite (it was not: the model is broken here)")
         history.append(value)  # the loss at z (before this update)
+        if progress is not None:
+            progress(it, max_iter)
         if gnorm < gtol:
             converged = True
             break

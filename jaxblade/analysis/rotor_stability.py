@@ -116,11 +116,13 @@ def _bisect(f, lo, hi, xtol):
 
 
 def rotor_stability(case, speed_min: float, speed_max: float, *, n_grid: int = 40,
-                    xtol: float = 1e-6) -> RotorStability:
+                    xtol: float = 1e-6, progress=None) -> RotorStability:
     """The stability sweep of a rotor case over Omega_R in [speed_min, speed_max]
     (rad/s, 0 < min < max) on ``n_grid`` speeds, the boundary refined to a relative
     ``xtol`` (module docstring). The case's own Rotor.speed is not used; its limits
-    (``aero.rotor.check_rotor``) are checked at both ends first."""
+    (``aero.rotor.check_rotor``) are checked at both ends first. progress: None or
+    progress(done, total), called after each grid speed (total: the grid), then after
+    each boundary refined (the total grows by one per boundary found)."""
     if case.rotor is None:
         raise InputError("Case.rotor", None, "a Rotor (the rotor stability sweep; a nonrotating blade: flutter)")
     lo = number("speed_min", speed_min, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
@@ -134,13 +136,18 @@ def rotor_stability(case, speed_min: float, speed_max: float, *, n_grid: int = 4
     h = _step_bound(case, hi)
     n0 = _steps(lo, h)
     speeds = np.linspace(lo, hi, n_grid)
-    out = [_rate(case, w, h) for w in speeds]
+    say = progress or (lambda done, total: None)
+    out = []
+    for w in speeds:
+        out.append(_rate(case, w, h))
+        say(len(out), n_grid)
     sig = np.array([o[0] for o in out])
     rho = np.array([o[1] for o in out])
     adv = float(case.rotor.advance_ratio)
     fine = lambda w: _rate(case, w, 0.5 * h)[0]  # noqa: E731
     bounds = []
-    for i in np.nonzero(np.sign(sig[:-1]) != np.sign(sig[1:]))[0]:
+    changes = np.nonzero(np.sign(sig[:-1]) != np.sign(sig[1:]))[0]
+    for i in changes:
         x0, x1 = float(speeds[i]), float(speeds[i + 1])
         up = bool(sig[i] < 0)
         g = (lambda w: _rate(case, w, h)[0]) if up else (lambda w: -_rate(case, w, h)[0])
@@ -153,6 +160,7 @@ def rotor_stability(case, speed_min: float, speed_max: float, *, n_grid: int = 4
             check = 0.5 * (a2 + b2)
         bounds.append(dict(speed_rad_s=0.5 * (a + b), check_rad_s=check,
                            kind="destabilizing" if up else "stabilizing", unstable_side=b if up else a))
+        say(n_grid + len(bounds), n_grid + len(changes))
     first = next((bd for bd in bounds if bd["kind"] == "destabilizing"), None)
     parts = []
     if sig[0] >= 0:

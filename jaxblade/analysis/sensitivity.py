@@ -116,25 +116,32 @@ def _rotational(case, n_azimuth):
             jitted(_rotational_jacobian, **kw)(rc, H, dH))
 
 
-def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100):
+def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100, progress=None):
     """Value and gradient of :func:`variance_summary` w.r.t. every leaf.
 
     Returns dict(values={name: float}, parameters={leaf: float},
     derivatives={summary: {leaf: d/dp}}, elasticities={summary: {leaf: dln/dln p}}).
     Checks stability first (UnstableSystemError if the system has no variance).
+    progress: None or progress(done, total), called after each of the three stages
+    (the checked variance, the values, the gradients; one for the rotational field).
     """
+    say = progress or (lambda done, total: None)
     if case.rotor is not None and case.rotor.turbulence == "rotational":
         _method(method)
         if method != "onera-exact":
             raise InputError("method", method, "onera-exact for a rotor case in the rotationally sampled field")
         fc, vals, jac = _rotational(case, n_azimuth)
+        say(1, 1)
     else:
         # bad input and stability first, host-side (the checked variance raises)
         _method(method)[1](case, n_azimuth=n_azimuth)
+        say(1, 3)
         fc = _float_case(case)
         # compiled once per (method, n_azimuth): the case is an argument, not a closure
         vals = np.asarray(jitted(variance_summary, method=method, n_azimuth=n_azimuth)(fc))
-        jac = jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth)(fc)
+        say(2, 3)
+        jac = jax.block_until_ready(jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth)(fc))
+        say(3, 3)
     # a table (a blade's station values) gives one entry per station: 'blade.EI[0]', ...
     names, leaves, jl = [], [], []
     for n, x, j in zip(leaf_names(fc), jax.tree.leaves(fc), jax.tree.leaves(jac)):

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from .. import api
 from ..errors import InputError
+from ..lazy import deferred
 from .common import add_blade_options, add_json_flag, blade_label, case_from_args, emit
+from .progress import add_progress_flag, progress_bar
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+np = deferred("numpy")
 
 #: speeds of the default sweep (0 to 1.5 times the case's speed)
 DEFAULT_POINTS = 16
@@ -27,6 +30,7 @@ def register(sub) -> None:
     g.add_argument("--rpm", type=float, nargs="+", default=None, metavar="RPM", help="rotation speeds, rpm")
     p.add_argument("--out", default=None, metavar="FILE.png", help="draw the diagram to this file")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
@@ -43,7 +47,9 @@ def _speeds(args, case) -> np.ndarray:
 
 def run(args) -> int:
     case = case_from_args(args, n_flap=args.n_flap, n_torsion=args.n_torsion)
-    fan = api.fan(case, _speeds(args, case))
+    speeds = _speeds(args, case)
+    with progress_bar(args, "fan", len(speeds)) as progress:
+        fan = api.fan(case, speeds, progress=progress)
     per_rev = fan.per_rev()
     payload = {
         "blade": blade_label(args),

@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import math
 
-from .. import api
-from ..analysis.identify import PAPER_LAMBDAS
 from ..errors import InputError
-from ..params import Onera
+from ..lazy import deferred
 from .common import add_apparent_mass_option, add_json_flag, emit
+from .progress import add_progress_flag, progress_bar
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+identify = deferred("jaxblade.analysis.identify")
+params = deferred("jaxblade.params")
 
 #: --fit names -> Onera field names, and the JSON's names of those
 CLI_NAMES = {"lambda": "lam", "a0": "a0", "s": "s", "delta": "delta"}
@@ -42,6 +46,7 @@ def register(sub) -> None:
     p.add_argument("--max-iter", type=int, default=200, help="L-BFGS iterations at most (default 200)")
     p.add_argument("--plot", default=None, metavar="FILE", help="write a PNG of the fit")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
@@ -61,15 +66,17 @@ def run(args) -> int:
                          "comma-separated numbers") from None
     if len(k_band) != 2:
         raise InputError("--k-band", args.k_band, "two numbers LO,HI")
-    start = Onera(lam=args.lam, apparent_mass_at=args.apparent_mass_at)
-    res = api.fit_onera(args.target, fit=tuple(names), start=start, max_iter=args.max_iter, u0=args.u0, mu=mu,
-                        k_omega=k_omega, normalize=args.normalize, tau_max=args.tau_max, k_band=tuple(k_band))
+    start = params.Onera(lam=args.lam, apparent_mass_at=args.apparent_mass_at)
+    with progress_bar(args, f"fit-onera {args.target}", args.max_iter) as progress:
+        res = api.fit_onera(args.target, fit=tuple(names), start=start, max_iter=args.max_iter, u0=args.u0, mu=mu,
+                            k_omega=k_omega, normalize=args.normalize, tau_max=args.tau_max, k_band=tuple(k_band),
+                            progress=progress)
     payload = {"target": args.target, "fit": [_OUT[n] for n in names]}
     payload.update({_OUT[n]: v for n, v in res.values.items()})
     payload.update({
         "loss": res.loss, "loss_start": res.loss_start, "iterations": res.iterations,
         "converged": res.converged, "grad_norm": res.grad_norm, "history": res.history.tolist(),
-        "paper_lambda_l": list(PAPER_LAMBDAS), "start": {_OUT[n]: float(getattr(start, n)) for n in names},
+        "paper_lambda_l": list(identify.PAPER_LAMBDAS), "start": {_OUT[n]: float(getattr(start, n)) for n in names},
         "optimizer": "optax.lbfgs (zoom line search)",
     })
     if args.target == "lift":

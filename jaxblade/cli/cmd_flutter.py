@@ -7,10 +7,14 @@ from __future__ import annotations
 
 import math
 
-from .. import api
-from ..checks import choice, integer, number
 from ..errors import InputError
+from ..lazy import deferred
 from .common import add_apparent_mass_option, add_blade_options, add_json_flag, blade_label, case_from_args, emit
+from .progress import add_progress_flag, progress_bar
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+checks = deferred("jaxblade.checks")
 
 
 def register(sub) -> None:
@@ -32,21 +36,22 @@ def register(sub) -> None:
     p.add_argument("--n-torsion", type=int, default=2, help="torsion modes (default 2)")
     p.add_argument("--n-elements", type=int, default=4, help="ONERA spanwise elements NN (default 4)")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
 def _check(args):
-    choice("--model", args.model, ("classical", "onera"))
+    checks.choice("--model", args.model, ("classical", "onera"))
     for name, v in (("--u-max", args.u_max), ("--u-min", args.u_min)):
-        number(name, v, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
+        checks.number(name, v, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
     if not args.u_max > args.u_min:
         raise InputError("--u-max", args.u_max, f"a speed above --u-min = {args.u_min} m/s")
     if args.grid is not None:
-        integer("--grid", args.grid, lo=4, hi=100_000)
+        checks.integer("--grid", args.grid, lo=4, hi=100_000)
     for name, v in (("--speed-min", args.speed_min), ("--speed-max", args.speed_max)):
         if v is not None:
-            number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
-    number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
+            checks.number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
+    checks.number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
 
 
 def run(args) -> int:
@@ -58,7 +63,9 @@ def run(args) -> int:
         if getattr(args, name[2:].replace("-", "_")) is not None:
             raise InputError(name, getattr(args, name[2:].replace("-", "_")), "only with a rotor case (--case with a "
                              "[rotor] table)")
-    r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid or 200)
+    with progress_bar(args, f"flutter {args.model}") as progress:
+        r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid or 200,
+                        progress=progress)
     payload = r.to_json()
     payload["blade"] = blade_label(args)
     payload["centroid"] = args.centroid
@@ -86,7 +93,8 @@ def _rotor(args, case) -> int:
     hi = args.speed_max if args.speed_max is not None else 4.0 * w
     if not hi > lo:
         raise InputError("--speed-max", hi, f"a rotation speed above --speed-min = {lo:g} rad/s")
-    r = api.rotor_stability(case, lo, hi, n_grid=args.grid or 40)
+    with progress_bar(args, "rotor stability", args.grid or 40) as progress:
+        r = api.rotor_stability(case, lo, hi, n_grid=args.grid or 40, progress=progress)
     payload = dict(model="onera", kind="rotor stability", **r.to_json())
     if r.instability_speed_rad_s is not None:
         payload["instability_speed_rpm"] = r.instability_speed_rad_s * 30.0 / math.pi

@@ -35,18 +35,19 @@ from __future__ import annotations
 
 import os
 
-import jax
-import numpy as np
-
-from ..checks import band, integer, number, seed
 from ..errors import InputError
+from ..lazy import deferred
 from ..report.io import atomic_write_csv
-from ..turbulence import spectra
-from ..turbulence.spectra import read_table
-from ..turbulence.sweep import sweep_for_band
-from ..turbulence.synthesis import TimeGrid, check_nyquist, choose_method, synthesize_records
 from ..units import DEG
 from .common import add_case_option, add_json_flag, add_psd_convention_option, add_spectrum_options, emit, warn_unresolved
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+checks = deferred("jaxblade.checks")
+jax = deferred("jax")
+np = deferred("numpy")
+spectra = deferred("jaxblade.turbulence.spectra")
+sweep = deferred("jaxblade.turbulence.sweep")
+synthesis = deferred("jaxblade.turbulence.synthesis")
 
 
 def register(sub) -> None:
@@ -82,13 +83,13 @@ def register(sub) -> None:
 
 
 def _finite_positive(name, v):
-    number(name, v, lo=0.0, lo_open=True, allowed="a finite number > 0")
+    checks.number(name, v, lo=0.0, lo_open=True, allowed="a finite number > 0")
 
 
 def bins_from_args(args):
     """The PsdBins (in the synthesis units), the output scale and the output unit."""
-    f0, f1 = band(*args.band_hz)
-    n_bins = max(1, int(round(f1 - f0))) if args.bins is None else integer("--bins", args.bins, lo=1)
+    f0, f1 = checks.band(*args.band_hz)
+    n_bins = max(1, int(round(f1 - f0))) if args.bins is None else checks.integer("--bins", args.bins, lo=1)
     if args.psd_deg2_hz is not None and args.spectrum not in ("flat", "sweep"):
         raise InputError("--psd-deg2-hz", args.psd_deg2_hz, "only with --spectrum flat or sweep (the others take --sigma etc.)")
     if args.table is not None and args.spectrum != "table":
@@ -96,7 +97,7 @@ def bins_from_args(args):
     conv = getattr(args, "psd_convention", "one-sided-per-hz")
     if args.spectrum in ("flat", "sweep"):
         level = 0.0027 if args.psd_deg2_hz is None else args.psd_deg2_hz
-        number("--psd-deg2-hz", level, lo=0.0, allowed="a PSD level >= 0 (deg^2/Hz)")
+        checks.number("--psd-deg2-hz", level, lo=0.0, allowed="a PSD level >= 0 (deg^2/Hz)")
         level = float(spectra.to_one_sided_per_hz(level, conv))  # one-sided deg^2/Hz
         bins = spectra.paper_alpha_g(level, (f0, f1), n_bins)  # rad^2/Hz
         return bins, 1.0 / DEG, "deg"
@@ -112,7 +113,7 @@ def bins_from_args(args):
         return bins, 1.0, "m/s"
     if args.table is None:
         raise InputError("--table", None, "a file of rows 'f_hz G' with --spectrum table")
-    f, g = read_table(args.table)
+    f, g = spectra.read_table(args.table)
     g = spectra.to_one_sided_per_hz(g, conv)
     bins = spectra.table_psd(f, g, f_lo_hz=f0, f_hi_hz=f1, n_bins=n_bins, units="table units")
     return bins, 1.0, "table units"
@@ -124,7 +125,7 @@ def bins_resolution(args, bins):
     if args.spectrum in ("flat", "sweep"):
         return None
     if args.spectrum == "table":
-        target = spectra.band_variance("table", bins.f_lo_hz, bins.f_hi_hz, table=read_table(args.table))
+        target = spectra.band_variance("table", bins.f_lo_hz, bins.f_hi_hz, table=spectra.read_table(args.table))
     else:
         target = spectra.band_variance(args.spectrum, bins.f_lo_hz, bins.f_hi_hz, sigma=args.sigma,
                                        length_scale=args.length_scale, airspeed=args.airspeed,
@@ -143,15 +144,15 @@ def write_csv_atomic(path, t, records, unit):
 def run(args) -> int:
     for name, v in (("--duration", args.duration), ("--dt", args.dt)):
         _finite_positive(name, v)
-    integer("--realizations", args.realizations, lo=1)
-    seed(args.seed)
+    checks.integer("--realizations", args.realizations, lo=1)
+    checks.seed(args.seed)
     if args.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
         raise InputError("--out", args.out, "a file in an existing directory")
-    grid = TimeGrid.from_duration(args.duration, args.dt)
+    grid = synthesis.TimeGrid.from_duration(args.duration, args.dt)
     if args.case is not None:
         return _rotor_records(args, grid)
     bins, scale, unit = bins_from_args(args)
-    check_nyquist(bins, grid, name="--band-hz")
+    synthesis.check_nyquist(bins, grid, name="--band-hz")
     t = grid.t()
     if args.spectrum == "sweep":
         if args.realizations != 1:
@@ -161,14 +162,14 @@ def run(args) -> int:
         sweep_s = args.duration if args.sweep_s is None else args.sweep_s
         _finite_positive("--sweep-s", sweep_s)
         level = float(bins.psd[0])  # the flat level, rad^2/Hz
-        rec = np.asarray(sweep_for_band(t, level, (bins.f_lo_hz, bins.f_hi_hz), sweep_s))[None] * scale
+        rec = np.asarray(sweep.sweep_for_band(t, level, (bins.f_lo_hz, bins.f_hi_hz), sweep_s))[None] * scale
         method = "sweep"
     else:
         if args.sweep_s is not None:
             raise InputError("--sweep-s", args.sweep_s, "only with --spectrum sweep")
-        method = choose_method(bins, grid, args.method)
+        method = synthesis.choose_method(bins, grid, args.method)
         key = jax.random.PRNGKey(args.seed)
-        rec = np.asarray(synthesize_records(key, np.arange(args.realizations), grid, bins, method=method)) * scale
+        rec = np.asarray(synthesis.synthesize_records(key, np.arange(args.realizations), grid, bins, method=method)) * scale
     target = float(bins.variance()) * scale**2
     sample = float(np.var(rec))
     res = bins_resolution(args, bins)

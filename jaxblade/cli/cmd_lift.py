@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from .. import api
-from ..checks import integer, number
 from ..errors import InputError
-from ..params import Flow, Onera
+from ..lazy import deferred
 from .common import add_case_option, add_flow_options, add_json_flag, case_from_args, emit, given
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+checks = deferred("jaxblade.checks")
+np = deferred("numpy")
+params = deferred("jaxblade.params")
 
 #: The ONERA transient must have fallen below this (relative to L0) over the last cycle.
 SETTLE_TOL = 1e-10
@@ -36,10 +38,10 @@ def register(sub) -> None:
 def run(args) -> int:
     # the CLI's own names first; the rest is checked by jaxblade.lift
     if args.k_omega is not None:
-        number("--k-omega", args.k_omega, lo=0.0, lo_open=True, allowed="a finite reduced frequency > 0")
+        checks.number("--k-omega", args.k_omega, lo=0.0, lo_open=True, allowed="a finite reduced frequency > 0")
     if args.theta0_deg == 0:
         raise InputError("--theta0-deg", args.theta0_deg, "a nonzero pitch (L0 = rho b a0 theta0 u0^2)")
-    integer("--n-steps", args.n_steps, lo=8, hi=100_000)
+    checks.integer("--n-steps", args.n_steps, lo=8, hi=100_000)
     section, rotor_flow = {}, False
     if args.case:  # the file's flow, ONERA coefficients, semichord and air, the options given over them
         c = case_from_args(args)
@@ -68,7 +70,7 @@ def run(args) -> int:
             raise InputError("rotor.collective_deg" if rotor_flow else "flow.theta0_deg", 0.0,
                              f"a nonzero pitch in {args.case} or --theta0-deg (L0 = rho b a0 theta0 u0^2)")
     else:
-        onera = Onera(lam=args.lam, apparent_mass_at=args.apparent_mass_at)
+        onera = params.Onera(lam=args.lam, apparent_mass_at=args.apparent_mass_at)
     r = api.lift(model=args.model, onera=onera, u0=args.u0, mu=args.mu,
                  omega=None if args.k_omega is not None else 2 * math.pi * args.omega_hz, k_omega=args.k_omega,
                  theta0=math.radians(args.theta0_deg), n_steps=args.n_steps, settle_tol=SETTLE_TOL,
@@ -96,5 +98,5 @@ def run(args) -> int:
         lines.append("  (the rotor's reference station, 0.75 R_tip: its mean speed, pulsation and collective)")
     if r.settle is not None:
         lines.append(f"  settled after {r.settle['cycles']} cycles (cycle change {r.settle['cycle_change']:.2e})")
-    flow = Flow(u0=args.u0, mu=args.mu, omega=r.omega, theta0=math.radians(args.theta0_deg))
+    flow = params.Flow(u0=args.u0, mu=args.mu, omega=r.omega, theta0=math.radians(args.theta0_deg))
     return emit(args, payload, "\n".join(lines), case=dict(flow=flow, onera=onera))

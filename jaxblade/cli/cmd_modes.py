@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import math
 
-from .. import api
+from ..lazy import deferred
 from ..units import LBF_IN, LBF_IN2
 from .common import add_blade_options, add_json_flag, blade_label, case_from_args, emit
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
 
 
 def register(sub) -> None:

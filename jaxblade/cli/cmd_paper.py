@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
-from ..casefile import paper_case_paths
 from ..errors import InputError
-from ..report.paper import run_paper, stderr_progress
+from ..lazy import deferred
 from .common import add_json_flag, emit
+from .progress import add_progress_flag, shows_progress
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+casefile = deferred("jaxblade.casefile")
+paper = deferred("jaxblade.report.paper")
 
 
 def register(sub) -> None:
@@ -15,16 +19,17 @@ def register(sub) -> None:
     p.add_argument("--only", nargs="+", metavar="NAME", default=None,
                    help="run only the packaged cases whose file name contains one of these (e.g. fig08)")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     cases = None
     if args.only:
-        cases = [p for p in paper_case_paths() if any(s in p.stem for s in args.only)]
+        cases = [p for p in casefile.paper_case_paths() if any(s in p.stem for s in args.only)]
         if not cases:
-            raise InputError("--only", args.only, f"names matching {[p.stem for p in paper_case_paths()]}")
-    m = run_paper(args.out, quick=args.quick, cases=cases, progress=stderr_progress)
+            raise InputError("--only", args.only, f"names matching {[p.stem for p in casefile.paper_case_paths()]}")
+    m = paper.run_paper(args.out, quick=args.quick, cases=cases, progress=paper.stderr_progress if shows_progress(args) else None)
     failed = [c["name"] for c in m["cases"] if c.get("error")]
     if "error" in m.get("readings", {}):
         failed.append("readings")

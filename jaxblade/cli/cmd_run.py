@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import sys
 
-from ..casefile import load_case, to_case
-from ..report.paper import run_paper, stderr_progress
+from ..lazy import deferred
 from .common import add_json_flag, emit
+from .progress import add_progress_flag, shows_progress
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+casefile = deferred("jaxblade.casefile")
+paper = deferred("jaxblade.report.paper")
 
 
 def register(sub) -> None:
@@ -15,12 +19,13 @@ def register(sub) -> None:
     p.add_argument("--out", default="out", metavar="DIR", help="output directory (default out)")
     p.add_argument("--quick", action="store_true", help="apply the case's [quick] sizes")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    spec = load_case(args.case, quick=args.quick)  # a broken file fails here, named, before any work
-    m = run_paper(args.out, quick=args.quick, cases=[args.case], progress=stderr_progress)
+    spec = casefile.load_case(args.case, quick=args.quick)  # a broken file fails here, named, before any work
+    m = paper.run_paper(args.out, quick=args.quick, cases=[args.case], progress=paper.stderr_progress if shows_progress(args) else None)
     c = m["cases"][0]
     if c.get("error"):
         print(f"jaxblade: case failed: {' '.join(c['error'].splitlines())}", file=sys.stderr)
@@ -29,4 +34,4 @@ def run(args) -> int:
         return 3 if kind == "UnstableSystemError" else 2 if kind in ("InputError", "CaseFileError") else 1
     return emit(args, {"out": args.out, "csv": c["csv"], "png": c["png"], "comparisons": c["comparisons"],
                        "case_file": args.case, "sweep": spec.get("sweep")},
-                f"wrote {args.out}/{c['png']} and {args.out}/{c['csv']}", case=to_case(spec))
+                f"wrote {args.out}/{c['png']} and {args.out}/{c['csv']}", case=casefile.to_case(spec))

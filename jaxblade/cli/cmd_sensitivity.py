@@ -3,10 +3,14 @@
 
 from __future__ import annotations
 
-from .. import api
-from ..checks import number
+from ..lazy import deferred
 from ..units import DEG, INCH, deg2_per_hz_to_rad2_per_hz
 from .common import add_blade_options, add_flow_options, add_json_flag, case_from_args, emit
+from .progress import add_progress_flag, progress_bar
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+checks = deferred("jaxblade.checks")
 
 
 def register(sub) -> None:
@@ -21,6 +25,7 @@ def register(sub) -> None:
     p.add_argument("--azimuth-bins", type=int, default=100, help="azimuth points per cycle (default 100)")
     p.add_argument("--top", type=int, default=10, help="elasticities listed in the text output (default 10)")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
@@ -31,10 +36,11 @@ SUMMARY_PAPER_SCALE = {"peak_var_w": INCH**2, "mean_var_w": INCH**2, "peak_var_p
 
 
 def run(args) -> int:
-    number("--psd-deg2-hz", args.psd_deg2_hz, lo=0.0, lo_open=True,
-           allowed="a PSD level > 0 (deg^2/Hz; elasticities divide by it)")
+    checks.number("--psd-deg2-hz", args.psd_deg2_hz, lo=0.0, lo_open=True,
+                  allowed="a PSD level > 0 (deg^2/Hz; elasticities divide by it)")
     case = case_from_args(args, alpha_psd=deg2_per_hz_to_rad2_per_hz(args.psd_deg2_hz), n_bins=args.bins)
-    s = api.sensitivity(case, args.method, n_azimuth=args.azimuth_bins)
+    with progress_bar(args, f"sensitivity {args.method}", 3) as progress:
+        s = api.sensitivity(case, args.method, n_azimuth=args.azimuth_bins, progress=progress)
     payload = dict(method=args.method)
     for k, v in s["values"].items():  # SI, and the paper's units beside
         payload[SUMMARY_KEYS[k]] = v

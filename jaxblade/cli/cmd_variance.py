@@ -15,22 +15,25 @@ import math
 import os
 import sys
 
-import numpy as np
-
-from .. import api
-from ..aero.rotor import rotor_case
-from ..casefile import variance_options
-from ..checks import bins_on_band
+from ..choices import DEFAULT_TIMEOUT_S, ENV, METHOD_NAMES
 from ..errors import InputError
-from ..integrate.discretize import steps_per_cycle
-from ..mc.processes import DEFAULT_TIMEOUT_S, ENV, connect
+from ..lazy import deferred
 from ..report.io import atomic_write_csv
 from ..units import deg2_per_hz_to_rad2_per_hz
-from . import checks
-from ..turbulence.spectra import alpha_spectrum_fields, read_table
 from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
                      add_psd_convention_option, add_spectrum_options, case_from_args, emit, warn_unresolved)
 from .progress import Progress
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+aero_rotor = deferred("jaxblade.aero.rotor")
+api = deferred("jaxblade.api")
+casefile = deferred("jaxblade.casefile")
+checks = deferred("jaxblade.cli.checks")
+discretize = deferred("jaxblade.integrate.discretize")
+input_checks = deferred("jaxblade.checks")
+np = deferred("numpy")
+processes = deferred("jaxblade.mc.processes")
+spectra = deferred("jaxblade.turbulence.spectra")
 
 #: --bins when neither --bins nor --bin-width-hz is given
 DEFAULT_BINS = 40
@@ -48,7 +51,7 @@ CLI_VALUES = {"Flow.omega": lambda v: v / (2.0 * math.pi) if isinstance(v, float
 
 def register(sub) -> None:
     p = sub.add_parser("variance", help="tip flap and twist variance against azimuth")
-    p.add_argument("--method", choices=sorted(api.METHODS), default="onera-exact",
+    p.add_argument("--method", choices=sorted(METHOD_NAMES), default="onera-exact",
                    help="classical-tf (the paper's time-frequency method), classical-exact / onera-exact (the exact "
                    "periodic steady state), onera-mc (direct time-domain Monte Carlo), onera-superposed (the same "
                    "Monte Carlo by superposition); default onera-exact")
@@ -129,7 +132,7 @@ def join(args):
         if given:
             raise InputError(given[0], getattr(args, given[0][2:].replace("-", "_")), "only with --method onera-mc")
         return None
-    return connect(args.coordinator, args.num_processes, args.process_id, args.connect_timeout)
+    return processes.connect(args.coordinator, args.num_processes, args.process_id, args.connect_timeout)
 
 
 def variance_case(args):
@@ -137,7 +140,7 @@ def variance_case(args):
     f0, f1 = args.band_hz
     n_bins = DEFAULT_BINS
     if args.bins is not None or args.bin_width_hz is not None:
-        n_bins = bins_on_band(f0, f1, args.bins, args.bin_width_hz)
+        n_bins = input_checks.bins_on_band(f0, f1, args.bins, args.bin_width_hz)
     return case_from_args(args, **gust_fields(args, f0, f1, n_bins), u_eta_rms_ratio=args.u_eta_rms_ratio,
                           n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
 
@@ -151,9 +154,9 @@ def gust_fields(args, f0, f1, n_bins) -> dict:
     if args.spectrum == "table":
         if args.table is None:
             raise InputError("--table", None, "a file of rows 'f_hz G' with --spectrum table")
-        table = read_table(args.table)
+        table = spectra.read_table(args.table)
     try:
-        return alpha_spectrum_fields(args.spectrum, u0=args.u0, f_lo_hz=f0, f_hi_hz=f1, n_bins=n_bins,
+        return spectra.alpha_spectrum_fields(args.spectrum, u0=args.u0, f_lo_hz=f0, f_hi_hz=f1, n_bins=n_bins,
                                      level=deg2_per_hz_to_rad2_per_hz(args.psd_deg2_hz), sigma=args.sigma,
                                      length_scale=args.length_scale, table=table)
     except InputError as exc:
@@ -169,10 +172,10 @@ def variance_opts(args, case) -> dict:
     --chunk, --single-record, --checkpoint, --resume)."""
     run = dict(realizations=args.realizations, seed=args.seed, dt_s=args.dt, duration_s=args.duration,
                azimuth_bins=args.azimuth_bins)
-    _, opts = variance_options(args.method, run, u_eta=float(case.gust.u_eta_rms_ratio) > 0)
+    _, opts = casefile.variance_options(args.method, run, u_eta=float(case.gust.u_eta_rms_ratio) > 0)
     if args.method == "onera-exact" and args.discrete:
         opts = dict(discrete_dt=float(args.dt), n_azimuth=opts["n_azimuth"])
-        P = steps_per_cycle(rotor_case(case).flow, float(args.dt))  # a rotor's cycle: its turn
+        P = discretize.steps_per_cycle(aero_rotor.rotor_case(case).flow, float(args.dt))  # a rotor's cycle: its turn
         if opts["n_azimuth"] == DEFAULT_AZIMUTH_BINS and P % DEFAULT_AZIMUTH_BINS:
             # the default is not a divisor of this cycle's steps: every step, said (a typed one is checked)
             print(f"jaxblade: onera-exact --discrete: {P} steps a cycle, not a multiple of the default "

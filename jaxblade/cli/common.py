@@ -7,15 +7,16 @@ import json
 import math
 import sys
 
-import numpy as np
-
-from .. import api
-from ..casefile import CaseFileError, load_case, to_case
-from ..checks import bins_on_band
+from ..choices import ALPHA_SPECTRA, APPARENT_MASS_AT, GUST_FORCES, PSD_CONVENTIONS
 from ..errors import InputError
-from ..params import APPARENT_MASS_AT, GUST_FORCES, PSD_CONVENTIONS
-from ..turbulence.spectra import ALPHA_SPECTRA
+from ..lazy import deferred
 from .output import case_echo, options_echo
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+casefile = deferred("jaxblade.casefile")
+checks = deferred("jaxblade.checks")
+np = deferred("numpy")
 
 
 def add_json_flag(p: argparse.ArgumentParser) -> None:
@@ -78,7 +79,7 @@ def read_case_file(args) -> dict:
     """The case file of ``--case`` (:func:`jaxblade.casefile.load_case`, no [figure]
     needed) with the options given on the command line written over it (CASE_KEYS;
     --bins / --bin-width-hz set the gust bins on the final band)."""
-    data = load_case(args.case, figure=False)
+    data = casefile.load_case(args.case, figure=False)
     for dest, (table, key) in CASE_KEYS.items():
         if hasattr(args, dest) and given(args, dest):
             v = getattr(args, dest)
@@ -87,7 +88,7 @@ def read_case_file(args) -> dict:
                 data["flow"].pop("k_omega", None)
     if any(hasattr(args, d) and given(args, d) and getattr(args, d) is not None for d in ("bins", "bin_width_hz")):
         f0, f1 = data["gust"]["band_hz"]
-        data["gust"]["bins"] = bins_on_band(f0, f1, getattr(args, "bins", None), getattr(args, "bin_width_hz", None))
+        data["gust"]["bins"] = checks.bins_on_band(f0, f1, getattr(args, "bins", None), getattr(args, "bin_width_hz", None))
     return data
 
 
@@ -104,7 +105,7 @@ def apply_run_table(args, parser: argparse.ArgumentParser) -> list:
     subcommand's (``onera-mc-single`` is ``--method onera-mc --single-record``), else
     a CaseFileError. Returns the [run] keys the subcommand has no option for (the
     caller says so on stderr: the same case file serves every subcommand)."""
-    data = load_case(args.case, figure=False)
+    data = casefile.load_case(args.case, figure=False)
     path, run, unused = data["_path"], data["run"], []
     choices = {a.dest: a.choices for a in parser._actions}
     for key in data["_run_keys"]:
@@ -120,7 +121,7 @@ def apply_run_table(args, parser: argparse.ArgumentParser) -> list:
             m = "onera-mc" if single else (v[0] if len(v) == 1 else None)
             if m is None or (choices[dest] is not None and m not in choices[dest]):
                 allowed = list(choices[dest] or [])
-                raise CaseFileError(path, "run.methods", v, f"one method of `jaxblade {args.command}`, {allowed} "
+                raise casefile.CaseFileError(path, "run.methods", v, f"one method of `jaxblade {args.command}`, {allowed} "
                                     "(or --method on the command line)")
             args.method = m
             if single and "single_record" in choices and not given(args, "single_record"):
@@ -193,7 +194,7 @@ def case_from_args(args, **overrides):
     the case file's, with the options given on the command line over it
     (:func:`read_case_file`; ``overrides`` are then not used: they restate options)."""
     if getattr(args, "case", None):
-        return to_case(read_case_file(args))
+        return casefile.to_case(read_case_file(args))
     opts = dict(raw=getattr(args, "raw", False), centroid=getattr(args, "centroid", "ahead"))
     if hasattr(args, "u0"):
         opts.update(u0=args.u0, mu=args.mu, omega=2 * math.pi * args.omega_hz, theta0=math.radians(args.theta0_deg))

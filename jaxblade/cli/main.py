@@ -67,7 +67,10 @@ def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.Argume
     return sub.choices[command]
 
 
-def main(argv=None) -> int:
+def main(argv=None, start=None) -> int:
+    """Parse ``argv`` (default sys.argv[1:]) and run the subcommand. ``start``, called
+    after the arguments are parsed and before any work, sets JAX up (:func:`entry`):
+    --help, --version and argument errors answer without importing JAX."""
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -77,6 +80,8 @@ def main(argv=None) -> int:
         print("jaxblade: interrupted", file=sys.stderr)
         return 130
     try:
+        if start is not None:
+            start()
         from .checks import preflight
 
         if getattr(args, "case", None) and args.command != "run":
@@ -179,15 +184,16 @@ def use_compilation_cache(argv) -> str | None:
     return path
 
 
+def start_jax() -> None:
+    """Every core and the compilation cache (before JAX starts its backends)."""
+    use_every_core()
+    use_compilation_cache(sys.argv[1:])
+
+
 def entry() -> int:
-    """The ``jaxblade`` console script: every core, the compilation cache, then :func:`main`."""
-    try:
-        use_every_core()
-        use_compilation_cache(sys.argv[1:])
-    except KeyboardInterrupt:  # Ctrl-C while JAX starts
-        print("jaxblade: interrupted", file=sys.stderr)
-        return 130
-    return main()
+    """The ``jaxblade`` console script: :func:`main`, which calls :func:`start_jax` once
+    the arguments are parsed."""
+    return main(start=start_jax)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,11 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..params import as_dict
+from ..lazy import deferred
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+params = deferred("jaxblade.params")
+
 
 __all__ = ["FIELD_UNITS", "KEYS", "case_key", "case_echo", "options_echo", "unit_of_key"]
 
@@ -91,7 +95,7 @@ def _numeric(v) -> bool:
 
 def _echo_part(part) -> dict:
     out = {}
-    shown = as_dict(part)  # floats for the concrete leaves
+    shown = params.as_dict(part)  # floats for the concrete leaves
     for f in dataclasses.fields(part):
         raw = getattr(part, f.name)
         v = _echo_part(raw) if dataclasses.is_dataclass(raw) else \

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 
@@ -35,3 +36,29 @@ class Progress:
         if self.enabled and self._drawn:
             self.stream.write("\n")
             self.stream.flush()
+
+
+def add_progress_flag(p) -> None:
+    """``--no-progress`` (there is no progress output either when stderr is not a terminal)."""
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress output on stderr (none either when stderr is not a terminal)")
+
+
+def shows_progress(args) -> bool:
+    """Whether a command shows its progress: stderr a terminal and no --no-progress."""
+    return not getattr(args, "no_progress", False) and bool(getattr(sys.stderr, "isatty", lambda: False)())
+
+
+@contextlib.contextmanager
+def progress_bar(args, label: str, total: int = 1):
+    """The ``progress(done, total)`` function to hand to the core (a :class:`Progress`
+    bar's update), or None where :func:`shows_progress` says no; the bar's line is ended
+    on exit, also on an error."""
+    if not shows_progress(args):
+        yield None
+        return
+    bar = Progress(label, total)
+    try:
+        yield bar.update
+    finally:
+        bar.close()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import jax
+from .. import jax_config  # noqa: F401  (float64 before any of our computations)
 
 __all__ = ["GAUSS_POINTS", "magnus4_exponent", "magnus4_map", "magnus4_map_of_stages"]
 

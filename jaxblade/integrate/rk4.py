@@ -8,6 +8,8 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from .. import jax_config  # noqa: F401  (float64 before any of our computations)
+
 
 __all__ = ["RK4_ORDER", "rk4_step", "rk4_map", "rk4_map_of_stages", "RK4_STAGES", "integrate_rk4", "rk4_cycles", "harmonic_rk4_cycle"]
 

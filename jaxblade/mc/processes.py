@@ -45,21 +45,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..checks import integer, number
+from ..choices import DEFAULT_TIMEOUT_S, ENV
 from ..errors import DistributedError, InputError
 
 __all__ = ["Group", "connect", "group", "share", "settings", "DEFAULT_TIMEOUT_S", "LOST_AFTER_S", "ENV"]
 
-#: Seconds allowed for all processes to join (and for the coordinator to answer).
-DEFAULT_TIMEOUT_S = 60.0
 #: Seconds without a heartbeat after which a peer counts as lost.
 LOST_AFTER_S = 20.0
 #: Heartbeat interval and store-read poll interval (s).
 HEARTBEAT_S = 1.0
 POLL_S = 0.5
-#: Environment variables read when the options are not given.
-ENV = dict(coordinator="JAXBLADE_COORDINATOR", num_processes="JAXBLADE_NUM_PROCESSES",
-           process_id="JAXBLADE_PROCESS_ID", timeout_s="JAXBLADE_CONNECT_TIMEOUT",
-           lost_after_s="JAXBLADE_LOST_AFTER")
 
 _PREFIX = "jaxblade"
 _GROUP = None

@@ -12,6 +12,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
+from .. import jax_config  # noqa: F401  (float64 before any of our computations)
 from ..errors import InputError
 
 __all__ = ["periodic_grid", "fft_table", "shinozuka_table"]

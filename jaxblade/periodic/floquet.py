@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .. import jax_config  # noqa: F401  (float64 before any of our computations)
 from ..errors import InputError, UnstableSystemError
 from ..integrate.maps import stage_map, step_map
 

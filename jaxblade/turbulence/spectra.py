@@ -48,6 +48,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import units
+from ..choices import ALPHA_SPECTRA
 from ..checks import band, choice, concrete, integer, leaf, number, psd as check_psd_values, scalar, traced
 from ..errors import InputError
 from ..limits import MAX_PSD, MAX_SIGMA
@@ -86,8 +87,6 @@ VON_KARMAN_A = math.gamma(1.0 / 3.0) / (math.sqrt(math.pi) * math.gamma(5.0 / 6.
 
 SPECTRA = ("dryden", "von-karman")
 COMPONENTS = ("longitudinal", "lateral")
-#: the spectra of alpha_G that every variance method takes (alpha_spectrum_fields)
-ALPHA_SPECTRA = ("flat", "dryden", "von-karman", "table")
 #: the largest relative difference between the bins' captured variance and the
 #: spectrum's integral over the band for which the bins count as resolving it
 RESOLUTION_TOL = 0.01
