@@ -172,3 +172,32 @@ def test_variance_csv_has_the_grid_and_every_curve(capsys, tmp_path):
     capsys.readouterr()
     assert main(["variance", "--method", "classical-exact", *SMALL, "--csv", str(tmp_path / "no" / "v.csv")]) == 2
     assert "--csv" in capsys.readouterr().err
+
+
+def _text(capsys, argv):
+    capsys.readouterr()
+    assert main(argv) == 0
+    return capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, units", [
+    ([], "paper"),  # the paper's blade: inches and degrees, as the paper
+    (["--case", "examples/tapered_blade.toml"], "si"),  # a blade of one's own (SI keys): SI
+    (["--case", "examples/tapered_blade.toml", "--units", "paper"], "paper"),
+    (["--units", "si"], "si"),
+])
+def test_variance_text_in_the_units_asked_or_the_case_files_own(capsys, argv, units):
+    # issue 30: "peak sigma_w = 76.7 in" for a 3 m wing; the text's numbers are the
+    # JSON's (which keeps both units), in the units it names
+    base = ["variance", "--method", "classical-exact", "--bins", "4", "--azimuth-bins", "8", "--n-flap", "2",
+            "--n-torsion", "1", *argv]
+    text = _text(capsys, base)
+    payload = _json(capsys, base)
+    w, phi = ("m", "rad") if units == "si" else ("in", "deg")
+    first = text.splitlines()[0]
+    shown_w = float(first.split("peak sigma_w = ")[1].split()[0])
+    shown_phi = float(first.split("peak sigma_phi = ")[1].split()[0])
+    assert f" {w} at psi" in first and first.rstrip().endswith(f" {phi}")
+    assert shown_w == pytest.approx(payload[f"peak_sigma_w_tip_{w}"], rel=1e-3)
+    assert shown_phi == pytest.approx(payload[f"peak_sigma_phi_tip_{phi}"], rel=1e-3, abs=1e-4)
+    assert payload["peak_sigma_w_tip_in"] == pytest.approx(payload["peak_sigma_w_tip_m"] / 0.0254)

@@ -20,8 +20,9 @@ from ..errors import InputError
 from ..lazy import deferred
 from ..report.io import atomic_write_csv
 from ..units import deg2_per_hz_to_rad2_per_hz
-from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
-                     add_psd_convention_option, add_spectrum_options, case_from_args, emit, warn_unresolved)
+from .common import (TEXT_UNITS, add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
+                     add_psd_convention_option, add_spectrum_options, add_units_option, case_from_args, emit,
+                     text_units, warn_unresolved)
 from .progress import Progress
 
 # imported on first use: the parser (--help, argument errors) needs no JAX
@@ -99,6 +100,7 @@ def register(sub) -> None:
     p.add_argument("--resume", action="store_true", help="onera-mc: continue from --checkpoint")
     p.add_argument("--overwrite", action="store_true", help="onera-mc: let --checkpoint replace a file that is not one")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_units_option(p)
     p.add_argument("--target-stderr", type=float, default=None, metavar="REL",
                    help="onera-mc: stop at the first lane batch after which the peak flap variance's relative "
                    "standard error is at most REL (e.g. 0.02), or at --realizations; the result says which")
@@ -220,11 +222,14 @@ def run(args) -> int:
     warn_unresolved(result.info.get("gust_spectrum"), "rad^2")
     if args.csv is not None:
         payload["csv"] = write_curves_csv(args.csv, payload)
-    sw = np.asarray(payload["sigma_w_tip_in"])
-    lines = [f"method {args.method}: peak sigma_w = {payload['peak_sigma_w_tip_in']:.4f}{_pm(payload, 'w')} in at "
-             f"psi = {payload['peak_w_psi_over_pi']:.2f} pi; peak sigma_phi = {payload['peak_sigma_phi_tip_deg']:.4f}"
-             f"{_pm(payload, 'phi')} deg",
-             f"  cycle-mean sigma_w = {math.sqrt(float(np.mean(sw**2))):.4f} in"]
+    units = text_units(args)
+    w_key, p_key = w_unit, p_unit = TEXT_UNITS[units]
+    sw = np.asarray(payload[f"sigma_w_tip_{w_key}"])
+    lines = [f"method {args.method}: peak sigma_w = {_g(payload[f'peak_sigma_w_tip_{w_key}'], units)}"
+             f"{_pm(payload, 'w', w_key, units)} {w_unit} at psi = {payload['peak_w_psi_over_pi']:.2f} pi; "
+             f"peak sigma_phi = {_g(payload[f'peak_sigma_phi_tip_{p_key}'], units)}{_pm(payload, 'phi', p_key, units)} "
+             f"{p_unit}",
+             f"  cycle-mean sigma_w = {_g(math.sqrt(float(np.mean(sw**2))), units)} {w_unit}"]
     info = payload.get("info", {})
     if args.target_stderr is not None:
         lines.append(f"  target stderr {info['target_stderr']:g} of the peak flap variance "
@@ -246,12 +251,18 @@ def write_curves_csv(path, payload) -> str:
     return str(path)
 
 
-def _pm(payload, which) -> str:
-    """" +- se" of the peak standard deviation where the method estimates one (the Monte
-    Carlo methods), else ""."""
-    se = payload.get("stderr_sigma_w_tip_in" if which == "w" else "stderr_sigma_phi_tip_deg")
-    sig = payload["sigma_w_tip_in" if which == "w" else "sigma_phi_tip_deg"]
+def _g(x: float, units: str) -> str:
+    """A standard deviation for the text: 4 decimals in the paper's units (in, deg), 4
+    significant digits in SI (m, rad: small numbers)."""
+    return f"{x:.4f}" if units == "paper" else f"{x:.4g}"
+
+
+def _pm(payload, which, unit_key, units) -> str:
+    """" +- se" of the peak standard deviation (in the unit ``unit_key`` of the JSON's
+    names) where the method estimates one (the Monte Carlo methods), else ""."""
+    se = payload.get(f"stderr_sigma_{which}_tip_{unit_key}")
+    sig = payload[f"sigma_{which}_tip_{unit_key}"]
     if not se or not any(se):
         return ""
     i = int(np.argmax(sig))
-    return f" +- {se[i]:.4f}"
+    return f" +- {_g(se[i], units)}"

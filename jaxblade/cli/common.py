@@ -23,6 +23,30 @@ def add_json_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
 
 
+#: --units: the text output's units; the JSON carries both (the unit in each key's name)
+#: (the unit of the tip flap w and of the twist phi, as the JSON's key names write them)
+TEXT_UNITS = {"si": ("m", "rad"), "paper": ("in", "deg")}
+
+
+def add_units_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--units", choices=list(TEXT_UNITS), default=None,
+                   help="units of the text output: si (m, rad) or paper (in, deg); default si for a --case file "
+                   "with its own blade (blade.span_m or [blade.stations]: SI keys), paper for the paper's blade. "
+                   "--json carries both")
+
+
+def text_units(args) -> str:
+    """--units, or its default: "si" for a --case file that describes its own blade (SI
+    keys), "paper" for the paper's blade (Table 1, in inches and degrees)."""
+    if getattr(args, "units", None):
+        return args.units
+    if getattr(args, "case", None):
+        blade = casefile.load_case(args.case, figure=False)["blade"]
+        if "stations" in blade or any(k in blade for k in casefile.BLADE_KEYS):
+            return "si"
+    return "paper"
+
+
 def add_flow_options(p: argparse.ArgumentParser, *, u0=23.0, mu=0.1, omega_hz=8.0, theta0_deg=0.0) -> None:
     """The flow and ONERA options every physics subcommand shares (paper's units)."""
     p.add_argument("--u0", type=float, default=u0, metavar="M_S", help=f"mean flow speed, m/s (default {u0})")
