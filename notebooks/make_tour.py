@@ -1,5 +1,8 @@
-"""Writes notebooks/tour.ipynb (outputs stripped). Run: python notebooks/make_tour.py"""
+"""Writes notebooks/tour.ipynb and executes it at the quick sizes, its outputs (figures
+inline) stored. Run: PYTHONPATH=. python notebooks/make_tour.py [--no-execute]"""
 
+import os
+import sys
 from pathlib import Path
 
 import nbformat as nbf
@@ -12,8 +15,8 @@ U = u0 (1 + mu sin Omega t), excited by a lateral gust alpha_G. This notebook go
 parameters -> modes -> lift comparison -> variance by the three methods (and its gradient)
 -> identification, through the public API (`jaxblade.default_case`, `jaxblade.variance`, ...).
 
-`QUICK = True` keeps every step small (the tests run it that way); set it to `False` for the
-paper's sizes."""),
+`QUICK = True` keeps every step small (the tests run it that way, and the outputs stored
+with the notebook are those); set it to `False` for the paper's sizes."""),
     ("code", """import os
 QUICK = os.environ.get("JAXBLADE_TOUR_QUICK", "1") == "1"
 
@@ -28,7 +31,7 @@ whose EI and K_phi are calibrated so that the coupled first flap and torsion fre
 10.0 and 17.8 Hz; `raw=True` takes Table 1 as printed. Any field is overridden by name (SI)."""),
     ("code", """for raw in (True, False):
     m = jaxblade.modes(jaxblade.default_case(raw=raw))
-    print("raw" if raw else "calibrated", dict(zip(m.labels, np.round(m.frequencies_hz, 3))))"""),
+    print("raw" if raw else "calibrated", {lab: round(float(f), 3) for lab, f in zip(m.labels, m.frequencies_hz)})"""),
     ("md", """## 2. Lift comparison (Figs. 4-5)
 
 The cycle mean and the rms (about the mean) of L/L0 against k_Omega, for the classical model and
@@ -55,8 +58,7 @@ for name, r in results.items():
     j = r.to_json()
     print(f"{name:>16s}: peak sigma_w = {j['peak_sigma_w_tip_in']:.4f} in at psi = {j['peak_w_psi_over_pi']:.2f} pi, "
           f"peak sigma_phi = {j['peak_sigma_phi_tip_deg']:.4f} deg")"""),
-    ("code", """import matplotlib
-matplotlib.use("Agg")
+    ("code", """%matplotlib inline
 from jaxblade.plots.variance import plot_variance_panels
 curves = [dict(label=n, method=n, psi_over_pi=r.psi_over_pi, var_w_in2=np.asarray(r.var_w) / units.INCH**2,
                var_phi_deg2=np.asarray(r.var_phi) / units.DEG**2) for n, r in results.items()]
@@ -77,4 +79,10 @@ print(f"lambda_l = {fit.values['lam']:.4f} (loss {fit.loss:.3g} after {fit.itera
 nb = nbf.v4.new_notebook()
 nb["cells"] = [nbf.v4.new_markdown_cell(s) if kind == "md" else nbf.v4.new_code_cell(s) for kind, s in cells]
 nb["metadata"]["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+if "--no-execute" not in sys.argv[1:]:
+    from nbclient import NotebookClient
+
+    os.environ["JAXBLADE_TOUR_QUICK"] = "1"
+    NotebookClient(nb, timeout=1800, kernel_name="python3",
+                   resources={"metadata": {"path": str(Path(__file__).parent)}}).execute()
 nbf.write(nb, Path(__file__).with_name("tour.ipynb"))

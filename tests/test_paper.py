@@ -81,3 +81,20 @@ def test_failing_case_is_reported_and_others_still_run(tmp_path, monkeypatch):
     assert m["cases"][1]["error"] is None
     rep = (tmp_path / "out" / "report.md").read_text()
     assert "This case failed" in rep and "deliberate failure" in rep
+
+
+def test_every_figure_names_the_sizes_behind_its_numbers():
+    # issue 30: the report mixed the quick figures' 8 bins with other sections' 40, unlabelled
+    from jaxblade.report.apparent_mass import render_apparent_mass
+    from jaxblade.report.paper import sizes_label
+
+    for p in paper_case_paths():
+        quick, full = load_case(p, quick=True), load_case(p, quick=False)
+        if quick["figure"]["kind"] == "variance":
+            assert f"{quick['gust']['bins']} gust bins" in sizes_label(quick)
+            assert f"{full['gust']['bins']} gust bins" in sizes_label(full)
+            sampled = any(m.startswith("onera-mc") or m == "onera-superposed" for m in quick["run"]["methods"])
+            assert (f"Monte Carlo {quick['run']['realizations']} realizations" in sizes_label(quick)) is sampled
+    row = dict(figure="8, 9", mu=0.1, theta0_deg=0.0, model="classical", n_bins=40, n_azimuth=20, sigma_w_in=0.1,
+               psi_w_over_pi=0.8, sigma_phi_deg=0.1, psi_phi_over_pi=0.8)
+    assert "Sizes: 40 gust bins on 0-40 Hz, 20 azimuth points" in "\n".join(render_apparent_mass([row]))

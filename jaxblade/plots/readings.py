@@ -43,10 +43,11 @@ def plot_single_record(stats):
         ax.set_xlabel("peaks per cycle")
         ax.set_ylabel("share of records")
     axes[2].set_xlabel("inflation (variance ratio)")
+    axes[2].set_ylabel("probability density (per unit ratio)")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(f"single {stats[0]['n_cycles']}-cycle records, ONERA, mu = 0.1 ({stats[0]['records']} each)",
-                 fontsize=9)
+    fig.suptitle(f"single {stats[0]['n_cycles']}-cycle records, ONERA, mu = 0.1 ({stats[0]['records']} records per "
+                 f"bin width; bins: {', '.join(str(s['n_bins']) for s in stats)} on 0-40 Hz)", fontsize=9)
     fig.tight_layout()
     return fig

@@ -36,8 +36,18 @@ def apparent_mass_rows(n_azimuth: int = 100, cases=CASES) -> list[dict]:
                  for r in APPARENT_MASS_AT]
         for label, method, case in runs:
             p = peaks(api.variance(case, method, n_azimuth=n_azimuth))
-            rows.append(dict(figure=fig, mu=mu, theta0_deg=th, model=label, **p))
+            rows.append(dict(figure=fig, mu=mu, theta0_deg=th, model=label, n_bins=int(case.gust.n_bins),
+                             n_azimuth=n_azimuth, **p))
     return rows
+
+
+def _sizes(rows: list[dict]) -> list[str]:
+    """The line naming the sizes behind the table (rows from before the sizes were kept: none)."""
+    if not rows or "n_bins" not in rows[0]:
+        return []
+    bins = ", ".join(sorted({str(r["n_bins"]) for r in rows}))
+    az = ", ".join(sorted({str(r["n_azimuth"]) for r in rows}))
+    return [f"Sizes: {bins} gust bins on 0-40 Hz, {az} azimuth points (exact methods: no realizations).", ""]
 
 
 def render_apparent_mass(rows: list[dict]) -> list[str]:
@@ -47,6 +57,7 @@ def render_apparent_mass(rows: list[dict]) -> list[str]:
              "(docs/model.md section 6.1): the paper's quarter-chord reading of Eq. 14 (the default) "
              "and the midchord reading consistent with Theodorsen. Fig. 10's theta0 = 3 and 5 deg give "
              "the mu = 0.2 rows (a linear model without u_eta: theta0 moves only the mean).", "",
+             *_sizes(rows),
              "| Fig. | mu | theta0 (deg) | model | peak sigma_w (in) | at psi/pi | peak sigma_phi (deg) | at psi/pi |",
              "|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['figure']} | {r['mu']:g} | {r['theta0_deg']:g} | {r['model']} | {r['sigma_w_in']:.4f} | "

@@ -12,7 +12,7 @@ import time
 import traceback
 from pathlib import Path
 
-from ..casefile import load_case, paper_case_paths
+from ..casefile import TF_REALIZATIONS, load_case, paper_case_paths
 from .io import atomic_savefig, atomic_write_csv, atomic_write_text
 
 
@@ -44,9 +44,41 @@ def run_case(case: dict, out: Path, progress=None) -> dict:
     png = atomic_savefig(res.figure, out / f"{stem}.png", dpi=130)
     svg = atomic_savefig(res.figure, out / f"{stem}.svg")
     plt.close(res.figure)
-    return {"name": stem, "number": res.number, "title": res.title, "csv": csv_path.name, "png": png.name,
+    return {"name": stem, "number": res.number, "title": res.title, "sizes": sizes_label(case), "csv": csv_path.name,
+            "png": png.name,
             "svg": svg.name, "columns": res.columns, "comparisons": res.comparisons, "notes": res.notes,
             "paper": case["figure"].get("paper", ""), "seconds": time.perf_counter() - t0, "error": None}
+
+
+#: a case file's time-domain methods: their numbers also depend on realizations, duration and step
+_SAMPLED = ("onera-mc", "onera-superposed", "onera-mc-single")
+
+
+def sizes_label(case: dict) -> str:
+    """The sizes that produced a figure's numbers (a read case file, --quick applied), for
+    the report beside them: the quick and the full runs differ in these."""
+    kind, g, run, lift = case["figure"]["kind"], case["gust"], case["run"], case["lift"]
+    records = f"{run['duration_s']:g} s at dt = {run['dt_s']:g} s"
+    if kind == "variance":
+        parts = [f"{g['bins']} gust bins on {g['band_hz'][0]:g}-{g['band_hz'][1]:g} Hz",
+                 f"{run['azimuth_bins']} azimuth points"]
+        if any(m in _SAMPLED for m in run["methods"]):
+            parts.append(f"Monte Carlo {run['realizations']} realizations of {records}")
+        sweep = case.get("sweep") or {}
+        if "classical-tf" in run["methods"] and (float(g.get("u_eta_rms_ratio", 0.0)) > 0
+                                                 or sweep.get("parameter") == "u_eta_rms_ratio"):
+            lo, hi = TF_REALIZATIONS
+            parts.append(f"classical-tf with u_eta: {max(lo, min(run['realizations'], hi))} realizations")
+        return ", ".join(parts)
+    if kind == "gust-psd":
+        return f"{g['bins']} gust bins, {run['realizations']} records of {records}"
+    if kind == "u-eta-spectrum":
+        return f"one record of {records}"
+    if kind == "lift-sweep":
+        return f"{lift['k_points']} reduced frequencies on [{lift['k_min']:g}, {lift['k_max']:g}]"
+    if kind == "step-response":
+        return f"{lift['n_tau']} points on tau in [0, {lift['tau_max']:g}]"
+    return ""  # lift-history: a deterministic settled cycle, no sizes to choose
 
 
 def run_paper(out_dir, quick: bool = False, cases=None, progress=None, readings=None) -> dict:
@@ -84,8 +116,8 @@ def _apparent_mass(quick: bool, say) -> dict:
     from .apparent_mass import CASES, apparent_mass_rows
 
     say("[apparent mass] Figs. 8-10 under both readings (exact methods)")
-    try:  # --quick: mu = 0.1 only, on 20 azimuths
-        rows = apparent_mass_rows(n_azimuth=20, cases=CASES[:1]) if quick else apparent_mass_rows()
+    try:  # --quick: mu = 0.1 and 0.2 (the rows the text names), on 20 azimuths
+        rows = apparent_mass_rows(n_azimuth=20, cases=CASES[:2]) if quick else apparent_mass_rows()
         return {"rows": rows, "error": None}
     except Exception as exc:  # noqa: BLE001 - a failed table must not lose the figures
         return {"rows": [], "error": f"{type(exc).__name__}: {exc}"}
@@ -137,6 +169,8 @@ def render_report(manifest: dict) -> str:
         lines += [f"### {c['title']}", "", f"![{c['name']}]({c['png']})", "",
                   f"Data: [{c['csv']}]({c['csv']}) (columns: {', '.join(c['columns'])}). "
                   f"Vector: [{c['svg']}]({c['svg']}). {c['seconds']:.1f} s.", ""]
+        if c.get("sizes"):
+            lines += [f"Sizes: {c['sizes']}.", ""]
         if c.get("paper"):
             lines += [f"The paper: {c['paper']}.", ""]
         if c["comparisons"]:
