@@ -198,6 +198,8 @@ def test_variance_text_in_the_units_asked_or_the_case_files_own(capsys, argv, un
     shown_w = float(first.split("peak sigma_w = ")[1].split()[0])
     shown_phi = float(first.split("peak sigma_phi = ")[1].split()[0])
     assert f" {w} at psi" in first and first.rstrip().endswith(f" {phi}")
-    assert shown_w == pytest.approx(payload[f"peak_sigma_w_tip_{w}"], rel=1e-3)
-    assert shown_phi == pytest.approx(payload[f"peak_sigma_phi_tip_{phi}"], rel=1e-3, abs=1e-4)
+    # printed to 4 decimals in the paper's units, to 4 significant digits in SI
+    tol = dict(abs=5.01e-5, rel=0) if units == "paper" else dict(rel=5.01e-4)
+    assert shown_w == pytest.approx(payload[f"peak_sigma_w_tip_{w}"], **tol)
+    assert shown_phi == pytest.approx(payload[f"peak_sigma_phi_tip_{phi}"], **tol)
     assert payload["peak_sigma_w_tip_in"] == pytest.approx(payload["peak_sigma_w_tip_m"] / 0.0254)
