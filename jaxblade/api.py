@@ -14,6 +14,12 @@ result from the pure curve functions, a :class:`jaxblade.results.VarianceResult`
 JAX arrays. The time-frequency method integrates from rest in a ``while_loop`` until
 the response settles, so it differentiates in forward mode only (``jax.jacfwd``,
 ``jax.jvp``); the exact methods in both.
+
+Importing this module (or any computing part of the package) switches JAX's
+``jax_enable_x64`` on for the whole process (:mod:`jaxblade.jax_config`): the results
+are float64, and so is the caller's own JAX code in the same process from then on.
+The long calls take ``progress=``, a function ``progress(done, total)`` they call as
+the work goes on (the command line's bars).
 """
 
 from __future__ import annotations

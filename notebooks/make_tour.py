@@ -58,8 +58,8 @@ for name, r in results.items():
     j = r.to_json()
     print(f"{name:>16s}: peak sigma_w = {j['peak_sigma_w_tip_in']:.4f} in at psi = {j['peak_w_psi_over_pi']:.2f} pi, "
           f"peak sigma_phi = {j['peak_sigma_phi_tip_deg']:.4f} deg")"""),
-    ("code", """%matplotlib inline
-from jaxblade.plots.variance import plot_variance_panels
+    ("code", """from jaxblade.plots.variance import plot_variance_panels
+%matplotlib inline
 curves = [dict(label=n, method=n, psi_over_pi=r.psi_over_pi, var_w_in2=np.asarray(r.var_w) / units.INCH**2,
                var_phi_deg2=np.asarray(r.var_phi) / units.DEG**2) for n, r in results.items()]
 fig = plot_variance_panels(curves, "Tip variance against azimuth")"""),
