@@ -98,3 +98,18 @@ def test_every_figure_names_the_sizes_behind_its_numbers():
     row = dict(figure="8, 9", mu=0.1, theta0_deg=0.0, model="classical", n_bins=40, n_azimuth=20, sigma_w_in=0.1,
                psi_w_over_pi=0.8, sigma_phi_deg=0.1, psi_phi_over_pi=0.8)
     assert "Sizes: 40 gust bins on 0-40 Hz, 20 azimuth points" in "\n".join(render_apparent_mass([row]))
+
+
+def test_the_papers_peak_is_marked_on_the_flap_axis_only():
+    import numpy as np
+
+    from jaxblade.plots.variance import mark_paper_values, plot_variance_panels
+
+    psi = np.linspace(0, 2, 9)
+    fig = plot_variance_panels([dict(label="x", method="onera-exact", psi_over_pi=psi, var_w_in2=psi + 1,
+                                     var_phi_deg2=psi + 2)], "t")
+    mark_paper_values(fig, [(0.8, 0.16**2, "the paper")])
+    w_ax, phi_ax = fig.axes
+    marked = [ln for ln in w_ax.get_lines() if ln.get_label() == "the paper"]
+    assert len(marked) == 1 and list(marked[0].get_xydata()[0]) == [0.8, 0.16**2]
+    assert not [ln for ln in phi_ax.get_lines() if ln.get_label() == "the paper"]

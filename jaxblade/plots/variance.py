@@ -9,6 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+_W_LABEL = r"$\sigma_w^2$ (in$^2$)"
 _STYLES = {"classical-tf": "-", "classical-exact": ":", "onera-exact": "--", "onera-mc": "-.",
            "onera-mc-single": (0, (1, 2)), "onera-superposed": (0, (3, 1, 1, 1))}
 
@@ -26,11 +27,22 @@ def _axis(ax, curves, what, title=None):
     if title:
         ax.set_title(title, fontsize=9)
     ax.set_xlabel(r"$\psi/\pi$")
-    ax.set_ylabel(r"$\sigma_w^2$ (in$^2$)" if what == "w" else r"$\sigma_\phi^2$ (deg$^2$)")
+    ax.set_ylabel(_W_LABEL if what == "w" else r"$\sigma_\phi^2$ (deg$^2$)")
     ax.set_xlim(0, 2)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
+
+
+def mark_paper_values(fig, points) -> None:
+    """Mark the paper's own numbers on every flap-variance axis of ``fig``: points is a
+    list of (psi/pi, sigma_w^2 in in^2, label), drawn as black crosses in the legend."""
+    for ax in fig.axes:
+        if ax.get_ylabel() != _W_LABEL:
+            continue
+        for x, y, label in points:
+            ax.plot([x], [y], marker="x", color="k", linestyle="none", markersize=8, label=label)
+        ax.legend(fontsize=7)
 
 
 def plot_variance_panels(curves, title: str, panels=("w", "phi")):

@@ -60,7 +60,7 @@ PAPER_PEAK_SIGMA_W_IN = {0.1: 0.16, 0.2: 0.20, 0.3: 0.23}
 
 
 def run_variance(case: dict, progress=None) -> FigureResult:
-    from ..plots.variance import plot_grouped, plot_variance_panels
+    from ..plots.variance import mark_paper_values, plot_grouped, plot_variance_panels
 
     fig_no = case["figure"]["number"]
     sweep = case.get("sweep")
@@ -111,6 +111,11 @@ def run_variance(case: dict, progress=None) -> FigureResult:
         fig = plot_grouped(curves, title, [("(a) time-frequency", tf), ("(b) ONERA (exact and direct time domain)", td)])
     else:
         fig = plot_variance_panels(curves, title)
+    if fig_no in (8, 9):  # the paper's peak sigma_w, near psi = 0.8 pi (docs/model.md section 10)
+        mus = sorted({round(c["value"] if pname == "mu" else case["flow"]["mu"], 3) for c in curves})
+        mark_paper_values(fig, [(0.8, PAPER_PEAK_SIGMA_W_IN[m] ** 2, f"the paper: peak sigma_w = "
+                                 f"{PAPER_PEAK_SIGMA_W_IN[m]:.2f} in, mu = {m:g}")
+                                for m in mus if m in PAPER_PEAK_SIGMA_W_IN])
     _relative_comparisons(fig_no, pname, curves, comps)
     return FigureResult(case["_name"], fig_no, title, _VAR_COLUMNS, rows, fig, comps, notes)
 
