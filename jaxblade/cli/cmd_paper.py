@@ -15,7 +15,7 @@ paper = deferred("jaxblade.report.paper")
 def register(sub) -> None:
     p = sub.add_parser("paper", help="reproduce the paper's figures 2-13 and write report.md")
     p.add_argument("--out", default="paper_out", metavar="DIR", help="output directory (default paper_out)")
-    p.add_argument("--quick", action="store_true", help="the same cases, smaller (under two minutes)")
+    p.add_argument("--quick", action="store_true", help="the same cases at smaller sizes (each figure's sizes are named in report.md)")
     p.add_argument("--only", nargs="+", metavar="NAME", default=None,
                    help="run only the packaged cases whose file name contains one of these (e.g. fig08)")
     add_json_flag(p)
