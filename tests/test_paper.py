@@ -108,8 +108,11 @@ def test_the_papers_peak_is_marked_on_the_flap_axis_only():
     psi = np.linspace(0, 2, 9)
     fig = plot_variance_panels([dict(label="x", method="onera-exact", psi_over_pi=psi, var_w_in2=psi + 1,
                                      var_phi_deg2=psi + 2)], "t")
-    mark_paper_values(fig, [(0.8, 0.16**2, "the paper")])
+    mark_paper_values(fig, [(0.8, 3.5, "the paper"), (1.0, 40.0, "far")])
     w_ax, phi_ax = fig.axes
     marked = [ln for ln in w_ax.get_lines() if ln.get_label() == "the paper"]
-    assert len(marked) == 1 and list(marked[0].get_xydata()[0]) == [0.8, 0.16**2]
-    assert not [ln for ln in phi_ax.get_lines() if ln.get_label() == "the paper"]
+    assert len(marked) == 1 and list(marked[0].get_xydata()[0]) == [0.8, 3.5]
+    assert w_ax.get_ylim()[1] >= 3.5  # in view
+    far = [ln for ln in w_ax.get_lines() if ln.get_label().startswith("far (off scale: 40 in^2)")]
+    assert len(far) == 1 and far[0].get_xydata()[0][1] < 40.0 and w_ax.get_ylim()[1] < 40.0
+    assert not [ln for ln in phi_ax.get_lines() if ln.get_label() in ("the paper", "far")]

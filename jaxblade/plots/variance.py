@@ -36,12 +36,21 @@ def _axis(ax, curves, what, title=None):
 
 def mark_paper_values(fig, points) -> None:
     """Mark the paper's own numbers on every flap-variance axis of ``fig``: points is a
-    list of (psi/pi, sigma_w^2 in in^2, label), drawn as black crosses in the legend."""
+    list of (psi/pi, sigma_w^2 in in^2, label), drawn as black crosses in the legend. A
+    value far above our curves (more than twice the axis' top) is not allowed to squash
+    them: it is drawn as an arrowhead at the top edge, its value in the label."""
     for ax in fig.axes:
         if ax.get_ylabel() != _W_LABEL:
             continue
+        lo, hi = ax.get_ylim()
         for x, y, label in points:
-            ax.plot([x], [y], marker="x", color="k", linestyle="none", markersize=8, label=label)
+            if y <= 2 * hi:
+                ax.plot([x], [y], marker="x", color="k", linestyle="none", markersize=8, label=label)
+                hi = max(hi, 1.05 * y)
+                ax.set_ylim(lo, hi)
+            else:
+                ax.plot([x], [0.97 * hi], marker="^", color="k", linestyle="none", markersize=8,
+                        label=f"{label} (off scale: {y:.3g} in^2)")
         ax.legend(fontsize=7)
 
 
