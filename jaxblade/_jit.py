@@ -18,6 +18,7 @@ import threading
 import jax
 import numpy as np
 
+from . import jax_config  # noqa: F401  (float64 before any of our computations)
 from ._cache import program_dir, read_program, write_program
 
 #: keys whose function could not be exported or stored (a host callback, an output

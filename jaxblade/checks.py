@@ -50,6 +50,7 @@ import zipfile
 import jax
 import numpy as np
 
+from . import jax_config  # noqa: F401  (float64 before any of our computations)
 from .errors import InputError
 from .files import output_target, read_input
 

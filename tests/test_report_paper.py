@@ -81,3 +81,38 @@ def test_failing_case_is_reported_and_others_still_run(tmp_path, monkeypatch):
     assert m["cases"][1]["error"] is None
     rep = (tmp_path / "out" / "report.md").read_text()
     assert "This case failed" in rep and "deliberate failure" in rep
+
+
+def test_every_figure_names_the_sizes_behind_its_numbers():
+    # issue 30: the report mixed the quick figures' 8 bins with other sections' 40, unlabelled
+    from jaxblade.report.apparent_mass import render_apparent_mass
+    from jaxblade.report.paper import sizes_label
+
+    for p in paper_case_paths():
+        quick, full = load_case(p, quick=True), load_case(p, quick=False)
+        if quick["figure"]["kind"] == "variance":
+            assert f"{quick['gust']['bins']} gust bins" in sizes_label(quick)
+            assert f"{full['gust']['bins']} gust bins" in sizes_label(full)
+            sampled = any(m.startswith("onera-mc") or m == "onera-superposed" for m in quick["run"]["methods"])
+            assert (f"Monte Carlo {quick['run']['realizations']} realizations" in sizes_label(quick)) is sampled
+    row = dict(figure="8, 9", mu=0.1, theta0_deg=0.0, model="classical", n_bins=40, n_azimuth=20, sigma_w_in=0.1,
+               psi_w_over_pi=0.8, sigma_phi_deg=0.1, psi_phi_over_pi=0.8)
+    assert "Sizes: 40 gust bins on 0-40 Hz, 20 azimuth points" in "\n".join(render_apparent_mass([row]))
+
+
+def test_the_papers_peak_is_marked_on_the_flap_axis_only():
+    import numpy as np
+
+    from jaxblade.plots.variance import mark_paper_values, plot_variance_panels
+
+    psi = np.linspace(0, 2, 9)
+    fig = plot_variance_panels([dict(label="x", method="onera-exact", psi_over_pi=psi, var_w_in2=psi + 1,
+                                     var_phi_deg2=psi + 2)], "t")
+    mark_paper_values(fig, [(0.8, 3.5, "the paper"), (1.0, 40.0, "far")])
+    w_ax, phi_ax = fig.axes
+    marked = [ln for ln in w_ax.get_lines() if ln.get_label() == "the paper"]
+    assert len(marked) == 1 and list(marked[0].get_xydata()[0]) == [0.8, 3.5]
+    assert w_ax.get_ylim()[1] >= 3.5  # in view
+    far = [ln for ln in w_ax.get_lines() if ln.get_label().startswith("far (off scale: 40 in^2)")]
+    assert len(far) == 1 and far[0].get_xydata()[0][1] < 40.0 and w_ax.get_ylim()[1] < 40.0
+    assert not [ln for ln in phi_ax.get_lines() if ln.get_label() in ("the paper", "far")]

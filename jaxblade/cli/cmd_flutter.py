@@ -9,11 +9,15 @@ import csv
 import math
 import sys
 
-from .. import api
-from ..checks import choice, integer, number, output_path
 from ..errors import InputError
+from ..lazy import deferred
 from .common import add_apparent_mass_option, add_blade_options, add_json_flag, blade_label, case_from_args, emit
 from .options import check_case
+from .progress import add_progress_flag, progress_bar
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+api = deferred("jaxblade.api")
+checks = deferred("jaxblade.checks")
 
 
 def register(sub) -> None:
@@ -38,24 +42,25 @@ def register(sub) -> None:
                    help="write the V-g / V-f curves: per speed and branch, Re p (1/s), damping g and frequency (Hz)")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="draw the V-g and V-f diagrams to this file")
     add_json_flag(p)
+    add_progress_flag(p)
     p.set_defaults(func=run)
 
 
 def _check(args):
-    choice("--model", args.model, ("classical", "onera"))
+    checks.choice("--model", args.model, ("classical", "onera"))
     for name, v in (("--u-max", args.u_max), ("--u-min", args.u_min)):
-        number(name, v, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
+        checks.number(name, v, lo=0.0, lo_open=True, allowed="a finite speed > 0 (m/s)")
     if not args.u_max > args.u_min:
         raise InputError("--u-max", args.u_max, f"a speed above --u-min = {args.u_min} m/s")
     if args.grid is not None:
-        integer("--grid", args.grid, lo=4, hi=100_000)
+        checks.integer("--grid", args.grid, lo=4, hi=100_000)
     for name, v in (("--speed-min", args.speed_min), ("--speed-max", args.speed_max)):
         if v is not None:
-            number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
-    number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
+            checks.number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
+    checks.number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
     for name, v in (("--csv", args.csv), ("--plot", args.plot)):
         if v is not None:
-            output_path(v, name=name, kind="file")
+            checks.output_path(v, name=name, kind="file")
 
 
 def run(args) -> int:
@@ -68,7 +73,9 @@ def run(args) -> int:
         if getattr(args, name[2:].replace("-", "_")) is not None:
             raise InputError(name, getattr(args, name[2:].replace("-", "_")), "only with a rotor case (--case with a "
                              "[rotor] table)")
-    r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid or 200)
+    with progress_bar(args, f"flutter {args.model}") as progress:
+        r = api.flutter(case, args.model, u_min=args.u_min, u_max=args.u_max, n_grid=args.grid or 200,
+                        progress=progress)
     payload = r.to_json()
     payload["blade"] = blade_label(args)
     payload["centroid"] = args.centroid
@@ -140,7 +147,8 @@ def _rotor(args, case) -> int:
     hi = args.speed_max if args.speed_max is not None else 4.0 * w
     if not hi > lo:
         raise InputError("--speed-max", hi, f"a rotation speed above --speed-min = {lo:g} rad/s")
-    r = api.rotor_stability(case, lo, hi, n_grid=args.grid or 40)
+    with progress_bar(args, "rotor stability", args.grid or 40) as progress:
+        r = api.rotor_stability(case, lo, hi, n_grid=args.grid or 40, progress=progress)
     payload = dict(model="onera", kind="rotor stability", **r.to_json())
     if r.instability_speed_rad_s is not None:
         payload["instability_speed_rpm"] = r.instability_speed_rad_s * 30.0 / math.pi

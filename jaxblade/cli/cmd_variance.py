@@ -15,23 +15,27 @@ import math
 import os
 import sys
 
-import numpy as np
-
-from .. import api
-from ..aero.rotor import rotor_case
-from ..casefile import load_case, variance_options
-from ..checks import bins_on_band
+from ..choices import DEFAULT_TIMEOUT_S, ENV, METHOD_NAMES
 from ..errors import InputError
-from ..integrate.discretize import steps_per_cycle
-from ..mc.processes import DEFAULT_TIMEOUT_S, ENV, connect
+from ..lazy import deferred
 from ..report.io import atomic_write_csv
 from ..units import deg2_per_hz_to_rad2_per_hz
-from . import checks
-from ..turbulence.spectra import alpha_resolution, alpha_spectrum_fields, bins_needed, read_table
-from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
-                     add_psd_convention_option, add_spectrum_options, case_from_args, check_resolved, emit)
+from .common import (TEXT_UNITS, add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
+                     add_psd_convention_option, add_spectrum_options, add_units_option, case_from_args, emit,
+                     text_units, check_resolved)
 from .options import check_case
 from .progress import Progress
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+aero_rotor = deferred("jaxblade.aero.rotor")
+api = deferred("jaxblade.api")
+casefile = deferred("jaxblade.casefile")
+checks = deferred("jaxblade.cli.checks")
+discretize = deferred("jaxblade.integrate.discretize")
+input_checks = deferred("jaxblade.checks")
+np = deferred("numpy")
+processes = deferred("jaxblade.mc.processes")
+spectra = deferred("jaxblade.turbulence.spectra")
 
 #: --bins when neither --bins nor --bin-width-hz is given
 DEFAULT_BINS = 40
@@ -49,7 +53,7 @@ CLI_VALUES = {"Flow.omega": lambda v: v / (2.0 * math.pi) if isinstance(v, float
 
 def register(sub) -> None:
     p = sub.add_parser("variance", help="tip flap and twist variance against azimuth")
-    p.add_argument("--method", choices=sorted(api.METHODS), default="onera-exact",
+    p.add_argument("--method", choices=sorted(METHOD_NAMES), default="onera-exact",
                    help="classical-tf (the paper's time-frequency method), classical-exact / onera-exact (the exact "
                    "periodic steady state), onera-mc (direct time-domain Monte Carlo), onera-superposed (the same "
                    "Monte Carlo by superposition); default onera-exact")
@@ -97,6 +101,7 @@ def register(sub) -> None:
     p.add_argument("--resume", action="store_true", help="onera-mc: continue from --checkpoint")
     p.add_argument("--overwrite", action="store_true", help="onera-mc: let --checkpoint replace a file that is not one")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_units_option(p)
     p.add_argument("--target-stderr", type=float, default=None, metavar="REL",
                    help="onera-mc: stop at the first lane batch after which the peak flap variance's relative "
                    "standard error is at most REL (e.g. 0.02), or at --realizations; the result says which")
@@ -130,7 +135,7 @@ def join(args):
         if given:
             raise InputError(given[0], getattr(args, given[0][2:].replace("-", "_")), "only with --method onera-mc")
         return None
-    return connect(args.coordinator, args.num_processes, args.process_id, args.connect_timeout)
+    return processes.connect(args.coordinator, args.num_processes, args.process_id, args.connect_timeout)
 
 
 def variance_case(args):
@@ -138,7 +143,7 @@ def variance_case(args):
     f0, f1 = args.band_hz
     n_bins = DEFAULT_BINS
     if args.bins is not None or args.bin_width_hz is not None:
-        n_bins = bins_on_band(f0, f1, args.bins, args.bin_width_hz)
+        n_bins = input_checks.bins_on_band(f0, f1, args.bins, args.bin_width_hz)
     return case_from_args(args, **gust_fields(args, f0, f1, n_bins), u_eta_rms_ratio=args.u_eta_rms_ratio,
                           n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
 
@@ -146,24 +151,24 @@ def variance_case(args):
 def _resolution(args, case):
     """``spectra.alpha_resolution`` of the case's gust bins, with ``bins_needed`` where
     they do not resolve a spectrum of the options (Dryden / von Karman at u0, a table)."""
-    res = alpha_resolution(case.gust)
+    res = spectra.alpha_resolution(case.gust)
     spectrum = case.gust.alpha_spectrum
     if res is None or res["resolved"] or spectrum not in ("dryden", "von-karman", "table"):
         return res
     # the spectrum's parameters: the options given, else the case file's [gust] table
     given = getattr(args, "_given", None) or ()
-    filed = load_case(args.case, figure=False).get("gust", {}) if getattr(args, "case", None) else {}
+    filed = casefile.load_case(args.case, figure=False).get("gust", {}) if getattr(args, "case", None) else {}
     pick = lambda dest, key: getattr(args, dest) if dest in given or key not in filed else filed[key]  # noqa: E731
     if spectrum == "table":
         if args.table is None:
             return res  # a case file's table: the refusal without the count
-        kw = dict(table=read_table(args.table))
+        kw = dict(table=spectra.read_table(args.table))
     else:
         kw = dict(sigma=pick("sigma", "sigma_m_s"), length_scale=pick("length_scale", "length_scale_m"),
                   airspeed=float(case.flow.u0))
     u2 = float(case.flow.u0) ** 2  # alpha_G = w_G / u0: the same bins resolve both
-    return dict(res, bins_needed=bins_needed(spectrum, res["f_lo_hz"], res["f_hi_hz"], res["band_variance"] * u2,
-                                             **kw))
+    return dict(res, bins_needed=spectra.bins_needed(spectrum, res["f_lo_hz"], res["f_hi_hz"], res["band_variance"] * u2,
+                                                     **kw))
 
 
 def gust_fields(args, f0, f1, n_bins) -> dict:
@@ -175,9 +180,9 @@ def gust_fields(args, f0, f1, n_bins) -> dict:
     if args.spectrum == "table":
         if args.table is None:
             raise InputError("--table", None, "a file of rows 'f_hz G' with --spectrum table")
-        table = read_table(args.table)
+        table = spectra.read_table(args.table)
     try:
-        return alpha_spectrum_fields(args.spectrum, u0=args.u0, f_lo_hz=f0, f_hi_hz=f1, n_bins=n_bins,
+        return spectra.alpha_spectrum_fields(args.spectrum, u0=args.u0, f_lo_hz=f0, f_hi_hz=f1, n_bins=n_bins,
                                      level=deg2_per_hz_to_rad2_per_hz(args.psd_deg2_hz), sigma=args.sigma,
                                      length_scale=args.length_scale, table=table)
     except InputError as exc:
@@ -193,10 +198,10 @@ def variance_opts(args, case) -> dict:
     --chunk, --single-record, --checkpoint, --resume)."""
     run = dict(realizations=args.realizations, seed=args.seed, dt_s=args.dt, duration_s=args.duration,
                azimuth_bins=args.azimuth_bins)
-    _, opts = variance_options(args.method, run, u_eta=float(case.gust.u_eta_rms_ratio) > 0)
+    _, opts = casefile.variance_options(args.method, run, u_eta=float(case.gust.u_eta_rms_ratio) > 0)
     if args.method == "onera-exact" and args.discrete:
         opts = dict(discrete_dt=float(args.dt), n_azimuth=opts["n_azimuth"])
-        P = steps_per_cycle(rotor_case(case).flow, float(args.dt))  # a rotor's cycle: its turn
+        P = discretize.steps_per_cycle(aero_rotor.rotor_case(case).flow, float(args.dt))  # a rotor's cycle: its turn
         if opts["n_azimuth"] == DEFAULT_AZIMUTH_BINS and P % DEFAULT_AZIMUTH_BINS:
             # the default is not a divisor of this cycle's steps: every step, said (a typed one is checked)
             print(f"jaxblade: onera-exact --discrete: {P} steps a cycle, not a multiple of the default "
@@ -242,11 +247,14 @@ def run(args) -> int:
     payload = result.to_json()
     if args.csv is not None:
         payload["csv"] = write_curves_csv(args.csv, payload)
-    sw = np.asarray(payload["sigma_w_tip_in"])
-    lines = [f"method {args.method}: peak sigma_w = {payload['peak_sigma_w_tip_in']:.4f}{_pm(payload, 'w')} in at "
-             f"psi = {payload['peak_w_psi_over_pi']:.2f} pi; peak sigma_phi = {payload['peak_sigma_phi_tip_deg']:.4f}"
-             f"{_pm(payload, 'phi')} deg",
-             f"  cycle-mean sigma_w = {math.sqrt(float(np.mean(sw**2))):.4f} in"]
+    units = text_units(args)
+    w_key, p_key = w_unit, p_unit = TEXT_UNITS[units]
+    sw = np.asarray(payload[f"sigma_w_tip_{w_key}"])
+    lines = [f"method {args.method}: peak sigma_w = {_g(payload[f'peak_sigma_w_tip_{w_key}'], units)}"
+             f"{_pm(payload, 'w', w_key, units)} {w_unit} at psi = {payload['peak_w_psi_over_pi']:.2f} pi; "
+             f"peak sigma_phi = {_g(payload[f'peak_sigma_phi_tip_{p_key}'], units)}{_pm(payload, 'phi', p_key, units)} "
+             f"{p_unit}",
+             f"  cycle-mean sigma_w = {_g(math.sqrt(float(np.mean(sw**2))), units)} {w_unit}"]
     info = payload.get("info", {})
     if args.target_stderr is not None:
         lines.append(f"  target stderr {info['target_stderr']:g} of the peak flap variance "
@@ -268,12 +276,18 @@ def write_curves_csv(path, payload) -> str:
     return str(path)
 
 
-def _pm(payload, which) -> str:
-    """" +- se" of the peak standard deviation where the method estimates one (the Monte
-    Carlo methods), else ""."""
-    se = payload.get("stderr_sigma_w_tip_in" if which == "w" else "stderr_sigma_phi_tip_deg")
-    sig = payload["sigma_w_tip_in" if which == "w" else "sigma_phi_tip_deg"]
+def _g(x: float, units: str) -> str:
+    """A standard deviation for the text: 4 decimals in the paper's units (in, deg), 4
+    significant digits in SI (m, rad: small numbers)."""
+    return f"{x:.4f}" if units == "paper" else f"{x:.4g}"
+
+
+def _pm(payload, which, unit_key, units) -> str:
+    """" +- se" of the peak standard deviation (in the unit ``unit_key`` of the JSON's
+    names) where the method estimates one (the Monte Carlo methods), else ""."""
+    se = payload.get(f"stderr_sigma_{which}_tip_{unit_key}")
+    sig = payload[f"sigma_{which}_tip_{unit_key}"]
     if not se or not any(se):
         return ""
     i = int(np.argmax(sig))
-    return f" +- {se[i]:.4f}"
+    return f" +- {_g(se[i], units)}"

@@ -15,8 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from ..aero.rotor import not_for_rotor
 from ..errors import InputError
+from ..lazy import deferred
+
+# imported on first use: the parser (--help, argument errors) needs no JAX
+rotor = deferred("jaxblade.aero.rotor")
 
 __all__ = ["ALWAYS", "RULES", "Rule", "check_case", "check_given"]
 
@@ -56,7 +59,7 @@ def _no_case(a) -> bool:
 def _rotor(case) -> bool:
     """Whether ``case`` has a rotor (aero.rotor's one test of it)."""
     try:
-        not_for_rotor(case, "this option")
+        rotor.not_for_rotor(case, "this option")
     except InputError:
         return True
     return False

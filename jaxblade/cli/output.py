@@ -21,9 +21,13 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numpy as np
+from ..lazy import deferred
 
-from ..casefile import case_tables
+# imported on first use: the parser (--help, argument errors) needs no JAX
+casefile = deferred("jaxblade.casefile")
+np = deferred("numpy")
+
+
 from ..units import rad2_per_hz_to_deg2_per_hz
 
 __all__ = ["KEYS", "case_echo", "options_echo", "options_in_effect", "unit_of_key"]
@@ -53,7 +57,7 @@ def case_echo(case) -> dict:
     """The JSON echo of a Case (or of a dict part name -> parameter dataclass): the case
     file's tables and keys (:func:`jaxblade.casefile.case_tables`: one vocabulary; written
     as TOML, a Case's echo loads back to the same Case)."""
-    return case_tables(case)
+    return casefile.case_tables(case)
 
 
 def _shown(x: float) -> float:
