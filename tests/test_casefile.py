@@ -112,9 +112,21 @@ def _same_case(a, b):
 @pytest.mark.parametrize("path", [*EXAMPLES, *paper_case_paths()], ids=lambda p: p.stem)
 def test_a_case_echo_written_as_toml_loads_back_to_the_same_case(tmp_path, path):
     """jaxblade.load_case gives the file's Case; its JSON echo, written as TOML, is a case
-    file that loads back to the same Case (the examples and the packaged cases)."""
+    file that loads back to the same Case (the examples and the packaged cases). A shaped
+    spectrum (Dryden, von Karman, a table) is echoed per bin under ``spectrum_of_bins``
+    and ``psd_per_bin_deg2_hz``: the Case keeps the bins' values, not sigma and L, so
+    such an echo is refused as a case file by name rather than read as something else."""
     case = jaxblade.load_case(path)
     _same_case(case, to_case(load_case(path, figure=False)))
+    if case.gust.alpha_spectrum != "flat":
+        echo = case_echo(case)["gust"]
+        assert echo["spectrum_of_bins"] == case.gust.alpha_spectrum and len(echo["psd_per_bin_deg2_hz"]) == \
+            case.gust.n_bins
+        p = tmp_path / "echo.toml"
+        p.write_text(_toml(json.loads(json.dumps(case_echo(case)))))
+        with pytest.raises(CaseFileError, match="spectrum_of_bins"):
+            jaxblade.load_case(p)
+        return
     echo = json.loads(json.dumps(case_echo(case)))  # as a JSON consumer reads it
     p = tmp_path / "echo.toml"
     p.write_text(_toml(echo))
