@@ -5,12 +5,12 @@ rotation speed at which the forward-flight rotor turns unstable
 
 from __future__ import annotations
 
-import csv
 import math
 import sys
 
 from ..errors import InputError
 from ..lazy import deferred
+from ..report.io import atomic_savefig, atomic_write_csv
 from .common import add_apparent_mass_option, add_blade_options, add_json_flag, blade_label, case_from_args, emit
 from .options import check_case
 from .progress import add_progress_flag, progress_bar
@@ -58,9 +58,6 @@ def _check(args):
         if v is not None:
             checks.number(name, v, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
     checks.number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a lag coefficient > 0")
-    for name, v in (("--csv", args.csv), ("--plot", args.plot)):
-        if v is not None:
-            checks.output_path(v, name=name, kind="file")
 
 
 def run(args) -> int:
@@ -121,18 +118,16 @@ def _remedy(args) -> str:
 def _write_curves(args, r, payload) -> None:
     """--csv: one row per speed and branch; --plot: the V-g / V-f figure."""
     if args.csv is not None:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["u0_m_s", "branch", "re_p_per_s", "damping_g", "frequency_hz"])
-            for lab, br in r.branches.items():
-                for i, u in enumerate(r.grid_u_m_s):
-                    w.writerow([f"{u:.9g}", lab, f"{br['damping_re_per_s'][i]:.9g}", f"{br['damping_g'][i]:.9g}",
-                                f"{br['frequency_hz'][i]:.9g}"])
+        rows = [[f"{u:.9g}", lab, f"{br['damping_re_per_s'][i]:.9g}", f"{br['damping_g'][i]:.9g}",
+                 f"{br['frequency_hz'][i]:.9g}"]
+                for lab, br in r.branches.items() for i, u in enumerate(r.grid_u_m_s)]
+        atomic_write_csv(args.csv, ["u0_m_s", "branch", "re_p_per_s", "damping_g", "frequency_hz"], rows)
         payload["csv"] = args.csv
     if args.plot is not None:
         from ..plots.flutter import plot_vg
 
-        plot_vg(r, title=f"V-g / V-f: {payload['blade']} ({args.model}), {r.status}").savefig(args.plot, dpi=130)
+        atomic_savefig(plot_vg(r, title=f"V-g / V-f: {payload['blade']} ({args.model}), {r.status}"), args.plot,
+                       dpi=130)
         payload["png"] = args.plot
 
 

@@ -99,6 +99,9 @@ RULES = {
                              "without --case", ()),
         "table": Rule(lambda a: a.spectrum == "table" and _no_case(a), "--spectrum table, without --case", ()),
         "spectrum": Rule(_no_case, "no --case (the case file's [gust] table sets the spectrum)", None),
+        "allow_unresolved": Rule(lambda a: a.spectrum != "flat" or not _no_case(a), "--spectrum dryden, von-karman "
+                                 "or table, or a case file's shaped [gust] spectrum (a flat level is resolved by "
+                                 "any bins)", ("--spectrum", "flat")),
         "psd_convention": Rule(_no_case, "no --case (the case file's gust.psd_convention)", None),
         "u0": Rule(lambda a, case: not _rotor(case), "a case without a [rotor] (a rotor's stream is its own "
                    "rotation, forward speed and inflow: u0 changes nothing)", None, case=True),
@@ -111,6 +114,8 @@ RULES = {
         "component": Rule(lambda a: a.spectrum in _SHAPED, "--spectrum dryden or von-karman", ()),
         "psd_deg2_hz": Rule(lambda a: a.spectrum in ("flat", "sweep"), "--spectrum flat or sweep",
                             ("--spectrum", "dryden")),
+        "allow_unresolved": Rule(lambda a: a.spectrum in (*_SHAPED, "table"), "--spectrum dryden, von-karman or "
+                                 "table (a flat level is resolved by any bins)", ("--spectrum", "flat")),
     },
     "flutter": {
         "u_max": Rule(lambda a, case: not _rotor(case), "a case without a [rotor] (a rotor's sweep is over its "
@@ -138,19 +143,20 @@ RULES = {
 ALWAYS = {
     "variance": {"method", "mu", "omega_hz", "theta0_deg", "raw", "centroid", "case", "band_hz", "bins",
                  "bin_width_hz", "u_eta_rms_ratio", "azimuth_bins", "n_elements", "n_flap", "n_torsion", "csv",
-                 "json", "no_progress"},
+                 "json", "no_progress", "units"},
     "gust": {"spectrum", "table", "band_hz", "sweep_s", "bins", "duration", "dt", "realizations", "seed", "method",
              "psd_convention", "case", "out", "json"},
-    "flutter": {"model", "raw", "centroid", "case", "grid", "speed_min", "speed_max", "n_flap", "n_torsion", "json"},
+    "flutter": {"model", "raw", "centroid", "case", "grid", "speed_min", "speed_max", "n_flap", "n_torsion", "json",
+                "csv", "plot", "no_progress"},
     "lift": {"model", "u0", "mu", "omega_hz", "theta0_deg", "k_omega", "n_steps", "case", "json"},
-    "fan": {"raw", "centroid", "case", "n_flap", "n_torsion", "speeds", "rpm", "out", "json"},
+    "fan": {"raw", "centroid", "case", "n_flap", "n_torsion", "speeds", "rpm", "out", "json", "no_progress"},
     "fit-onera": {"target", "fit", "u0", "mu", "k_omega", "normalize", "k_band", "tau_max", "lam",
-                  "apparent_mass_at", "max_iter", "plot", "json"},
+                  "apparent_mass_at", "max_iter", "plot", "json", "no_progress"},
     "modes": {"raw", "centroid", "case", "n_flap", "n_torsion", "json"},
-    "paper": {"out", "quick", "only", "json"},
-    "run": {"case", "out", "quick", "json"},
+    "paper": {"out", "quick", "only", "json", "no_progress"},
+    "run": {"case", "out", "quick", "json", "no_progress"},
     "sensitivity": {"method", "u0", "mu", "omega_hz", "theta0_deg", "raw", "centroid", "case", "psd_deg2_hz",
-                    "bins", "azimuth_bins", "top", "json"},
+                    "bins", "azimuth_bins", "top", "json", "no_progress"},
 }
 
 
