@@ -153,6 +153,11 @@ def compute(only=None, path=None) -> dict:
     ]
     for m in ("classical-tf", "classical-exact", "onera-exact"):
         jobs.append((f"body.{m}", lambda o, m=m: _result_arrays(f"body.{m}", jb.variance(body, m, **GRID), o)))
+    # the paper's blade rotating (examples/rotating_paper_blade.toml), body-fixed: a rotor case the classical
+    # model holds stable at these sizes (the strip above is not)
+    jobs.append(("bodyp.classical-exact", lambda o: _result_arrays("bodyp.classical-exact", jb.variance(
+        dataclasses.replace(rot, rotor=dataclasses.replace(rot.rotor, turbulence="body-fixed")), "classical-exact",
+        **GRID), o)))
     for m in ("onera-mc", "onera-superposed"):
         jobs.append((f"body.{m}", lambda o, m=m: _result_arrays(f"body.{m}", jb.variance(body, m, **MC), o)))
     jobs += [
