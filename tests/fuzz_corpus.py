@@ -11,7 +11,8 @@ OK = [
     ["modes"],
     ["modes", "--json", "--raw"],
     ["gust", "--duration", "1", "--bins", "4", "--json"],
-    ["gust", "--spectrum", "dryden", "--duration", "1", "--bins", "8"],
+    # 8 bins miss most of the Dryden band's variance: gone on only when asked (issue 29)
+    ["gust", "--spectrum", "dryden", "--duration", "1", "--bins", "8", "--allow-unresolved"],
     _V + ["onera-exact", "--json"] + _SMALL,
     _V + ["classical-exact"] + _SMALL,
     _V + ["onera-exact", "--discrete", "--bins", "2", "--azimuth-bins", "20", "--json"],
@@ -26,6 +27,7 @@ UNSTABLE = [
 
 #: argv lists whose answer is exit 2 (refused, named)
 BAD = [
+    ["gust", "--spectrum", "dryden", "--duration", "1", "--bins", "8"],  # unresolved: the count needed is named
     [], ["nonsense"], ["modes", "--n-flap", "0"], ["modes", "--n-flap", "x"], ["modes", "--centroid", "up"],
     ["modes", "--n-torsion", "21"], ["modes", "--n-flap", "-3"],
     ["gust", "--realizations", "1000000000"], ["gust", "--duration", "1e7"], ["gust", "--bins", "1000000000"],

@@ -83,7 +83,7 @@ def test_fuzz_cli_in_process(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_fuzz_case_reader(tmp_path):
-    from jaxblade.casefile import load_case, to_case
+    from jaxblade.casefile import MissingKeyError, NoFigureError, load_case, to_case
 
     counts = Counter()
     for i, text in enumerate(corpus.CASES):
@@ -98,7 +98,9 @@ def test_fuzz_case_reader(tmp_path):
             counts["ok"] += 1
         except InputError as e:
             msg = str(e)
-            assert "\n" not in msg and str(p) in msg and "expected" in msg, msg
+            # one line naming the file, and what is allowed or what is missing
+            assert "\n" not in msg and str(p) in msg, msg
+            assert "expected" in msg or isinstance(e, (MissingKeyError, NoFigureError)), msg
             counts["refused"] += 1
     assert counts["ok"] >= 5 and counts["refused"] >= 30
     print("fuzz case-reader outcomes:", dict(counts))

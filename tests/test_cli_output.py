@@ -141,7 +141,7 @@ def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys, tmp
     from jaxblade.casefile import paper_case_paths
 
     seen = _run_all(capsys, SLOW_RUNS)
-    assert set(seen["flutter"][0]["descriptions"]) == {"unstable_branch", "dominant_mode"}
+    assert set(seen["flutter"][0]["descriptions"]) == {"unstable_branch", "dominant_mode", "status", "damping_g"}
     case = str(next(p for p in paper_case_paths() if "fig06" in p.stem))
     for command, argv in CASE_RUNS:
         argv = [case if a == "CASE" else str(tmp_path / command) if a == "OUT" else a for a in argv]

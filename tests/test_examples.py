@@ -21,7 +21,7 @@ def _listed(path):
     for line in open(path):
         s = line.lstrip("#").strip()
         if line.startswith("#") and s.startswith("jaxblade "):
-            out.append(shlex.split(s)[1:])
+            out.append(shlex.split(s, comments=True)[1:])
     return out
 
 
