@@ -16,10 +16,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import InputError
-from ..lazy import deferred
-
-# imported on first use: the parser (--help, argument errors) needs no JAX
-rotor = deferred("jaxblade.aero.rotor")
 
 __all__ = ["ALWAYS", "RULES", "Rule", "check_case", "check_given"]
 
@@ -57,12 +53,8 @@ def _no_case(a) -> bool:
 
 
 def _rotor(case) -> bool:
-    """Whether ``case`` has a rotor (aero.rotor's one test of it)."""
-    try:
-        rotor.not_for_rotor(case, "this option")
-    except InputError:
-        return True
-    return False
+    """Whether ``case`` has a rotor."""
+    return case.rotor is not None
 
 
 RULES = {

@@ -26,7 +26,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import checks
 from ..errors import InputError
 from ..params import Blade, Rotor, Sizes, pytree_dataclass
 from .rotation import rotation_stiffness, tail_integral
