@@ -160,16 +160,100 @@ def test_an_unstable_bin_is_named_with_what_changes_it():
 
 
 @pytest.mark.slow
-def test_aft_blade_at_19_m_s_names_the_unstable_low_bins(capsys):
-    """Issue 32 / issue 29 (3): the aft-centroid blade at 19 m/s, classical-exact, is
-    refused (exit 3) although p-k puts its flutter above 19 m/s (20.07 m/s,
-    tests/test_flutter.py): the message names the unstable low bins and what avoids
-    them. Slow: a full classical-exact Floquet check of 40 bins (about 25 s of CPU)."""
+def test_aft_blade_at_19_m_s_is_refused_by_the_p_k_verdict(capsys):
+    """Issue 29 (5): the aft-centroid blade at u0 = 19 m/s, mu = 0.2 (the CLI's), is
+    refused (exit 3) by the p-k verdict, not by its bins: the stream reaches u0 (1 + mu)
+    = 22.8 m/s, past the p-k flutter speed 20.07 m/s (tests/test_analysis_flutter.py);
+    the message names the branch and the speed range. Slow: the blade's p-k sweep
+    compiles (about 25 s of CPU)."""
     from jaxblade.cli.main import main
 
     rc = main(["variance", "--method", "classical-exact", "--centroid", "aft", "--u0", "19", "--n-flap", "2",
                "--n-torsion", "1", "--azimuth-bins", "4"])
     err = capsys.readouterr().err
     assert rc == 3
-    assert "the largest at the gust bin f = 0.5 Hz (bin 1 of 40)" in err and "bins unstable, 0.5-" in err
-    assert "frequency-matched" in err and "--band-hz" in err
+    assert "the p-k branch" in err and "u0 (1 +- mu) = 15.2-22.8 m/s" in err and "growth rate" in err
+
+
+def uav_case(f_hi_hz=1.0, n_bins=2, **flow):
+    """The UAV wing of examples/uav_wing.toml with a flat gust of 1e-3 rad^2/Hz on
+    0-f_hi_hz (the frequency-matched systems of its bins below about 1.5 Hz grow:
+    at 0.25 Hz at 46 1/s)."""
+    from pathlib import Path
+
+    from jaxblade.casefile import load_case, to_case
+
+    c = to_case(load_case(Path(__file__).parents[1] / "examples" / "uav_wing.toml", figure=False))
+    gust = Gust(f_lo_hz=0.0, f_hi_hz=f_hi_hz, n_bins=n_bins, alpha_psd=1e-3)
+    return replace(c, flow=replace(c.flow, **flow), gust=gust)
+
+
+def _frequency_domain_variance(case):
+    """Independent of the period map and of the harmonic balance: at mu = 0 each bin's
+    response is the frequency response H(omega) = (-omega^2 M + i omega C(omega) + K(omega))^-1 f
+    (M, C, K with Theodorsen's C at the bin, f the gust force per rad of alpha_G), the
+    tip rows y = [c_w q, c_phi q, i omega c_w q, i omega c_phi q], and the variance
+    sum |y|^2 G df (Eq. 27). Returns (var_w, var_phi, the bins' largest Re lambda of A(omega))."""
+    from jaxblade.systems.classical import bin_aero, classical_system
+
+    sys = classical_system(case)
+    bins = bin_aero(case)
+    N = case.sizes.n_dof
+    var_w = var_phi = 0.0
+    growth = []
+    for i, f in enumerate(case.gust.bin_centres_hz()):
+        bi = jax.tree_util.tree_map(lambda x: x[i], bins)
+        om = 2 * np.pi * f
+        M, C, K = (np.asarray(a) for a in sys.matrices(0.0, bi.C, bi.omega))
+        force = M @ np.asarray(sys.b_gust(0.0, bi))[N:]  # b = [0, M^-1 f]
+        q = np.linalg.solve(-om**2 * M + 1j * om * C + K, force)
+        out = np.asarray(sys.outputs)[:, :N]
+        var_w += abs(out[0] @ q) ** 2 * 1e-3 * case.gust.bin_width_hz
+        var_phi += abs(out[1] @ q) ** 2 * 1e-3 * case.gust.bin_width_hz
+        A = np.block([[np.zeros((N, N)), np.eye(N)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+        growth.append(np.linalg.eigvals(A).real.max())
+    return var_w, var_phi, np.array(growth)
+
+
+@pytest.mark.slow
+def test_classical_exact_at_unstable_bins_is_the_frequency_response():
+    """Issue 29 (5): bins whose frequency-matched systems grow (refused as 'unstable'
+    before) are solved (harmonic balance), and at mu = 0 the variance equals the
+    frequency-domain sum written here to 1e-10; the verdict is p-k's (stable). Slow:
+    the 5-mode wing's p-k sweep, period map, harmonic balance and mean response each
+    compile (about 90 s of CPU; two bins are the fewest that show it)."""
+    case = uav_case(mu=0.0)
+    r = classical_exact_variance(case, n_azimuth=8)
+    var_w, var_phi, growth = _frequency_domain_variance(case)
+    assert growth.min() > 10.0  # both bins' frequency-matched systems grow (|rho| = e^{10 T} and more)
+    assert r.info["harmonic_balance_bins"] == 2 and r.info["stability"]["verdict"] == "stable"
+    assert r.info["stability"]["growth_rate_per_s"] < 0
+    np.testing.assert_allclose(r.var_w, var_w, rtol=1e-10)
+    np.testing.assert_allclose(r.var_phi, var_phi, rtol=1e-10)
+
+
+@pytest.mark.slow
+def test_uav_wing_verdict_does_not_depend_on_the_bins(capsys):
+    """Issue 29 (5): examples/uav_wing.toml at 25 m/s (Dryden, L = 200 m) gave exit 3 at
+    40 bins, 34 1/s with --band-hz 0 20, an overflow at 400 bins and stable with --bins
+    35 --band-hz 5 40. Now every grid gives the p-k verdict (stable) and a variance, and
+    the peak sigma_w converges with the bins towards the case file's 960. Slow: 960 and
+    400 bins of the 5-mode wing at 780 RK4 steps a period (minutes of CPU)."""
+    import json
+
+    from jaxblade.cli.main import main
+
+    def run(*opts):
+        rc = main(["variance", "--case", "examples/uav_wing.toml", "--method", "classical-exact", *opts,
+                   "--allow-unresolved", "--azimuth-bins", "4", "--json"])
+        out = capsys.readouterr().out
+        assert rc == 0
+        d = json.loads(out)
+        return d["info"]["stability"], d["peak_sigma_w_tip_m"]
+
+    runs = [run(*o) for o in (["--bins", "40"], ["--bins", "40", "--band-hz", "0", "20"], ["--bins", "400"],
+                              ["--bins", "35", "--band-hz", "5", "40"], [])]
+    assert {s["verdict"] for s, _ in runs} == {"stable"}
+    assert len({(s["mode"], s["growth_rate_per_s"]) for s, _ in runs}) == 1  # the blade's, not the bins'
+    s40, s400, s960 = runs[0][1], runs[2][1], runs[4][1]
+    assert abs(s400 - s960) < 0.2 * abs(s40 - s960)

@@ -130,3 +130,17 @@ def test_tf_variance_is_the_one_entry_for_u_eta(case):
     assert a.info["u_eta"] and a.info["seed"] == 5 and a.info["realizations"] == 2
     np.testing.assert_array_equal(a.var_w, b.var_w)
     np.testing.assert_array_equal(a.stderr_var_phi, b.stderr_var_phi)
+
+
+@pytest.mark.slow
+def test_growing_bins_of_a_stable_blade_are_the_methods_limit_not_an_instability():
+    """Issue 29 (5): classical-tf integrates each bin's frequency-matched system from
+    rest, so it needs them to decay; where they grow while p-k has the blade stable
+    (the UAV wing at mu = 0, bins at 0.25 and 0.75 Hz) the refusal is an InputError
+    naming the method and classical-exact, not an 'unstable' verdict. Slow: the 5-mode
+    wing's p-k sweep and its bins' Floquet check compile (tens of seconds of CPU)."""
+    from tests.test_periodic_exact import uav_case
+
+    with pytest.raises(InputError, match="classical-tf integrates each bin's frequency-matched system") as e:
+        classical_tf_variance(uav_case(mu=0.0), n_azimuth=8)
+    assert "classical-exact solves such bins" in str(e.value) and "p-k" in str(e.value)

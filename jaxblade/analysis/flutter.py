@@ -91,6 +91,7 @@ __all__ = [
     "flutter_search",
     "flutter_speed",
     "flutter_speed_value",
+    "pk_stability",
 ]
 
 MODELS = ("classical", "onera")
@@ -568,6 +569,38 @@ def flutter_speed(case: Case, model: str = "onera", **kw) -> FlutterResult:
     """The blade's flutter speed at mu = 0 (m/s) for ``model`` ('classical' or 'onera');
     keywords as in :func:`flutter_search`."""
     return flutter_search(model, case=case, **kw)
+
+
+#: Speeds of the p-k grid of :func:`pk_stability` (refined by flutter_search where branches move).
+PK_STABILITY_GRID = 40
+
+
+def pk_stability(case: Case, *, n_grid: int = PK_STABILITY_GRID) -> dict:
+    """The classical (Theodorsen, p-k) model's stability at the speeds the case's
+    pulsating stream reaches, host side: the p-k branches (:func:`flutter_search`,
+    model 'classical', followed by continuation from u_top / 40) on the grid up to
+    u_top = u0 (1 + |mu|), and the verdict from the grid speeds in [u0 (1 - |mu|),
+    u_top] (u0 itself at mu = 0): 'unstable' where a branch has Re p > 0 at one of
+    them, else 'stable'. A frozen-stream criterion (docs/model.md section 9): exact at
+    mu = 0; at mu != 0 it asks that the blade be stable at every speed the stream
+    passes through, and does not see a parametric resonance of the pulsation.
+
+    Returns dict(verdict, model, u_range_m_s (lo, hi), u_m_s (the speed of the least
+    damped root), mode, growth_rate_per_s (its Re p), frequency_hz, criterion)."""
+    u0, mu = float(case.flow.u0), abs(float(case.flow.mu))
+    u_lo, u_top = u0 * (1.0 - mu), u0 * (1.0 + mu)
+    r = flutter_search("classical", case=case, u_min=u_top / 40.0, u_max=u_top, n_grid=n_grid)
+    us = np.asarray(r.grid_u_m_s)
+    inside = np.flatnonzero(us >= u_lo * (1.0 - 1e-12))
+    inside = inside if inside.size else np.asarray([us.size - 1])
+    labels = list(r.branches)
+    re = np.stack([np.asarray(r.branches[k]["damping_re_per_s"]) for k in labels], axis=1)[inside]
+    fr = np.stack([np.asarray(r.branches[k]["frequency_hz"]) for k in labels], axis=1)[inside]
+    i, j = np.unravel_index(int(np.argmax(re)), re.shape)
+    return dict(verdict="unstable" if re[i, j] > 0.0 else "stable", model="classical p-k (Theodorsen, mu = 0)",
+                u_range_m_s=[u_lo, u_top], u_m_s=float(us[inside][i]), mode=labels[j],
+                growth_rate_per_s=float(re[i, j]), frequency_hz=float(fr[i, j]),
+                criterion="unstable if a p-k branch has Re p > 0 at a grid speed in u0 (1 +- mu)")
 
 
 @jax.custom_jvp

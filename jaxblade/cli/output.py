@@ -142,6 +142,12 @@ _VARIANCE = {
     "info.gust_spectrum.relative_difference": "-", "info.gust_spectrum.resolved": "",
     "info.gust_spectrum.tolerance": "-", "info.gust_spectrum.df_hz": "Hz", "info.gust_spectrum.f_lo_hz": "Hz",
     "info.gust_spectrum.f_hi_hz": "Hz", "info.gust_spectrum.n_bins": "",
+    # classical-exact: the bins' solves and the blade's p-k verdict (docs/model.md section 9.3)
+    "info.period_map_bins": "", "info.harmonic_balance_bins": "", "info.harmonic_balance_harmonics": "",
+    "info.harmonic_balance_max_cond": "-", "info.harmonic_balance_bins_hz": "Hz",
+    "info.stability": "", "info.stability.verdict": "", "info.stability.model": "",
+    "info.stability.u_range_m_s": "m/s", "info.stability.u_m_s": "m/s", "info.stability.mode": "",
+    "info.stability.growth_rate_per_s": "1/s", "info.stability.frequency_hz": "Hz", "info.stability.criterion": "",
     "info.rotor": "", "info.rotor.inflow_ratio": "-", "info.rotor.inflow": "", "info.rotor.reference_radius_m": "m",
     "info.rotor.reference_speed_m_s": "m/s", "info.rotor.turbulence": "", "info.rotor.gust": "",
     "info.rotor.mean": "",

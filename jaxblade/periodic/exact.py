@@ -13,6 +13,12 @@ bins this is exactly the ensemble variance the Monte Carlo converges to (the
 response to sum_i A_i cos(omega_i t + Phi_i) has variance sum_i A_i^2/2 |y_i|^2 over
 the phases).
 
+The classical model's bins are frequency-matched systems (C at the bin's frequency):
+where one's period map is not a contraction (the low bins of a wing of one's own) the
+bin is solved by harmonic balance instead (:func:`classical_hill_responses`), and the
+blade's stability is the p-k model's (:func:`classical_blade_verdict`), not the bins'
+multipliers (docs/model.md section 9.3, "classical-exact's verdict").
+
 Accuracy: the step maps are fourth order (RK4 or Magnus-4); the defaults
 (RK4, 200 steps a period) give the classical variances to about 1e-8 relative
 (checked against 1600 steps RK4 and Magnus-4, which agree to 4e-10; the tests check
@@ -32,7 +38,8 @@ from .._jit import jitted
 from ..aero.rotor import check_rotor, inflow_ratio, pitch, rotor_case, tip_radius
 from ..aero.stream import pulsating_stream
 from ..checks import choice
-from ..errors import InputError
+from ..analysis.flutter import pk_stability
+from ..errors import InputError, UnstableSystemError
 from ..integrate.discretize import (MAGNUS_SUBSTEPS, check_finite_map, discretize_periodic, magnus_substeps,
                                    steps_per_cycle)
 from ..integrate.timegrid import highest_frequency_hz
@@ -133,6 +140,77 @@ def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: 
     return jax.lax.map(one, bins, batch_size=BIN_BATCH)
 
 
+#: Harmonics +-K of the harmonic-balance (Hill) solve of a bin whose frequency-matched
+#: system the period map cannot take (:func:`classical_hill_responses`).
+HILL_HARMONICS = 12
+#: Samples of A(t), b(t) a period for their Fourier coefficients, per harmonic kept
+#: (A's harmonics decay geometrically in mu: 8 K samples leave no aliasing at 1e-16).
+HILL_SAMPLES_PER_HARMONIC = 8
+#: Largest 2-norm condition number of the Hill matrix accepted: the solve's relative
+#: rounding error is about cond * 2.2e-16, so 1e8 keeps it below 2e-8, the periodic
+#: methods' integration accuracy (module docstring); above it the bin is at (or next
+#: to) a resonance of its frequency-matched system, where the response is unbounded.
+HILL_COND_MAX = 1e8
+#: Largest share of the outermost harmonics +-K in the response (relative to the
+#: largest harmonic) accepted: the truncation's error bound.
+HILL_TAIL_MAX = 1e-10
+
+
+def classical_hill_responses(case, *, n_azimuth: int = 100, n_harmonics: int = HILL_HARMONICS, f_hz=None):
+    """Per-bin tip responses y (n_bins, n_azimuth, 4) of the periodic steady state at
+    psi_k = 2 pi k / n, as :func:`classical_exact_responses`, by harmonic balance
+    instead of the period map: p(t) = sum_{|k| <= K} P_k e^{i k Omega t} solves
+    pdot = (A(t) - i omega) p + b(t) when
+
+        i (omega + k Omega) P_k - sum_l A_{k-l} P_l = b_k,   |k| <= K
+
+    (A_k, b_k the Fourier coefficients of A(t), b(t) over the period, from 8 K samples).
+    Nothing integrates the homogeneous system, so a frequency-matched system with
+    Floquet multipliers far outside the unit circle (the low bins' of the classical
+    model) costs nothing and loses no digits; the solution is unique unless the Hill
+    matrix is singular (omega + k Omega at an eigenvalue: resonance). At mu = 0 it is
+    the frequency response (i omega - A)^{-1} b exactly. Returns (y, cond (n_bins,),
+    the Hill matrix's 2-norm condition number, tail (n_bins,), max |P_{+-K}| / max
+    |P_k|). Traceable; at the bins f_hz (Hz) where given."""
+    case = rotor_case(case)
+    sys = classical_system(case)
+    T = sys.T
+    K = int(n_harmonics)
+    m = HILL_SAMPLES_PER_HARMONIC * K + 1
+    table = bin_table(sys, bin_aero(case, f_hz), T * jnp.arange(m) / m)
+    ks = jnp.arange(-K, K + 1)
+    Om = 2.0 * jnp.pi / T
+    ts = T * jnp.arange(n_azimuth) / n_azimuth
+
+    def one(bi):
+        A_t, b_t = table(bi)
+        n = b_t.shape[-1]
+        Ah, bh = jnp.fft.fft(A_t, axis=0) / m, jnp.fft.fft(b_t, axis=0) / m
+        L = ks.shape[0]
+        H = -Ah[(ks[:, None] - ks[None, :]) % m]  # (L, L, n, n): block (k, l) = -A_{k-l}
+        H = H + (1j * (bi.omega + ks * Om))[:, None, None, None] * (jnp.eye(L)[:, :, None, None] * jnp.eye(n))
+        H = jnp.transpose(H, (0, 2, 1, 3)).reshape(L * n, L * n)
+        P = jnp.linalg.solve(H, bh[ks % m].reshape(-1)).reshape(L, n)
+        p = jnp.exp(1j * Om * ts[:, None] * ks[None, :]) @ P
+        y = (p @ sys.outputs.T.astype(p.dtype)) * jnp.exp(1j * bi.omega * ts)[:, None]
+        size = jnp.linalg.norm(P, axis=1)
+        tail = jnp.maximum(size[0], size[-1]) / jnp.maximum(jnp.max(size), 1e-300)
+        return y, equilibrated_cond(jax.lax.stop_gradient(H)), jax.lax.stop_gradient(tail)
+
+    return jax.lax.map(one, bin_aero(case, f_hz), batch_size=BIN_BATCH)
+
+
+def equilibrated_cond(H):
+    """2-norm condition number of H (n, n) after scaling its rows, then its columns, to
+    unit largest modulus: the first-order form's rows differ by the squared natural
+    frequencies, which the plain condition number counts as ill-conditioning although
+    the pivoted solve does not lose digits to it; the scaled one measures the distance
+    to a singular matrix (a resonance). Traceable."""
+    H = H / jnp.max(jnp.abs(H), axis=1, keepdims=True)
+    H = H / jnp.max(jnp.abs(H), axis=0, keepdims=True)
+    return jnp.linalg.cond(H)
+
+
 def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
                             method: str = DEFAULT_METHOD):
     """The periodic mean response to theta0 (w_tip in m, phi_tip in rad, each
@@ -166,31 +244,118 @@ def classical_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: 
 def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
                              method: str = DEFAULT_METHOD):
     """Exact periodic steady-state variance of the classical model (VarianceResult,
-    method 'classical-exact'). Raises UnstableSystemError (with the largest multiplier
-    and ln|rho|/T) if any bin's system has a Floquet multiplier on or outside the
-    unit circle. u_eta must be 0 (the system is then periodic). A rotor case with
-    Rotor.turbulence = "rotational" is refused (InputError): its method is
-    :func:`jaxblade.periodic.classical_rotational.classical_rotational_variance`."""
+    method 'classical-exact'). u_eta must be 0 (the system is then periodic). A rotor
+    case with Rotor.turbulence = "rotational" is refused (InputError): its method is
+    :func:`jaxblade.periodic.classical_rotational.classical_rotational_variance`.
+
+    Each bin's system is frequency-matched (C at the bin's frequency): it describes
+    the blade at that forcing frequency only, and its homogeneous solutions are not
+    motions of the blade (docs/model.md section 9, "classical-exact's verdict"). So:
+    the response at a bin is the period map's periodic solve where that map is a
+    contraction (every Floquet multiplier |rho| < 1, the paper's cases), else the
+    harmonic-balance solve (:func:`classical_hill_responses`), which needs no decay;
+    UnstableSystemError only where that solve is at a resonance (the scaled Hill
+    matrix's condition number above HILL_COND_MAX). The blade's stability is the p-k
+    model's at the stream's speeds (:func:`jaxblade.analysis.flutter.pk_stability`):
+    UnstableSystemError (its mode and growth rate) where it is unstable, else its
+    verdict in ``info['stability']``. A rotor case keeps the Floquet check of every
+    bin (no p-k model of the rotating blade): UnstableSystemError naming the bin."""
     choice("method", method, METHODS)
     check_classical_rotor(case)
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     check_periodic(case, "classical-exact", "classical-tf")
     steps_per_azimuth = periodic_grid(case, n_azimuth, steps_per_azimuth, state_size=2 * case.sizes.n_dof)
-
-    def curves(spa):
-        return jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=spa, method=method)(case)
-
     T = 2 * np.pi / float(case.flow.omega)
-    v, rho_max, steps_per_azimuth = _confirmed_curves(
-        curves, lambda n: jitted(classical_multipliers, n_steps=n, method=method)(case),
-        T, "the classical system (Eq. 16)", n_azimuth, steps_per_azimuth,
-        bins_hz=bin_centres_hz(case.gust), cause=CLASSICAL_CAUSE)
+    info = dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz, integrator=method)
+    stability = classical_blade_verdict(case)
+    if stability is None:  # the rotating blade: every bin's Floquet check
+        def curves(spa):
+            return jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=spa, method=method)(case)
+
+        v, rho_max, steps_per_azimuth = _confirmed_curves(
+            curves, lambda n: jitted(classical_multipliers, n_steps=n, method=method)(case),
+            T, "the classical system (Eq. 16)", n_azimuth, steps_per_azimuth,
+            bins_hz=bin_centres_hz(case.gust), cause=CLASSICAL_CAUSE)
+        info.update(floquet_max_modulus=float(rho_max), floquet_growth_rate_per_s=growth_rate(rho_max, T))
+    else:
+        v, bins_info = _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T)
+        info.update(bins_info, stability=stability)
     mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case)
-    return variance_result("classical-exact", v, sample_grid_over_pi(n_azimuth), mean_w=mw, mean_phi=mp,
-                           info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
-                                     steps_per_cycle=n_azimuth * steps_per_azimuth, integrator=method,
-                                     floquet_max_modulus=float(rho_max),
-                                     floquet_growth_rate_per_s=growth_rate(rho_max, T)))
+    info.update(steps_per_cycle=n_azimuth * steps_per_azimuth)
+    return variance_result("classical-exact", v, sample_grid_over_pi(n_azimuth), mean_w=mw, mean_phi=mp, info=info)
+
+
+def _hill_at(case, f_hz, *, n_azimuth, n_harmonics):
+    # positional f_hz for jitted (its program cache takes positional arguments)
+    return classical_hill_responses(case, n_azimuth=n_azimuth, n_harmonics=n_harmonics, f_hz=f_hz)
+
+
+def classical_blade_verdict(case) -> dict | None:
+    """The classical blade's stability (host side): the p-k verdict at the stream's
+    speeds (:func:`jaxblade.analysis.flutter.pk_stability`) of a nonrotating blade,
+    UnstableSystemError (the branch, its growth rate and frequency) where it is
+    unstable; None for a rotor case (no p-k model of the rotating blade: the caller
+    keeps every bin's Floquet check)."""
+    if case.rotor is not None:
+        return None
+    stability = pk_stability(case)
+    if stability["verdict"] == "unstable":
+        p = complex(stability["growth_rate_per_s"], 2 * np.pi * stability["frequency_hz"])
+        lo, hi = stability["u_range_m_s"]
+        raise UnstableSystemError(
+            f"the blade is unstable in the classical model: the p-k branch {stability['mode']} has Re p = "
+            f"{p.real:.6g} 1/s (growth rate; {stability['frequency_hz']:.4g} Hz) at u = {stability['u_m_s']:.6g} "
+            f"m/s, within the stream's u0 (1 +- mu) = {lo:.6g}-{hi:.6g} m/s; no stationary variance exists "
+            "(`jaxblade flutter --model classical` gives the flutter speed)",
+            multiplier=complex(np.exp(p * 2 * np.pi / float(case.flow.omega))), growth_rate=p.real)
+    return stability
+
+
+def _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T):
+    """The classical variance curves of every bin (dict of (n_azimuth,) arrays) and their
+    info: the period map's solve where its multipliers are inside the unit circle
+    (the paper's cases: :func:`classical_variance_curves` unchanged, bit for bit), the
+    harmonic-balance solve at the other bins (harmonics doubled until the truncation
+    is below HILL_TAIL_MAX); UnstableSystemError at a resonance, InputError naming
+    Flow.mu where the harmonics do not converge. Host side."""
+    v = jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
+               method=method)(case)
+    rho = np.asarray(v.pop("multipliers"))
+    rho_bin = np.where(np.all(np.isfinite(rho), axis=1), np.max(np.abs(np.nan_to_num(rho)), axis=1), np.inf)
+    matched = np.flatnonzero(~(rho_bin < 1.0 - 1e-12))  # the period map cannot take these bins
+    f = bin_centres_hz(case.gust)
+    info = dict(period_map_bins=int(f.size - matched.size), harmonic_balance_bins=int(matched.size))
+    if not matched.size:
+        rho_max = float(rho_bin.max())
+        return v, dict(info, floquet_max_modulus=rho_max, floquet_growth_rate_per_s=growth_rate(rho_max, T))
+    y, _ = jitted(classical_exact_responses, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
+                  method=method)(case)
+    K = HILL_HARMONICS
+    while True:
+        yh, cond, tail = (np.asarray(a) for a in jitted(_hill_at, n_azimuth=n_azimuth, n_harmonics=K)(
+            case, jnp.asarray(f[matched])))
+        if np.all(tail <= HILL_TAIL_MAX) or K >= 8 * HILL_HARMONICS:
+            break
+        K *= 2
+    bad = np.flatnonzero(~(cond <= HILL_COND_MAX))
+    if bad.size:
+        i = int(bad[np.argmax(np.nan_to_num(cond[bad], nan=np.inf))])
+        raise UnstableSystemError(
+            f"the classical system (Eq. 16) is at a resonance at the gust bin f = {f[matched][i]:.4g} Hz: its "
+            f"frequency-matched harmonic-balance matrix has condition number {cond[i]:.3g} (scaled; above "
+            f"{HILL_COND_MAX:.0e}, where the solve's rounding error would exceed 2e-8), so the response there is "
+            f"unbounded or not computable ({bad.size} of {f.size} bins); a band without that frequency (--band-hz) "
+            "or the ONERA model (--method onera-exact) avoids it", multiplier=None, growth_rate=0.0)
+    if not np.all(tail <= HILL_TAIL_MAX):
+        raise InputError("Flow.mu", float(case.flow.mu), f"a pulsation whose harmonic-balance response converges "
+                         f"in {K} harmonics (largest share of the outermost {float(np.max(tail)):.3g} > "
+                         f"{HILL_TAIL_MAX:g}) at the bins the period map cannot take ({matched.size} of {f.size}, "
+                         f"{f[matched].min():.4g}-{f[matched].max():.4g} Hz)")
+    y = np.asarray(y).copy()
+    y[matched] = yh
+    v = jitted(variance_from_responses)(jnp.asarray(y), bin_weights(case))
+    return v, dict(info, harmonic_balance_harmonics=K, harmonic_balance_max_cond=float(np.max(cond)),
+                   harmonic_balance_bins_hz=[float(f[matched].min()), float(f[matched].max())])
 
 
 # ---------------------------------------------------------------- ONERA (Eq. 17)

@@ -33,11 +33,11 @@ import numpy as np
 from .._jit import jitted
 from ..aero.rotor import rotor_case
 from ..checks import integer, number, optional_integer, seed as check_seed
-from ..errors import UnstableSystemError
+from ..errors import InputError, UnstableSystemError
 from ..integrate.rk4 import harmonic_rk4_cycle
 from ..systems.classical import bin_aero, bin_table, check_classical_rotor, classical_system, u_eta_components
-from .exact import (BIN_BATCH, CLASSICAL_CAUSE, bin_centres_hz, classical_floquet, classical_mean_response,
-                    classical_multipliers)
+from .exact import (BIN_BATCH, CLASSICAL_CAUSE, bin_centres_hz, classical_blade_verdict, classical_floquet,
+                    classical_mean_response, classical_multipliers)
 from .floquet import confirmed_stable, growth_rate
 from .responses import (
     bin_moments,
@@ -171,7 +171,17 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
     if case.gust.u_eta_rms_ratio != 0:
         return classical_tf_u_eta(case, n_realizations=n_realizations, seed=seed, n_azimuth=n_azimuth,
                                   steps_per_azimuth=steps_per_azimuth, tol=tol, max_cycles=max_cycles)
-    steps_per_azimuth, rho_max, T = _tf_grid(case, n_azimuth, steps_per_azimuth, "the classical system (Eq. 16)")
+    stability = classical_blade_verdict(case)  # the blade's own stability first (p-k; None: a rotor)
+    try:
+        steps_per_azimuth, rho_max, T = _tf_grid(case, n_azimuth, steps_per_azimuth, "the classical system (Eq. 16)")
+    except UnstableSystemError as exc:
+        if stability is None:
+            raise
+        # the blade is stable: growing frequency-matched systems are this method's limit, not an instability
+        raise InputError("method", "classical-tf", "a method that can take this case: classical-tf integrates "
+                         "each bin's frequency-matched system from rest and needs it to decay, while the blade "
+                         f"is stable (p-k: {stability['mode']} Re p = {stability['growth_rate_per_s']:.4g} 1/s); "
+                         f"{exc}. classical-exact solves such bins by harmonic balance") from None
     v, info = jitted(_settled_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
                      max_cycles=max_cycles)(case)
     if not bool(np.all(np.asarray(info["settled"]))):
@@ -184,7 +194,8 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
                   steps_per_cycle=n_azimuth * steps_per_azimuth, integrator="rk4 from rest",
                   settle_tol=tol, cycles_to_settle_max=int(np.max(np.asarray(info["cycles"]))),
                   settle_error_estimate_max=float(np.max(np.asarray(info["error_estimate"]))),
-                  floquet_max_modulus=float(rho_max), floquet_growth_rate_per_s=growth_rate(rho_max, T)))
+                  floquet_max_modulus=float(rho_max), floquet_growth_rate_per_s=growth_rate(rho_max, T),
+                  **({} if stability is None else dict(stability=stability))))
 
 
 def _u_eta_curves(case, key, *, n_realizations, n_azimuth, steps_per_azimuth, settle_cycles, record_cycles):
