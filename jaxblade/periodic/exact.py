@@ -302,12 +302,15 @@ def classical_blade_verdict(case) -> dict | None:
     if stability["verdict"] == "unstable":
         p = complex(stability["growth_rate_per_s"], 2 * np.pi * stability["frequency_hz"])
         lo, hi = stability["u_range_m_s"]
+        T = 2 * np.pi / float(case.flow.omega)
+        rho = complex(np.exp(p * T))  # the p-k root's growth over the period, as a multiplier
         raise UnstableSystemError(
             f"the blade is unstable in the classical model: the p-k branch {stability['mode']} has Re p = "
             f"{p.real:.6g} 1/s (growth rate; {stability['frequency_hz']:.4g} Hz) at u = {stability['u_m_s']:.6g} "
-            f"m/s, within the stream's u0 (1 +- mu) = {lo:.6g}-{hi:.6g} m/s; no stationary variance exists "
+            f"m/s, within the stream's u0 (1 +- mu) = {lo:.6g}-{hi:.6g} m/s (over the period T = {T:.4g} s, "
+            f"multiplier |e^(p T)| = {abs(rho):.6g}); no stationary variance exists "
             "(`jaxblade flutter --model classical` gives the flutter speed)",
-            multiplier=complex(np.exp(p * 2 * np.pi / float(case.flow.omega))), growth_rate=p.real)
+            multiplier=rho, growth_rate=p.real)
     return stability
 
 
