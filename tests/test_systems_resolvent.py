@@ -9,11 +9,13 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+import jaxblade as jb
+from jaxblade.aero.rotor import rotor_case
 from jaxblade.errors import InputError
 from jaxblade.mc import driver as montecarlo
 from jaxblade.mc import kernel as mc_kernel
-from jaxblade.params import Case, Gust, Sizes
-from jaxblade.systems.onera import onera_system
+from jaxblade.params import Case, Gust, Rotor, Sizes
+from jaxblade.systems.onera import forward_flight_system, onera_system
 from jaxblade.systems.resolvent import MAX_EIGVEC_COND, mass_resolvent, with_mass_resolvent
 from jaxblade.structure.calibrate import default_blade
 
@@ -163,3 +165,23 @@ def test_force_rate_by_the_resolvent_is_the_solve():
     Mdof = np.asarray(system.M).copy()
     Mdof[:, :nf] -= np.asarray(system.J0 + SPEEDS[i] ** 2 * system.J2)[:nd, n: n + nf]
     np.testing.assert_allclose(ref[i, acc], np.linalg.solve(Mdof, np.asarray(f[i])), rtol=1e-12)
+
+
+def test_forward_flight_system_refused_by_the_u2_paths():
+    """A forward-flight system's rate has a Udot term (J4) and the reversed-flow
+    correction, which the U^2-only paths (mass_resolvent, rhs_solve, force_rate) would
+    drop: each refuses it by name, and its own path (AB) still answers."""
+    c = jb.default_case(n_flap=1, n_torsion=1, n_elements=2)
+    rc = rotor_case(replace(c, rotor=Rotor(speed=30.0, hub_radius=0.1, advance_ratio=0.2)))
+    s = forward_flight_system(rc)
+    assert s.J4 is not None
+    n = s.layout.n
+    args = (jnp.ones((2, n)), jnp.zeros(2), jnp.array([10.0, 23.0]), jnp.array([1.0, -1.0]))
+    with pytest.raises(InputError, match="mass_resolvent: system = 'a forward-flight"):
+        mass_resolvent(s)
+    with pytest.raises(InputError, match="rhs_solve / force_rate: system = 'a forward-flight"):
+        s.rhs_solve(*args)
+    with pytest.raises(InputError, match="force_rate"):
+        s.force_rate(jnp.ones((2, 2)), args[2])
+    A, _ = s.AB(10.0, 1.0)
+    assert np.all(np.isfinite(np.asarray(A)))

@@ -44,6 +44,7 @@ import jax.numpy as jnp
 
 from ..aero.rotor import element_speeds, element_time_speeds, rotor_case
 from ..aero.onera import onera_circulation_rate, onera_circulation_rate_normal, onera_loads, onera_loads_normal
+from ..errors import InputError
 from ..params import Case, Sizes, pytree_dataclass, static_field
 from ..structure.shapes import modal_basis
 from .strip import Strip, blade_strip, element_midpoints
@@ -257,9 +258,18 @@ class OneraSystem:
         out = out.at[:, lay.gamma].set(loads[:, nd:])
         return out
 
+    def refuse_forward_flight(self, where: str) -> None:
+        """Raise for a forward-flight system: the paths named ``where`` use J0..J3 only and
+        would drop its Udot coefficient J4 and the reversed-flow correction."""
+        if self.J4 is not None:
+            raise InputError("system", "a forward-flight OneraSystem (J4 and the reversed-flow correction)",
+                             "the paper's blade system (onera_system of a case without a rotor); a forward-flight "
+                             "system's rate is jacobian(U, Udot) through AB or input_matrix", where=where)
+
     def _dof_mass(self, U):
         """(B, nd, nd) dof mass M - [Ja(U) 0] per realization: Ja depends on U^2 only
-        (apparent mass), Ja(U) = Ja0 + U^2 Ja2."""
+        (apparent mass), Ja(U) = Ja0 + U^2 Ja2. Not for forward flight (J4)."""
+        self.refuse_forward_flight("OneraSystem.rhs_solve / force_rate")
         lay = self.layout
         n, nf, nt = lay.n, lay.n_flap, lay.n_torsion
         nd = nf + nt

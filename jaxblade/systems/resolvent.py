@@ -93,6 +93,7 @@ def mass_resolvent(system: OneraSystem, max_cond: float = MAX_EIGVEC_COND) -> Ma
     differentiable), or None when the eigenvector matrix X of C is ill-conditioned
     (cond(X) > max_cond: C defective or nearly so), in which case the caller keeps
     the per-realization solve (``OneraSystem.rhs_solve``), the fallback."""
+    system.refuse_forward_flight("mass_resolvent")
     lay = system.layout
     n, nf, nt = lay.n, lay.n_flap, lay.n_torsion
     nd = nf + nt
