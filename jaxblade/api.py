@@ -271,9 +271,11 @@ def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
                              "P = T/dt must be known before tracing)")
         P = steps_per_cycle(case.flow, discrete_dt)
         stride = exact.discrete_stride(P, opts.get("n_azimuth"))
-        v = jitted(_curves, curves=exact.onera_discrete_variance_curves, dt=discrete_dt, P=P)(case)
+        sub = exact.traced_discrete_substeps(case, discrete_dt, P)  # the concrete path's count
+        v = jitted(_curves, curves=exact.onera_discrete_variance_curves, dt=discrete_dt, P=P, substeps=sub)(case)
         v = {k: x[::stride] for k, x in v.items()}
-        n, name, info = P // stride, "onera-exact-discrete", dict(integrator=f"discrete maps, dt = {discrete_dt:g} s")
+        n, name, info = P // stride, "onera-exact-discrete", dict(integrator=f"discrete maps, dt = {discrete_dt:g} s, "
+                                                                            f"{sub} Magnus substeps")
     else:
         n = opts.get("n_azimuth", _default(exact.onera_variance_curves, "n_azimuth"))
         v = jitted(_curves, curves=exact.onera_variance_curves, method=integrator, **opts)(case)

@@ -122,6 +122,22 @@ def traced(tree) -> bool:
     return any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(tree))
 
 
+def concrete_values(tree):
+    """``tree`` with each traced leaf replaced by the value its trace carries (forward or
+    reverse mode over concrete inputs: the primal), or None where some leaf has none
+    (under jit or vmap). For host-side choices (static sizes) that depend on traced
+    parameters, made the same as for the concrete call."""
+    leaves, treedef = jax.tree_util.tree_flatten(tree)
+    out = []
+    for x in leaves:
+        if isinstance(x, jax.core.Tracer):
+            x = x.to_concrete_value()
+            if x is None:
+                return None
+        out.append(x)
+    return jax.tree_util.tree_unflatten(treedef, out)
+
+
 def numbers(name, values, *, lo=None, hi=None, lo_open=False, hi_open=False, allowed=None):
     """A scalar or array of real numbers, every one finite and in the range (see
     :func:`number`); returned as a float NumPy array. Traced values pass unchecked

@@ -22,6 +22,7 @@ import jaxblade
 from jaxblade import api
 from jaxblade.errors import InputError
 from jaxblade.params import Case, Flow, Gust, Onera, Sizes, raw_blade
+from jaxblade.periodic import exact
 from jaxblade.results import VarianceResult
 from jaxblade.structure import default_blade
 
@@ -190,6 +191,40 @@ def test_a_traced_result_is_a_variance_result_of_jax_arrays(case):
               "mean_w", "mean_phi"):
         np.testing.assert_allclose(np.asarray(getattr(r, f)), getattr(concrete, f), rtol=1e-12, atol=1e-300,
                                    err_msg=f)
+
+
+#: lam = 20: the ONERA lag (h omega > 0.5 at 8 substeps of 1/800 s) makes the concrete path
+#: choose 32 Magnus substeps (periodic.exact.discrete_substeps, host side)
+STIFF_LAM, STIFF_SUBSTEPS = 20.0, 32
+
+
+def _discrete_var_w(case, seen):
+    def f(u0):
+        r = api.variance(with_flow(case, u0=u0), "onera-exact", discrete_dt=1 / 800)
+        seen.append(r.info["integrator"])
+        return r.var_w
+    return f
+
+
+def test_the_traced_discrete_path_refuses_under_jit(case):
+    """Under jit the substep count (static) cannot be chosen from the model's values:
+    discrete_dt is refused by name before anything compiles, not run at a fixed 8."""
+    stiff = dataclasses.replace(case, onera=Onera(lam=STIFF_LAM))
+    with pytest.raises(InputError, match="discrete_dt = 0.00125 is not allowed; expected None when the blade"):
+        jax.jit(_discrete_var_w(stiff, []))(23.0)
+
+
+@pytest.mark.slow
+def test_the_traced_discrete_path_takes_the_concrete_substeps(case):
+    """The traced discrete path (forward mode over u0) takes the concrete path's count,
+    not a fixed 8. Slow: one forward-mode compile of the 32-substep maps and the periodic
+    solve (84 s on the loaded 2-core machine, 2026-12-24); a smaller lam keeps 8 and
+    shows nothing."""
+    stiff = dataclasses.replace(case, onera=Onera(lam=STIFF_LAM))
+    assert exact.discrete_substeps(stiff, 1 / 800, 100)[0] == STIFF_SUBSTEPS  # P = T/dt = 100
+    seen = []
+    jax.jvp(_discrete_var_w(stiff, seen), (23.0,), (1.0,))
+    assert seen == [f"discrete maps, dt = 0.00125 s, {STIFF_SUBSTEPS} Magnus substeps"]
 
 
 @pytest.mark.slow

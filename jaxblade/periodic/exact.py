@@ -24,6 +24,8 @@ separate host-side step); see :mod:`jaxblade.analysis.sensitivity`.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -31,7 +33,7 @@ import numpy as np
 from .._jit import jitted
 from ..aero.rotor import check_rotor, inflow_ratio, pitch, rotor_case, tip_radius
 from ..aero.stream import pulsating_stream
-from ..checks import choice
+from ..checks import choice, concrete_values
 from ..errors import InputError
 from ..integrate.discretize import (MAGNUS_SUBSTEPS, check_finite_map, discretize_periodic, magnus_substeps,
                                    steps_per_cycle)
@@ -68,6 +70,8 @@ __all__ = [
     "onera_discrete_maps",
     "onera_discrete_variance_curves",
     "discrete_stride",
+    "discrete_substeps",
+    "traced_discrete_substeps",
     "DEFAULT_METHOD",
     "DEFAULT_STEPS_PER_AZIMUTH",
 ]
@@ -433,6 +437,21 @@ def discrete_substeps(case, dt, P):
     est = step_map_estimate(P, sub, case.sizes.n_state + 3)
     check_resources(*setting, **dict(est, what=est["what"] + f", for {what}, {f_hz:.4g} Hz"))
     return sub, setting
+
+
+def traced_discrete_substeps(case, dt, P) -> int:
+    """:func:`discrete_substeps` of a traced case, the same count (it is static) from the
+    values its trace carries (jax.grad, jacfwd over concrete inputs); InputError naming
+    discrete_dt where the parameters that set it (blade, sizes, onera, flow, rotor) are
+    traced under jit or vmap and so have no value to choose it from."""
+    parts = concrete_values((case.blade, case.onera, case.flow, case.rotor))
+    if parts is None:
+        raise InputError("discrete_dt", dt, "None when the blade, onera or flow parameters are traced under jit or "
+                         "vmap: the Magnus substeps of a step (static) follow the model's fastest rate, known only "
+                         "from their values; call jaxblade.variance outside jit (grad and jacfwd pass), or use "
+                         "onera-exact without discrete_dt")
+    blade, onera, flow, rot = parts
+    return discrete_substeps(replace(case, blade=blade, onera=onera, flow=flow, rotor=rot), dt, P)[0]
 
 
 def _discrete_curves(case, pm, *, dt, P):
