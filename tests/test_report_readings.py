@@ -15,7 +15,9 @@ from jaxblade.errors import InputError
 from jaxblade.params import Classical, Gust
 from jaxblade.periodic.responses import bin_weights
 from jaxblade.periodic.single_record import single_record_variances
+from jaxblade.report.apparent_mass import model_sizes
 from jaxblade.report.figures import count_periodic_peaks
+from jaxblade.report.readings import MODELS, MUS, READINGS, render_readings
 from jaxblade.systems.classical import bin_aero, classical_system
 from jaxblade.turbulence import spectra
 
@@ -175,6 +177,24 @@ def test_single_record_statistics_tiny():
     assert np.all(s["var_single"] >= 0) and np.all(np.isfinite(s["var_single"]))
     with pytest.raises(InputError, match="duration"):
         single_record_statistics(case, records=2, duration=0.1)
+
+
+def test_the_readings_section_names_its_sizes():
+    """Each table of the readings section follows a line naming the sizes behind it (the
+    report mixes resolutions: the quick figures' bins are not these), from the rows' own
+    sizes, not from the defaults."""
+    rows = [dict(reading=label, model=model, mu=mu, n_bins=7, n_azimuth=50, n_flap=2, n_torsion=1, n_elements=3,
+                 peak_sigma_w_in=0.1 * (1 + mu), peak_psi_over_pi=0.8, paper_in=0.16, ratio=0.6 * (1 + mu))
+            for label, _ in READINGS for model in MODELS for mu in MUS]
+    sr = [dict(bin_width_hz=1.0, n_bins=40, records=3, n_cycles=120, seconds=1.0, model=model_sizes(4, 3, 5),
+               flap_peaks=np.array([2, 2, 3]), torsion_peaks=np.array([4, 4, 4]), inflation_w=np.ones(3),
+               inflation_phi=np.ones(3), exact_peaks=(2, 4))]
+    lines = render_readings(rows, sr)
+    want = ("Sizes: 7 gust bins on 0-40 Hz, 50 azimuth points (exact methods: no realizations); "
+            "2 flap + 1 torsion modes, 3 ONERA elements.")
+    assert lines.index(want) < lines.index("| reading | model | mu | ours | paper | ours/paper | growth 0.1 -> 0.3 |")
+    i = next(k for k, x in enumerate(lines) if x.startswith("| bins | records |"))
+    assert lines[i - 2] == "Sizes: 4 flap + 3 torsion modes, 5 ONERA elements; gust bins and records per row."
 
 
 # ------------------------------------------------------------ the command line

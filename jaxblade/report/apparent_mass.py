@@ -10,7 +10,7 @@ import numpy as np
 from .. import api
 from ..params import APPARENT_MASS_AT
 
-__all__ = ["CASES", "peaks", "apparent_mass_rows", "render_apparent_mass", "model_sizes"]
+__all__ = ["CASES", "peaks", "apparent_mass_rows", "render_apparent_mass", "model_sizes", "sizes_lines"]
 
 #: (figure, mu, theta0 in deg) of the paper's variance cases (u0 = 23 m/s, Omega = 8 Hz).
 #: Fig. 10's theta0 = 3 and 5 deg give the mu = 0.2 row: the model is linear and u_eta = 0,
@@ -47,8 +47,9 @@ def apparent_mass_rows(n_azimuth: int = 100, cases=CASES) -> list[dict]:
     return rows
 
 
-def _sizes(rows: list[dict]) -> list[str]:
-    """The line naming the sizes behind the table (rows from before the sizes were kept: none)."""
+def sizes_lines(rows: list[dict]) -> list[str]:
+    """The line naming the sizes behind a table of exact-method rows (n_bins, n_azimuth,
+    n_flap, n_torsion, n_elements; rows from before the sizes were kept: none)."""
     if not rows or "n_bins" not in rows[0]:
         return []
     bins = ", ".join(sorted({str(r["n_bins"]) for r in rows}))
@@ -65,7 +66,7 @@ def render_apparent_mass(rows: list[dict]) -> list[str]:
              "(docs/model.md section 6.1): the paper's quarter-chord reading of Eq. 14 (the default) "
              "and the midchord reading consistent with Theodorsen. Fig. 10's theta0 = 3 and 5 deg give "
              "the mu = 0.2 rows (a linear model without u_eta: theta0 moves only the mean).", "",
-             *_sizes(rows),
+             *sizes_lines(rows),
              "| Fig. | mu | theta0 (deg) | model | peak sigma_w (in) | at psi/pi | peak sigma_phi (deg) | at psi/pi |",
              "|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['figure']} | {r['mu']:g} | {r['theta0_deg']:g} | {r['model']} | {r['sigma_w_in']:.4f} | "

@@ -13,6 +13,7 @@ import numpy as np
 from ..api import default_case, variance
 from ..periodic.single_record import single_record_statistics
 from ..units import DEG, INCH
+from .apparent_mass import model_sizes, sizes_lines
 from .figures import PAPER_PEAK_SIGMA_W_IN, count_periodic_peaks
 from .io import atomic_savefig, atomic_write_csv
 
@@ -40,10 +41,14 @@ def readings_table(n_azimuth: int = 100, progress=None) -> list[dict]:
             for mu in MUS:
                 if progress:
                     progress(f"  {label}: {model}, mu = {mu:g}")
-                r = variance(default_case(mu=mu, **over), model, n_azimuth=n_azimuth)
+                case = default_case(mu=mu, **over)
+                r = variance(case, model, n_azimuth=n_azimuth)
                 j = r.to_json()
                 paper = PAPER_PEAK_SIGMA_W_IN[mu]
-                rows.append(dict(reading=label, model=model, mu=mu, peak_sigma_w_in=j["peak_sigma_w_tip_in"],
+                s = case.sizes
+                rows.append(dict(reading=label, model=model, mu=mu, n_bins=int(case.gust.n_bins), n_azimuth=n_azimuth,
+                                 n_flap=s.n_flap, n_torsion=s.n_torsion, n_elements=s.n_elements,
+                                 peak_sigma_w_in=j["peak_sigma_w_tip_in"],
                                  peak_psi_over_pi=j["peak_w_psi_over_pi"], paper_in=paper,
                                  ratio=j["peak_sigma_w_tip_in"] / paper, psd_convention=r.info["psd_convention"],
                                  gust_force=r.info.get("gust_force", "U^2 (ONERA)"),
@@ -86,7 +91,8 @@ def single_record_table(records: int = 1000, duration: float = 15.0, bin_widths_
         if progress:
             progress(f"  single records: {records} x {duration:g} s, {df:g} Hz bins ({n_bins})")
         t0 = time.perf_counter()
-        s = single_record_statistics(default_case(n_bins=n_bins), records=records, duration=duration)
+        case = default_case(n_bins=n_bins)
+        s = single_record_statistics(case, records=records, duration=duration)
         seconds = time.perf_counter() - t0
         vs, ve = s["var_single"], s["var_exact"]
         nw = np.array([count_periodic_peaks(v[:, 0]) for v in vs])
@@ -94,6 +100,7 @@ def single_record_table(records: int = 1000, duration: float = 15.0, bin_widths_
         infl_w = vs[:, :, 0].max(axis=1) / ve[:, 0].max()
         infl_p = vs[:, :, 1].max(axis=1) / ve[:, 1].max()
         out.append(dict(bin_width_hz=df, n_bins=n_bins, records=records, n_cycles=s["n_cycles"], seconds=seconds,
+                        model=model_sizes(case.sizes.n_flap, case.sizes.n_torsion, case.sizes.n_elements),
                         flap_peaks=nw, torsion_peaks=nphi, inflation_w=infl_w, inflation_phi=infl_p,
                         exact_peaks=(count_periodic_peaks(ve[:, 0]), count_periodic_peaks(ve[:, 1]))))
     return out
@@ -137,11 +144,13 @@ def run_readings(out, quick: bool = False, progress=None) -> dict:
     fig = plot_single_record(sr)
     atomic_savefig(fig, out / "single_record.png", dpi=130)
     plt.close(fig)
-    return dict(lines=_markdown(rows, sr), seconds=time.perf_counter() - t0,
+    return dict(lines=render_readings(rows, sr), seconds=time.perf_counter() - t0,
                 files=["readings.csv", "readings.png", "single_record.csv", "single_record.png"])
 
 
-def _markdown(rows, sr) -> list[str]:
+def render_readings(rows, sr) -> list[str]:
+    """Markdown lines of the section: rows of :func:`readings_table`, sr of
+    :func:`single_record_table`, each table after the line naming its sizes."""
     t = trends(rows)
     lines = ["## The paper's numbers: its spectral convention and gust scaling", "",
              "Peak tip-flap sigma_w (in) and its azimuth, exact periodic variances (docs/model.md, \"The paper's "
@@ -149,6 +158,7 @@ def _markdown(rows, sr) -> list[str]:
              "dw = 2 pi rad/s per 1 Hz bin: 4 pi times our variance, sqrt(4 pi) = 3.54 in sigma); (c) also scales the "
              "classical gust lift by U^2, as the paper's ONERA model does (ONERA: (c) = (b)). The paper: Fig. 9, "
              "time-frequency (classical), peaks near 0.8 pi.", "",
+             *sizes_lines(rows),
              "| reading | model | mu | ours | paper | ours/paper | growth 0.1 -> 0.3 |", "|---|---|---|---|---|---|---|"]
     for r in rows:
         g = t[(r["reading"], r["model"])]["growth"] if r["mu"] == MUS[-1] else None
@@ -165,6 +175,7 @@ def _markdown(rows, sr) -> list[str]:
               "whole cycles of 15 s, the variance at each azimuth over those cycles (the paper's estimate), ONERA "
               "model, mu = 0.1. Peaks per cycle counted with a prominence of 10 % of the curve's range (as for "
               "Fig. 8); inflation = the record's peak variance over the exact peak variance (median, 5-95 %).", "",
+              *([f"Sizes: {sr[0]['model']}; gust bins and records per row.", ""] if sr else []),
               "| bins | records | flap peaks per cycle | torsion peaks per cycle | flap inflation | torsion inflation "
               "| exact curve's peaks | seconds |", "|---|---|---|---|---|---|---|---|"]
     for s in sr:
