@@ -58,11 +58,12 @@ for name, r in results.items():
     j = r.to_json()
     print(f"{name:>16s}: peak sigma_w = {j['peak_sigma_w_tip_in']:.4f} in at psi = {j['peak_w_psi_over_pi']:.2f} pi, "
           f"peak sigma_phi = {j['peak_sigma_phi_tip_deg']:.4f} deg")"""),
-    ("code", """from jaxblade.plots.variance import plot_variance_panels
-%matplotlib inline
+    ("code", """%matplotlib inline
+from jaxblade.plots.variance import plot_variance_panels
 curves = [dict(label=n, method=n, psi_over_pi=r.psi_over_pi, var_w_in2=np.asarray(r.var_w) / units.INCH**2,
                var_phi_deg2=np.asarray(r.var_phi) / units.DEG**2) for n, r in results.items()]
-fig = plot_variance_panels(curves, "Tip variance against azimuth")"""),
+fig = plot_variance_panels(curves, "Tip variance against azimuth")
+fig  # a matplotlib Figure (the plots choose no backend): shown as the cell's value"""),
     ("md", """The exact variances are differentiable: `jax.grad` passes through `jaxblade.variance`
 (here the derivative of the peak flap variance with respect to the mean speed, m^2 per m/s)."""),
     ("code", """import jax

@@ -7,6 +7,7 @@ import math
 
 from ..errors import InputError
 from ..lazy import deferred
+from ..report.io import atomic_savefig
 from .common import add_apparent_mass_option, add_json_flag, emit
 from .progress import add_progress_flag, progress_bar
 
@@ -84,7 +85,8 @@ def run(args) -> int:
     if args.plot:
         from ..plots.identify import plot_fit
 
-        payload["plot"] = plot_fit(res, args.plot)
+        atomic_savefig(plot_fit(res), args.plot, dpi=120)
+        payload["plot"] = args.plot
     vals = ", ".join(f"{_OUT[n]} = {v:.6g}" for n, v in res.values.items())
     text = (f"fit-onera --target {args.target}: {vals}  (paper: lambda_l = 0.15, 0.3)\n"
             f"  loss {res.loss:.6g} (start {res.loss_start:.6g}) after {res.iterations} iterations, "

@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import math
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .canvas import subplots
 
 
 def plot_fan(fan, title: str = "", mark_rad_s: float | None = None):
@@ -20,7 +18,7 @@ def plot_fan(fan, title: str = "", mark_rad_s: float | None = None):
     w = np.asarray(fan.speeds_rad_s)
     f = np.asarray(fan.frequencies_hz)
     rpm = w * 60.0 / (2 * math.pi)
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    fig, ax = subplots(figsize=(7.0, 5.0))
     for j, lab in enumerate(fan.labels[0]):
         ax.plot(rpm, f[:, j], "-" if lab.startswith("flap") else "--", marker="o", ms=3, label=lab)
     fmax = 1.05 * float(np.max(f))

@@ -3,11 +3,9 @@ frequency against the speed."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .canvas import subplots
 
 
 def plot_vg(result, title: str = ""):
@@ -15,7 +13,7 @@ def plot_vg(result, title: str = ""):
     and the frequency (Hz) of every branch of ``result``
     (:class:`jaxblade.analysis.flutter.FlutterResult`); the flutter speed, if any, marked."""
     u = np.asarray(result.grid_u_m_s)
-    fig, (ag, af) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 6.5))
+    fig, (ag, af) = subplots(2, 1, sharex=True, figsize=(7.0, 6.5))
     for lab, br in result.branches.items():
         ls = "-" if lab.startswith("flap") else "--"
         ag.plot(u, np.asarray(br["damping_g"]), ls, lw=1.2, label=lab)

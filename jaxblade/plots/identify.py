@@ -3,21 +3,19 @@ start and the fitted model, and the loss history."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .canvas import subplots
 
 __all__ = ["plot_fit"]
 
 _NAMES = {"lam": r"\lambda_l", "a0": "a_{0l}", "s": "s_l", "delta": r"\delta_l"}
 
 
-def plot_fit(result, path, max_curves=4):
-    """Write a PNG of ``result`` (a FitResult) to ``path``: left, target (solid), start
-    (dotted) and fit (dashed); right, the loss against the iteration (log scale)."""
-    fig, (ax, axh) = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw=dict(width_ratios=[2.2, 1]))
+def plot_fit(result, max_curves=4):
+    """The figure of ``result`` (a FitResult): left, target (solid), start (dotted) and
+    fit (dashed); right, the loss against the iteration (log scale). Returns the Figure."""
+    fig, (ax, axh) = subplots(1, 2, figsize=(10, 3.8), gridspec_kw=dict(width_ratios=[2.2, 1]))
     tgt, fit, st = (np.asarray(a) for a in (result.target_curve, result.fitted_curve, result.start_curve))
     if result.target == "lift":
         n = tgt.shape[0]
@@ -56,6 +54,4 @@ def plot_fit(result, path, max_curves=4):
     axh.set_title(f"loss {result.loss:.3g} after {result.iterations} iterations", fontsize=9)
     axh.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return fig

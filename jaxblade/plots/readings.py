@@ -3,13 +3,10 @@ spectrum, and the single-record statistics (docs/model.md, "The paper's numbers"
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .variance import plot_grouped  # noqa: E402
+from .canvas import subplots
+from .variance import plot_grouped
 
 
 def plot_readings(rows, label_a: str, label_b: str):
@@ -27,7 +24,7 @@ def plot_single_record(stats):
     """Three panels: the share of single records with n flap peaks and n torsion peaks per
     cycle, and the histogram of the flap peak's inflation (record / exact variance), one
     series per bin width. stats: :func:`jaxblade.report.readings.single_record_table`."""
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    fig, axes = subplots(1, 3, figsize=(13, 3.6))
     width = 0.8 / max(len(stats), 1)
     for j, s in enumerate(stats):
         lab = f"{s['bin_width_hz']:g} Hz bins"

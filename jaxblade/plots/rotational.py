@@ -8,11 +8,9 @@ from __future__ import annotations
 
 import sys
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .canvas import subplots
 
 #: the figure's rotor and field: Omega_R (rad/s), tip radius (m), station (m), advance ratio,
 #: sigma_w (m/s), L (m), von Karman; the Welch estimate's records
@@ -27,7 +25,7 @@ def plot_rotational_spectrum(f_hz, g_rotational, g_body, omega, *, title="", f_w
     dotted lines at n Omega_R / 2 pi. (b), with hover_*: the hover line powers ((m/s)^2).
     Returns the figure."""
     n_ax = 1 if hover_f_hz is None else 2
-    fig, axes = plt.subplots(1, n_ax, figsize=(5.6 * n_ax, 3.9), squeeze=False)
+    fig, axes = subplots(1, n_ax, figsize=(5.6 * n_ax, 3.9), squeeze=False)
     ax = axes[0, 0]
     f0 = omega / (2 * np.pi)
     for n in range(1, int(np.max(f_hz) / f0) + 1):

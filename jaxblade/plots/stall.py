@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .canvas import subplots
 
 
 def plot_loop(result, title: str = ""):
@@ -15,7 +13,7 @@ def plot_loop(result, title: str = ""):
     the largest lift marked; arrows show the sense of the loop."""
     a = np.degrees(np.asarray(result.alpha))
     cl, cs = np.asarray(result.cl), np.asarray(result.cl_static)
-    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    fig, ax = subplots(figsize=(6.5, 4.8))
     order = np.argsort(a)
     ax.plot(a[order], cs[order], "k--", lw=1.0, label="static curve")
     ax.plot(np.append(a, a[0]), np.append(cl, cl[0]), "C0-", lw=1.4, label="dynamic (ONERA stall)")

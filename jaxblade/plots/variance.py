@@ -3,11 +3,9 @@ sigma^2 in in^2 and deg^2 on y)."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .canvas import subplots
 
 _W_LABEL = r"$\sigma_w^2$ (in$^2$)"
 _STYLES = {"classical-tf": "-", "classical-exact": ":", "onera-exact": "--", "onera-mc": "-.",
@@ -58,7 +56,7 @@ def plot_variance_panels(curves, title: str, panels=("w", "phi")):
     """curves: list of dicts with keys label, method, psi_over_pi, var_w_in2, var_phi_deg2,
     and optional stderr_var_w_in2 / stderr_var_phi_deg2 (shaded as +-2 se).
     One axis per output in ``panels``. Returns the figure."""
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 3.8), squeeze=False)
+    fig, axes = subplots(1, len(panels), figsize=(5.2 * len(panels), 3.8), squeeze=False)
     for ax, what in zip(axes[0], panels):
         _axis(ax, curves, what)
     fig.suptitle(title, fontsize=9)
@@ -68,7 +66,7 @@ def plot_variance_panels(curves, title: str, panels=("w", "phi")):
 
 def plot_grouped(curves, title: str, groups: list[tuple[str, list]], what="w"):
     """One axis per group (e.g. (a) time-frequency, (b) direct time domain)."""
-    fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 3.8), squeeze=False)
+    fig, axes = subplots(1, len(groups), figsize=(5.2 * len(groups), 3.8), squeeze=False)
     for ax, (name, cs) in zip(axes[0], groups):
         _axis(ax, cs, what, name)
     fig.suptitle(title, fontsize=9)

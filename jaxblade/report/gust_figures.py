@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..plots.canvas import subplots
 from .figures import FigureResult
 
 
@@ -23,10 +24,6 @@ def _records(key_seed, n_real, t, f_hz, amp, stream):
 
 
 def run_gust_psd(case: dict, progress=None) -> FigureResult:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import scipy.signal
 
     from ..turbulence.sweep import linear_sweep
@@ -59,7 +56,7 @@ def run_gust_psd(case: dict, progress=None) -> FigureResult:
     band = (fw > f0 + 1) & (fw < f1 - 1)
     var_target = level * (f1 - f0)
     var_mc = float(np.mean(np.var(x, axis=1)))
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, ax = subplots(figsize=(6, 3.8))
     ax.step(fw, p_mc, where="mid", lw=1, label=f"Shinozuka, {run['realizations']} records (periodogram on the bins)")
     ax.plot(fs_, ps_, lw=0.8, label="linear sweep (periodogram)")
     ax.hlines(level, f0, f1, colors="k", linestyles="--", label="target (flat)")
@@ -85,11 +82,6 @@ def run_gust_psd(case: dict, progress=None) -> FigureResult:
 
 
 def run_u_eta_spectrum(case: dict, progress=None) -> FigureResult:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from ..params import Gust
     from ..turbulence.synthesis import STREAM_U_ETA, shinozuka_amplitudes
 
@@ -107,7 +99,7 @@ def run_u_eta_spectrum(case: dict, progress=None) -> FigureResult:
     x = _records(case["run"]["seed"], 1, t, f_hz, amp, STREAM_U_ETA)[0]
     spec = np.abs(np.fft.rfft(x)) * 2 / len(x)
     fr = np.fft.rfftfreq(len(x), dt)
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, ax = subplots(figsize=(6, 3.8))
     ax.plot(fr, spec, lw=0.8)
     ax.set_xlim(0, 100)
     ax.set_xlabel("f (Hz)")

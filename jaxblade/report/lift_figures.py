@@ -8,16 +8,8 @@ import math
 
 import numpy as np
 
+from ..plots.canvas import subplots
 from .figures import FigureResult
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _styles(ax, x, series, every=8):
@@ -66,14 +58,13 @@ def _histories(case, mu, n_steps=256):
 
 
 def run_lift_history(case: dict, progress=None) -> FigureResult:
-    plt = _plt()
     no = case["figure"]["number"]
     mus = case["sweep"]["values"] if case.get("sweep") else [case["flow"]["mu"]]
     if case.get("sweep") and case["sweep"]["parameter"] != "mu":
         from ..errors import InputError
 
         raise InputError(f"{case['_path']}: sweep.parameter", case["sweep"]["parameter"], "'mu' for a lift history")
-    fig, axes = plt.subplots(1, len(mus), figsize=(5.2 * len(mus), 3.6), squeeze=False)
+    fig, axes = subplots(1, len(mus), figsize=(5.2 * len(mus), 3.6), squeeze=False)
     rows, comps = [], []
     columns = ["mu", "t_s", "psi_over_pi", "model", "lambda_l", "lift_ratio"]
     diffs = {}
@@ -127,7 +118,6 @@ def run_lift_history(case: dict, progress=None) -> FigureResult:
 def run_lift_sweep(case: dict, progress=None) -> FigureResult:
     from ..analysis.lift import lift_sweep
 
-    plt = _plt()
     no = case["figure"]["number"]
     lift = case["lift"]
     stat = lift["statistic"]
@@ -138,7 +128,7 @@ def run_lift_sweep(case: dict, progress=None) -> FigureResult:
     for o in oneras:
         series.append((f"ONERA lambda_l = {float(o.lam):g}",
                        np.asarray(lift_sweep(k, onera=o, mu=mu, u0=u0, theta0=theta0)[stat])))
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    fig, ax = subplots(figsize=(5.5, 3.6))
     _styles(ax, k, series, every=max(1, len(k) // 20))
     ax.set_xlabel(r"$k_\Omega$")
     ax.set_ylabel({"mean": r"$(L/L_0)_{\rm ave}$", "rms": r"$(L/L_0)_{\rm rms}$ about the mean",
@@ -179,7 +169,6 @@ def run_step_response(case: dict, progress=None) -> FigureResult:
     from ..analysis.lift import B_TABLE1, figure6_data, onera_step_response
     from ..params import Onera
 
-    plt = _plt()
     lift = case["lift"]
     tau_max, n = lift["tau_max"], lift["n_tau"] - 1
     ref = figure6_data(tau_max, n)  # Wagner/Kussner (Jones, Sears-Sparks, exact)
@@ -195,7 +184,7 @@ def run_step_response(case: dict, progress=None) -> FigureResult:
         data[f"onera_plunge_lambda_{lam:g}"] = np.asarray(
             onera_step_response(tau_max, Onera(lam=lam, a0=base["a0"], s=base["s"]), "plunge", n, B_TABLE1)[1])
     cols = list(data)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, axes = subplots(1, 2, figsize=(10, 3.6))
     ev = max(1, len(tau) // 40)
     ax = axes[0]
     ax.plot(tau, data["wagner_jones"], "k--", label="Wagner (Jones)")

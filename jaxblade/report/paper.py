@@ -36,15 +36,12 @@ def _runner(kind: str):
 
 def run_case(case: dict, out: Path, progress=None) -> dict:
     """Run one validated case; write its CSV, PNG and SVG under ``out``. Returns a summary."""
-    import matplotlib.pyplot as plt
-
     t0 = time.perf_counter()
     res = _runner(case["figure"]["kind"])(case, progress=progress)
     stem = res.name
     csv_path = atomic_write_csv(out / f"{stem}.csv", res.columns, res.rows)
     png = atomic_savefig(res.figure, out / f"{stem}.png", dpi=130)
     svg = atomic_savefig(res.figure, out / f"{stem}.svg")
-    plt.close(res.figure)
     return {"name": stem, "number": res.number, "title": res.title, "sizes": sizes_label(case), "csv": csv_path.name,
             "png": png.name,
             "svg": svg.name, "columns": res.columns, "comparisons": res.comparisons, "notes": res.notes,

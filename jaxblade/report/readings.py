@@ -124,7 +124,6 @@ def run_readings(out, quick: bool = False, progress=None) -> dict:
     """Compute both parts, write readings.csv, single_record.csv and their figures under
     ``out``; return the report's markdown lines, the files and the seconds."""
     from ..plots.readings import plot_readings, plot_single_record
-    import matplotlib.pyplot as plt
 
     t0 = time.perf_counter()
     rows = readings_table(progress=progress)
@@ -133,7 +132,6 @@ def run_readings(out, quick: bool = False, progress=None) -> dict:
     atomic_write_csv(out / "readings.csv", cols, [[r[c] for c in cols] for r in rows])
     fig = plot_readings(rows, READINGS[0][0], READINGS[1][0])
     atomic_savefig(fig, out / "readings.png", dpi=130)
-    plt.close(fig)
     records = 200 if quick else 1000
     sr = single_record_table(records=records, progress=progress)
     cols2 = ["bin_width_hz", "record", "flap_peaks", "torsion_peaks", "inflation_var_w", "inflation_var_phi"]
@@ -143,7 +141,6 @@ def run_readings(out, quick: bool = False, progress=None) -> dict:
                       for s in sr for i in range(s["records"])])
     fig = plot_single_record(sr)
     atomic_savefig(fig, out / "single_record.png", dpi=130)
-    plt.close(fig)
     return dict(lines=render_readings(rows, sr), seconds=time.perf_counter() - t0,
                 files=["readings.csv", "readings.png", "single_record.csv", "single_record.png"])
 
