@@ -530,8 +530,8 @@ _ROTOR_FIELD_KEYS = ("sigma_m_s", "length_scale_m", "field_spectrum")
 def rotor_unused_keys(data: dict) -> dict:
     """The keys of a case file's TOML tables ``data`` (as typed) that a [rotor] makes
     do nothing, each with the reason: the [flow] keys the rotor's stream replaces
-    (flow.u0_m_s too, unless a shaped or tabulated [gust] spectrum needs an airspeed to
-    turn w_G into alpha_G), and, with body-fixed turbulence, the [rotor] field's keys
+    (flow.u0_m_s too, unless a Dryden or von Karman [gust] spectrum needs it as the
+    frozen turbulence's airspeed, its shape), and, with body-fixed turbulence, the [rotor] field's keys
     (``rotor.sigma_m_s``, ...: they are `jaxblade gust --case`'s, the variance's gust is
     the [gust] table's). Empty without a [rotor] table."""
     rotor = data.get("rotor")
@@ -540,9 +540,10 @@ def rotor_unused_keys(data: dict) -> dict:
     flow = data.get("flow", {}) if isinstance(data.get("flow"), dict) else {}
     out = {f"flow.{k}": f"a [rotor] replaces it by {why}" for k, why in _ROTOR_REPLACES.items() if k in flow}
     gust = data.get("gust", {}) if isinstance(data.get("gust"), dict) else {}
-    if "u0_m_s" in flow and gust.get("spectrum", "flat") == "flat":
+    if "u0_m_s" in flow and gust.get("spectrum", "flat") in ("flat", "table"):
         out["flow.u0_m_s"] = ("a [rotor]'s stream is Omega_R r (the reference speed Omega_R x 0.75 R_tip), and a "
-                              "flat [gust] level needs no airspeed")
+                              f"{gust.get('spectrum', 'flat')} [gust] spectrum needs no airspeed (the blade meets "
+                              "w_G itself: docs/rotor.md)")
     if rotor.get("turbulence", "body-fixed") == "body-fixed":
         out.update({f"rotor.{k}": "the body-fixed variance's gust is the [gust] table's alpha_G (the field is "
                     "`jaxblade gust --case`'s and turbulence = \"rotational\"'s)" for k in _ROTOR_FIELD_KEYS

@@ -25,7 +25,7 @@ from jaxblade.aero.rotor import (MAX_ADVANCE_RATIO, element_speeds, element_time
                                  rotor_flow)
 from jaxblade.errors import InputError
 from jaxblade.mc.sums import bin_samples
-from jaxblade.params import Rotor
+from jaxblade.params import Flow, Gust, Rotor
 from jaxblade.periodic.exact import classical_exact_variance, onera_multipliers
 from jaxblade.periodic.floquet import multipliers_of_maps
 from jaxblade.integrate.discretize import discretize_periodic
@@ -33,6 +33,7 @@ from jaxblade.structure.shapes import flap_roots, flap_shape, modal_basis
 from jaxblade.aero.onera import onera_circulation_rate_normal, onera_loads_normal
 from jaxblade.systems.onera import FF_UPWASH, forward_flight_jacobian, forward_flight_system, onera_system
 from jaxblade.systems.strip import blade_strip
+from jaxblade.turbulence.spectra import alpha_spectrum_fields
 
 OMEGA_R = 2 * math.pi * 8.0  # rad/s: the paper's 8 Hz pulsation as a rotation
 HUB = 0.25  # m: R_tip = 0.75 m for the paper's 0.5 m blade
@@ -396,3 +397,57 @@ def test_limits_refused_before_compile():
     f = rotor_flow(rotor_case_of(mu=0.2))
     assert abs(float(f.u0) - OMEGA_R * 0.75 * (HUB + float(c.blade.R))) < 1e-12
     assert abs(float(f.mu) - 0.2 / 0.75) < 1e-15
+
+
+SHAPED_BINS, SHAPED_F_HI = 2, 20.0
+#: a table of the gust velocity's PSD, (Hz, (m/s)^2/Hz), linear: exact at the bin centres
+W_TABLE = (np.array([0.0, SHAPED_F_HI]), np.array([0.02, 0.06]))
+
+
+def _shaped_base():
+    return rotor_case_of(mu=0.2, case=dict(n_flap=1, n_torsion=1, n_elements=2, n_bins=SHAPED_BINS,
+                                           f_hi_hz=SHAPED_F_HI))
+
+
+def _table_gust(u0):
+    return Gust(**alpha_spectrum_fields("table", u0=u0, f_hi_hz=SHAPED_F_HI, n_bins=SHAPED_BINS, table=W_TABLE))
+
+
+def test_body_fixed_gust_angle_is_w_G_over_U_ref():
+    """rotor_case's Gust: alpha_G = w_G / U_ref per bin (U_ref = Omega_R 0.75 R_tip computed
+    here), from a table of w_G turned into alpha_G at any Flow u0; a flat angle spectrum
+    kept as given; a second rotor_case changes nothing."""
+    base = _shaped_base()
+    u_ref = OMEGA_R * 0.75 * (HUB + float(base.blade.R))
+    f_i = (np.arange(SHAPED_BINS) + 0.5) * SHAPED_F_HI / SHAPED_BINS
+    for u0 in (10.0, 40.0):
+        rc = rotor_case(dataclasses.replace(base, flow=Flow(u0=u0), gust=_table_gust(u0)))
+        np.testing.assert_allclose(np.asarray(rc.gust.alpha_psd), np.interp(f_i, *W_TABLE) / u_ref**2, rtol=1e-14)
+        again = rotor_case(rc).gust
+        np.testing.assert_array_equal(np.asarray(again.alpha_psd), np.asarray(rc.gust.alpha_psd))
+        assert again.alpha_band_variance == rc.gust.alpha_band_variance
+    flat = rotor_case(dataclasses.replace(base, flow=Flow(u0=10.0)))
+    assert flat.gust is base.gust
+
+
+@pytest.mark.slow
+def test_body_fixed_shaped_gust_is_the_given_w_G():
+    """A body-fixed rotor case with a tabulated spectrum of the gust velocity w_G: the
+    blade meets w_G itself (w_G = U_ref alpha_G in the load), whatever the Flow's u0 at
+    which the table was turned into alpha_G = w_G / u0 (before: the w_G spectrum scaled
+    by (U_ref / u0)^2, 16x apart between u0 = 10 and 40 m/s). Against an independent
+    case: the flat angle spectrum alpha_G = G_w(f_i) / U_ref^2 per bin, U_ref = Omega_R
+    0.75 R_tip computed here. Slow: two compiles of the rotor's onera-exact (the
+    spectrum's name is static), 130 s on the loaded 2-core machine (2026-12-24)."""
+    base = _shaped_base()
+    f_i = (np.arange(SHAPED_BINS) + 0.5) * SHAPED_F_HI / SHAPED_BINS
+
+    def run(gust, u0):
+        return jb.variance(dataclasses.replace(base, flow=Flow(u0=u0), gust=gust), "onera-exact", n_azimuth=8)
+
+    shaped = [run(_table_gust(u0), u0) for u0 in (10.0, 40.0)]
+    u_ref = OMEGA_R * 0.75 * (HUB + float(base.blade.R))
+    ref = run(Gust(alpha_psd=np.interp(f_i, *W_TABLE) / u_ref**2, f_hi_hz=SHAPED_F_HI, n_bins=SHAPED_BINS), 23.0)
+    for r in shaped:
+        for k in ("var_w", "var_phi"):
+            np.testing.assert_allclose(getattr(r, k), getattr(ref, k), rtol=1e-12, atol=0, err_msg=k)

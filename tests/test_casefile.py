@@ -159,7 +159,7 @@ def test_the_blade_defaults_are_one_set(tmp_path):
 
 def test_rotor_unused_keys_are_the_keys_that_change_nothing(tmp_path):
     """With a [rotor], rotor_unused_keys lists the typed [flow] keys the rotor's stream
-    replaces (and flow.u0_m_s with a flat gust), the body-fixed field's [rotor] keys;
+    replaces (and flow.u0_m_s with a flat or tabulated gust), the body-fixed field's [rotor] keys;
     and each listed [flow] key indeed changes nothing in the case solved (the rotor's
     reference flow and the gust), while flow.u0_m_s with a Dryden gust does (it turns
     w_G into alpha_G) and is not listed. Without a [rotor], nothing is listed."""
@@ -188,6 +188,11 @@ def test_rotor_unused_keys_are_the_keys_that_change_nothing(tmp_path):
     assert "flow.u0_m_s" not in rotor_unused_keys({"rotor": {}, "flow": {"u0_m_s": 40.0},
                                                    "gust": {"spectrum": "dryden"}})
     assert not same(solved("u0_m_s = 40.0\n", dryden), solved("", dryden))  # used: not listed
+    # a table of w_G: the blade meets w_G itself (aero.rotor.body_fixed_gust), u0 sets nothing
+    (tmp_path / "w.txt").write_text("f_hz G\n0 1.0\n40 0.1\n", encoding="utf-8")
+    table = '[gust]\nspectrum = "table"\ntable = "w.txt"\n'
+    assert "flow.u0_m_s" in rotor_unused_keys({"rotor": {}, "flow": {"u0_m_s": 40.0}, "gust": {"spectrum": "table"}})
+    assert same(solved("u0_m_s = 40.0\n", table), solved("", table))
     assert set(rotor_unused_keys({"rotor": {"sigma_m_s": 0.5, "length_scale_m": 30.0}})) == {
         "rotor.sigma_m_s", "rotor.length_scale_m"}
     assert rotor_unused_keys({"rotor": {"sigma_m_s": 0.5, "turbulence": "rotational"}}) == {}

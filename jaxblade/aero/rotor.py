@@ -44,6 +44,8 @@ it enters through the per-element upwash columns of the load Jacobian,
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax.numpy as jnp
 import numpy as np
 
@@ -53,8 +55,8 @@ from ..params import Case, Flow
 from ..structure.shapes import element_midpoints
 
 __all__ = ["R_REF_FRACTION", "MAX_ADVANCE_RATIO", "INFLOW_ITERATIONS", "tip_radius", "element_radii",
-           "element_speeds", "element_time_speeds", "rotor_flow", "rotor_case", "inflow_ratio", "pitch",
-           "check_rotor", "not_for_rotor"]
+           "element_speeds", "element_time_speeds", "rotor_flow", "body_fixed_gust", "rotor_case", "inflow_ratio",
+           "pitch", "check_rotor", "not_for_rotor"]
 
 #: Reference station r_ref / R_tip: the matched nonrotating stream's, and w_G = U_ref alpha_G.
 R_REF_FRACTION = 0.75
@@ -107,20 +109,39 @@ def rotor_flow(case: Case) -> Flow:
     return Flow(**vals)
 
 
+def _replaced(obj, **changes):
+    """``dataclasses.replace`` of a frozen params dataclass; under tracing without its
+    checks (they read values)."""
+    if not traced(obj):
+        return dataclasses.replace(obj, **changes)
+    new = object.__new__(type(obj))
+    for f in dataclasses.fields(obj):
+        object.__setattr__(new, f.name, changes.get(f.name, getattr(obj, f.name)))
+    return new
+
+
+def body_fixed_gust(case: Case):
+    """The rotor's body-fixed alpha_G = w_G / U_ref (U_ref = Omega_R r_ref, so that the load's
+    w_G = U_ref alpha_G is the given gust velocity): a shaped or tabulated spectrum of w_G
+    was turned into alpha_G = w_G / u0 at the Flow's u0 (its airspeed, which also sets the
+    spectrum's shape, Omega = 2 pi f / u0), so its alpha_psd (and alpha_band_variance) are
+    scaled by (u0 / U_ref)^2. A flat spectrum is an angle, alpha_G at the reference
+    station, kept as given (docs/rotor.md, "The body-fixed gust's level")."""
+    g = case.gust
+    if g.alpha_spectrum == "flat":
+        return g
+    scale = (case.flow.u0 / rotor_flow(case).u0) ** 2
+    band = None if g.alpha_band_variance is None else g.alpha_band_variance * scale
+    return _replaced(g, alpha_psd=g.alpha_psd * scale, alpha_band_variance=band)
+
+
 def rotor_case(case: Case) -> Case:
     """``case`` with its Flow replaced by :func:`rotor_flow` (the rotor's period and
-    reference stream); ``case`` itself when it has no rotor."""
+    reference stream) and its Gust by :func:`body_fixed_gust`; ``case`` itself when it
+    has no rotor. Idempotent (the second call's u0 is U_ref already)."""
     if case.rotor is None:
         return case
-    import dataclasses
-
-    if traced(case):
-        new = object.__new__(Case)
-        for f in dataclasses.fields(Case):
-            object.__setattr__(new, f.name, getattr(case, f.name))
-        object.__setattr__(new, "flow", rotor_flow(case))
-        return new
-    return dataclasses.replace(case, flow=rotor_flow(case))
+    return _replaced(case, flow=rotor_flow(case), gust=body_fixed_gust(case))
 
 
 def inflow_ratio(rotor):
