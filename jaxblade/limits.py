@@ -5,7 +5,8 @@ beyond what the machine has or beyond the stated work budget.
 - memory: at most MEMORY_FRACTION of the machine's physical memory (MemTotal of
   /proc/meminfo, or os.sysconf);
 - work: at most WORK_BUDGET floating-point operations in one call (about ten minutes
-  on one core at a few GFLOP/s); the environment variable JAXBLADE_WORK_LIMIT (a
+  on one core at a few GFLOP/s; a sequential loop of small steps, bound by latency,
+  counts its seconds at that rate); the environment variable JAXBLADE_WORK_LIMIT (a
   number of operations, or "off") moves it.
 
 The estimates are upper bounds of the dominant arrays and loops (docs/model.md,
@@ -19,8 +20,8 @@ import os
 
 from .errors import InputError
 
-__all__ = ["MEMORY_FRACTION", "WORK_BUDGET", "MAX_PSD", "MAX_SIGMA", "machine_memory_bytes", "memory_limit_bytes", "work_limit",
-           "check_resources", "within", "blame", "gust_records_estimate", "monte_carlo_estimate", "step_map_estimate",
+__all__ = ["MEMORY_FRACTION", "WORK_BUDGET", "OPS_PER_SECOND", "SUBSTEP_SECONDS", "MAX_PSD", "MAX_SIGMA",
+           "machine_memory_bytes", "memory_limit_bytes", "work_limit", "check_resources", "within", "blame", "gust_records_estimate", "monte_carlo_estimate", "step_map_estimate",
            "rotational_mc_estimate", "rotational_exact_estimate", "rotational_table_estimate",
            "rotational_superposed_estimate", "classical_rotational_estimate"]
 
@@ -121,14 +122,29 @@ def gust_records_estimate(n_records, n_t, n_bins) -> dict:
                 what=f"gust records ({n_records:.6g} x {n_t:.3g} samples)")
 
 
+#: Operations a second that WORK_BUDGET assumes (its ten minutes): converts a latency to work.
+OPS_PER_SECOND = WORK_BUDGET / 600.0
+#: Seconds of one Magnus-4 substep of the step maps at small m, whatever its FLOPs: the
+#: substeps run one after another (a scan), each some 20 small XLA operations (two solves,
+#: the commutator, the expm's Pade 13 and squarings, the product) bound by their dispatch
+#: latency, not by arithmetic. Measured 310-460 us per substep at m = 13 (2 flap + 1
+#: torsion modes, 4 elements; 6400 to 51200 substeps) on this project's 2-core machine,
+#: shared, 2026-12-24 (benchmarks/step_map_calibration.py); 30 m^3 / OPS_PER_SECOND is 20 us.
+SUBSTEP_SECONDS = 3.0e-4
+
+
 def step_map_estimate(P, substeps, m) -> dict:
     """The resources of the Magnus-4 step maps of one cycle (:func:`jaxblade.integrate.discretize.discretize_periodic`:
     P steps of ``substeps`` substeps, an augmented state of m): the maps (memory); per
-    substep the commutator, an expm (Pade 13 and its squarings) and the product, about
-    30 m^3 operations (work). Keyword arguments of :func:`check_resources`."""
+    substep (sequential) its latency SUBSTEP_SECONDS, as the work OPS_PER_SECOND does in
+    that time, plus the commutator, expm (Pade 13 and its squarings) and product, about
+    30 m^3 operations (work); the predicted seconds in ``what``. Keyword arguments of
+    :func:`check_resources`."""
     P, substeps, m = float(P), float(substeps), float(m)
-    return dict(memory_bytes=3.0 * 8.0 * P * m * m, work=30.0 * P * substeps * m**3,
-                what=f"Magnus-4 step maps ({P:.6g} steps of {substeps:.6g} substeps, {m:g} states)")
+    work = P * substeps * (SUBSTEP_SECONDS * OPS_PER_SECOND + 30.0 * m**3)
+    return dict(memory_bytes=3.0 * 8.0 * P * m * m, work=work,
+                what=f"Magnus-4 step maps ({P:.6g} steps of {substeps:.6g} sequential substeps, {m:g} states: "
+                     f"about {work / OPS_PER_SECOND:.3g} s at {1e6 * SUBSTEP_SECONDS:.0f} us a substep)")
 
 
 def monte_carlo_estimate(n_realizations, n_t, n_state, lanes) -> dict:

@@ -13,7 +13,7 @@ import pytest
 import jaxblade
 from jaxblade.checks import output_path
 from jaxblade.errors import InputError, UnstableSystemError
-from jaxblade.limits import check_resources
+from jaxblade.limits import check_resources, step_map_estimate
 from jaxblade.mc import checkpoint as ckpt
 from jaxblade.mc.sums import Accumulator
 from jaxblade.periodic.floquet import check_stable, confirmed_stable
@@ -337,6 +337,24 @@ def test_twenty_plus_twenty_modes_refusal_names_the_modes(monkeypatch, capsys):
                  "--azimuth-bins", "20"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--n-flap = 20" in err[0] and "85 states" in err[0], err
+
+
+def test_stiff_discrete_maps_are_refused_with_their_time(capsys):
+    """issue 32: `variance --method onera-exact --discrete --lambda 2e4 --mu 0.3 --n-flap 2
+    --n-torsion 1 --bins 4` (100 steps of 65536 sequential substeps) ran past 900 s while its
+    FLOP count (30 m^3 a substep) was within the budget: the estimate counts each substep's
+    latency (limits.SUBSTEP_SECONDS), so it is refused by name, before any solver compiles,
+    with its predicted seconds; 16x fewer substeps (lambda = 2e3, about 130 s) stay accepted."""
+    from jaxblade.cli.main import main
+
+    argv = ["variance", "--method", "onera-exact", "--discrete", "--mu", "0.3", "--n-flap", "2", "--n-torsion", "1",
+            "--bins", "4", "--lambda"]
+    assert main(argv + ["2e4"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--lambda = 20000.0" in err[0] and "65536 sequential substeps" in err[0], err
+    assert "about 2.1e+03 s at 300 us a substep" in err[0] and "work budget" in err[0], err
+    m = 13  # 2 (2 + 1) + 4 elements + 3 (the augmented input)
+    check_resources("lambda", 2e3, **step_map_estimate(100, 4096, m))
 
 
 # ---------------------------------------------------------------- levels that overflow
