@@ -55,8 +55,12 @@ def variance_result(method: str, case: dict, sweep_value=None):
 _VAR_COLUMNS = ["sweep_parameter", "sweep_value", "method", "psi_over_pi", "var_w_tip_in2", "var_phi_tip_deg2",
                 "stderr_var_w_tip_in2", "stderr_var_phi_tip_deg2", "sigma_w_tip_in", "sigma_phi_tip_deg"]
 
-# The paper's reported numbers (docs/model.md section 10; the seed's text).
+#: The paper's printed numbers, by mu: the peak tip sigma_w (in) near psi = 0.8 pi, from its
+#: time-frequency method, printed in section IV's text for Fig. 9a (docs/model.md section
+#: 10). Marked on Figs. 8 (mu = 0.1) and 9. Fig. 10 (theta0 at mu = 0.2) and the lift
+#: figures have no value printed: nothing is marked there.
 PAPER_PEAK_SIGMA_W_IN = {0.1: 0.16, 0.2: 0.20, 0.3: 0.23}
+PAPER_PEAK_FIGURE = "Fig. 9a"
 
 
 def run_variance(case: dict, progress=None) -> FigureResult:
@@ -113,7 +117,7 @@ def run_variance(case: dict, progress=None) -> FigureResult:
         fig = plot_variance_panels(curves, title)
     if fig_no in (8, 9):  # the paper's peak sigma_w, near psi = 0.8 pi (docs/model.md section 10)
         mus = sorted({round(c["value"] if pname == "mu" else case["flow"]["mu"], 3) for c in curves})
-        mark_paper_values(fig, [(0.8, PAPER_PEAK_SIGMA_W_IN[m] ** 2, f"the paper: peak sigma_w = "
+        mark_paper_values(fig, [(0.8, PAPER_PEAK_SIGMA_W_IN[m] ** 2, f"paper ({PAPER_PEAK_FIGURE}): peak sigma_w = "
                                  f"{PAPER_PEAK_SIGMA_W_IN[m]:.2f} in, mu = {m:g}")
                                 for m in mus if m in PAPER_PEAK_SIGMA_W_IN])
     _relative_comparisons(fig_no, pname, curves, comps)
