@@ -12,6 +12,7 @@ import pytest
 
 import jaxblade
 from jaxblade.checks import output_path
+from jaxblade.cli.main import main
 from jaxblade.errors import InputError, UnstableSystemError
 from jaxblade.limits import check_resources, step_map_estimate
 from jaxblade.mc import checkpoint as ckpt
@@ -345,8 +346,6 @@ def test_stiff_discrete_maps_are_refused_with_their_time(capsys):
     FLOP count (30 m^3 a substep) was within the budget: the estimate counts each substep's
     latency (limits.SUBSTEP_SECONDS), so it is refused by name, before any solver compiles,
     with its predicted seconds; 16x fewer substeps (lambda = 2e3, about 130 s) stay accepted."""
-    from jaxblade.cli.main import main
-
     argv = ["variance", "--method", "onera-exact", "--discrete", "--mu", "0.3", "--n-flap", "2", "--n-torsion", "1",
             "--bins", "4", "--lambda"]
     assert main(argv + ["2e4"]) == 2
