@@ -48,6 +48,7 @@ from .analysis.flutter import FlutterResult, flutter_speed
 from .analysis.rotor_stability import rotor_stability as rotor_stability_sweep
 from .analysis.tracking import assign
 from .analysis.sensitivity import sensitivities
+from .analysis import truncation
 from .errors import InputError
 from .integrate.discretize import steps_per_cycle
 from .integrate.maps import METHODS as INTEGRATORS
@@ -55,7 +56,7 @@ from .integrate.timegrid import standing_frequencies
 from .mc.driver import onera_mc_variance
 from .mc.kernel import LANES
 from .mc.superposed import superposed_variance
-from .params import MAX_MODES, Case, Classical, Flow, Gust, Onera, Rotor, Sizes
+from .params import Case, Classical, Flow, Gust, Onera, Rotor, Sizes
 from .periodic import classical_rotational, exact, rotational, timefreq
 from .periodic.responses import sample_grid_over_pi, variance_result
 from .results import Fan, LiftCycle, Modes, VarianceResult
@@ -403,7 +404,9 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
     Returns a :class:`jaxblade.results.VarianceResult` (m^2, rad^2, ...); its
     info["gust_spectrum"] says whether the gust bins resolve the case's alpha_G
     spectrum (``resolved``: the captured variance within 1 % of the spectrum's
-    integral over the band, see ``turbulence.spectra.alpha_resolution``). Raises
+    integral over the band, see ``turbulence.spectra.alpha_resolution``), and its
+    info["mode_truncation"] whether the modes asked for hold the response band's
+    frequencies to 1 % (``converged``; ``analysis.truncation.band_truncation``). Raises
     InputError for bad input and UnstableSystemError when the system has no
     stationary variance. With traced leaves (under jax transformations) the exact and
     time-frequency methods return JAX arrays and check nothing on the host (see the
@@ -419,7 +422,7 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
             raise InputError("case", "traced leaves", f"concrete values for {method} (a host-side Monte Carlo); "
                              "differentiate classical-exact, onera-exact or classical-tf")
         return _echo(spec.traced(case, **opts), case, method)
-    return _with_gust_resolution(_echo(spec.run(_case(case), **opts), case, method), case)
+    return _with_mode_truncation(_with_gust_resolution(_echo(spec.run(_case(case), **opts), case, method), case), case)
 
 
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
@@ -468,8 +471,10 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
                         "onera-exact's mean")
     result = dataclasses.replace(result, info=dict(result.info, rotor=info))
     result = _echo(result, case, method)
+    if traced:
+        return result
     # (the rotational field is not the case's Gust spectrum: no alpha_G resolution to report)
-    return result if traced or rotational else _with_gust_resolution(result, case)
+    return _with_mode_truncation(result if rotational else _with_gust_resolution(result, case), case)
 
 
 def _echo(result: VarianceResult, case: Case, method: str) -> VarianceResult:
@@ -492,6 +497,15 @@ def _with_gust_resolution(result: VarianceResult, case: Case) -> VarianceResult:
 
 
 # ------------------------------------------------------------ modes, flutter, lift, fit, sensitivity
+
+
+def _with_mode_truncation(result: VarianceResult, case: Case) -> VarianceResult:
+    """``result`` with info["mode_truncation"]: the modes of its response band against a
+    basis with FAN_CHECK_MODES more (``analysis.truncation.band_truncation``; converged
+    False, with a note: a mode there off by more than 1 %, or the band reaching beyond the
+    basis)."""
+    return dataclasses.replace(result, info=dict(result.info,
+                                                 mode_truncation=truncation.band_truncation(case, result.info)))
 
 
 def _case(case) -> Case:
@@ -530,10 +544,10 @@ MAX_FAN_SPEEDS = 10_000
 MAX_TIP_SPEED_M_S = 1.0e4
 
 
-#: The fan's truncation check: (flap, torsion) modes added to the basis, and the relative
-#: frequency change above which the Fan carries a note.
-FAN_CHECK_MODES = (2, 1)
-FAN_TRUNCATION_TOL = 0.01
+#: The fan's truncation check (the variance's too: analysis.truncation): (flap, torsion) modes
+#: added to the basis, and the relative frequency change above which the Fan carries a note.
+FAN_CHECK_MODES = truncation.CHECK_MODES
+FAN_TRUNCATION_TOL = truncation.TRUNCATION_TOL
 
 
 def fan(case: Case, speeds_rad_s, *, progress=None) -> Fan:
@@ -559,18 +573,14 @@ def fan(case: Case, speeds_rad_s, *, progress=None) -> Fan:
                          f"rad/s (a tip speed (R + hub radius) Omega_R <= {MAX_TIP_SPEED_M_S:g} m/s: beyond, no blade "
                          "material holds the centrifugal load, and the stiffening swamps the bending in float64)")
     M = np.asarray(jitted(structural_matrices)(case.blade, case.sizes).M)  # rotation leaves M as it is
-    # the check's basis: FAN_CHECK_MODES more, within Sizes' MAX_MODES of each (none more: no check)
-    nf = min(FAN_CHECK_MODES[0], MAX_MODES - case.sizes.n_flap)
-    nt = min(FAN_CHECK_MODES[1], MAX_MODES - case.sizes.n_torsion)
-    finer = None if nf + nt == 0 else dataclasses.replace(case, sizes=dataclasses.replace(
-        case.sizes, n_flap=case.sizes.n_flap + nf, n_torsion=case.sizes.n_torsion + nt))
+    finer, (nf, nt) = truncation.finer_case(case)  # None: Sizes' MAX_MODES of each already, no check
     freqs, labels, prev, trunc = [], [], None, (None if finer is None else 0.0)
     for w in speeds:
         c = dataclasses.replace(case, rotor=dataclasses.replace(rotor, speed=float(w)))
         f, v = standing_frequencies(c, v=True)
         if finer is not None:
             f_fine = np.sort(standing_frequencies(dataclasses.replace(finer, rotor=c.rotor)))[: f.size]
-            trunc = max(trunc, float(np.max(np.sort(np.asarray(f)) / f_fine - 1.0)))
+            trunc = max(trunc, float(np.max(truncation.truncation_rel(f, f_fine))))
         v = np.asarray(v)
         # each column continues the previous speed's mode of the same shape (MAC), so that
         # uncoupled modes cross instead of swapping names where their frequencies pass

@@ -247,6 +247,9 @@ def run(args) -> int:
                      f"realizations (relative stderr {info['peak_var_w_rel_stderr'] or math.inf:.4g})")
     if args.csv is not None:
         lines.append(f"  curves written to {args.csv}")
+    trunc = info.get("mode_truncation") or {}
+    if trunc.get("note"):
+        lines.append(f"note: {trunc['note']}")
     return emit(args, payload, "\n".join(lines), case=case)
 
 

@@ -142,6 +142,11 @@ _VARIANCE = {
     "info.gust_spectrum.relative_difference": "-", "info.gust_spectrum.resolved": "",
     "info.gust_spectrum.tolerance": "-", "info.gust_spectrum.df_hz": "Hz", "info.gust_spectrum.f_lo_hz": "Hz",
     "info.gust_spectrum.f_hi_hz": "Hz", "info.gust_spectrum.n_bins": "",
+    # how well the modes asked for hold the response band's frequencies (analysis.truncation)
+    "info.mode_truncation": "", "info.mode_truncation.band_top_hz": "Hz", "info.mode_truncation.added_modes": "",
+    "info.mode_truncation.tolerance": "-", "info.mode_truncation.modes_in_band": "",
+    "info.mode_truncation.truncation_rel": "-", "info.mode_truncation.modes_missing": "",
+    "info.mode_truncation.converged": "", "info.mode_truncation.note": "",
     "info.rotor": "", "info.rotor.inflow_ratio": "-", "info.rotor.inflow": "", "info.rotor.reference_radius_m": "m",
     "info.rotor.reference_speed_m_s": "m/s", "info.rotor.turbulence": "", "info.rotor.gust": "",
     "info.rotor.mean": "",

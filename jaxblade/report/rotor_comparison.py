@@ -44,7 +44,7 @@ from ..casefile import load_case, to_case
 from ..errors import UnstableSystemError
 from ..params import Case
 
-__all__ = ["EXAMPLES", "BLADES", "ADVANCE_RATIOS", "QUICK", "FULL", "blade_case", "matched_simulation",
+__all__ = ["EXAMPLES", "BLADES", "ADVANCE_RATIOS", "CRUISE", "QUICK", "FULL", "blade_case", "matched_simulation",
            "nonrotating_structure", "sigma_rows", "comparison", "render_table", "draw", "main"]
 
 #: the repository's example case files
@@ -65,6 +65,9 @@ BLADES = (("paper", "the paper's blade at Omega_R = 2 pi 8 rad/s", "rotating_pap
 #: the advance ratios mu_R of the comparison as run (before reversed flow was modelled the
 #: paper's blade, hub radius 0 and 4 elements, was refused at mu_R >= 0.125)
 ADVANCE_RATIOS = (0.05, 0.1)
+#: the cruise advance ratios of the comparison's second table (``--advance-ratio 0.3 --advance-ratio 0.4``),
+#: in the reversed-flow regime (the ONERA methods model it: docs/model.md, "Reversed flow")
+CRUISE = (0.3, 0.4)
 
 #: sizes: gust bins on the case's band, the azimuth grid, the advance ratios (and, for
 #: the quick path, the blades it runs unless told: each run compiles its own system)
@@ -123,11 +126,14 @@ def _frequencies_hz(case: Case) -> list[float]:
     return [float(x) for x in np.asarray(f)[:3]]
 
 
-def comparison(quick: bool = False, blades=None) -> dict:
+def comparison(quick: bool = False, blades=None, advance_ratios=None) -> dict:
     """The whole comparison: per blade and advance ratio, the matching (rotor and
     simulation numbers), the three runs' curves, and the frequencies with and without
-    rotation (Hz). blades: None (all of BLADES; quick: QUICK["blades"]) or the keys to run."""
+    rotation (Hz). blades: None (all of BLADES; quick: QUICK["blades"]) or the keys to run;
+    advance_ratios: None (the sizes' own) or the mu_R to run (e.g. CRUISE)."""
     sz = QUICK if quick else FULL
+    if advance_ratios is not None:
+        sz = dict(sz, advance_ratios=tuple(advance_ratios))
     if blades is None:
         blades = sz.get("blades")
     out = dict(reference_fraction=R_REF_FRACTION, sizes=dict(n_bins=sz["n_bins"], n_azimuth=sz["n_azimuth"],
@@ -242,10 +248,13 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="the output folder")
     ap.add_argument("--blade", action="append", choices=[b[0] for b in BLADES],
                     help="run only this blade (repeatable; default: all)")
+    ap.add_argument("--advance-ratio", action="append", type=float, metavar="MU_R",
+                    help=f"run this advance ratio mu_R (repeatable; default {', '.join(map(str, ADVANCE_RATIOS))}, "
+                    f"quick {QUICK['advance_ratios'][0]}; the cruise table: {CRUISE[0]} and {CRUISE[1]})")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    comp = comparison(quick=args.quick, blades=args.blade)
+    comp = comparison(quick=args.quick, blades=args.blade, advance_ratios=args.advance_ratio)
     (out / "rotor_comparison.json").write_text(json.dumps(comp, indent=1))
     md = ["## Matching", ""] + render_matching(comp) + ["", "## Variance", ""] + render_table(comp) + [""]
     (out / "rotor_comparison.md").write_text("\n".join(md))
