@@ -18,7 +18,7 @@ import pytest
 import jax
 
 import jaxblade as jb
-from jaxblade.aero.rotor import R_REF_FRACTION, rotor_case
+from jaxblade.aero.rotor import MAX_ADVANCE_RATIO, R_REF_FRACTION, rotor_case
 from jaxblade.report import rotor_comparison as rc
 from jaxblade.systems.onera import onera_system
 
@@ -77,6 +77,15 @@ def test_far_hub_limit():
         rc.matched_simulation(c).flow, mu=0.0)))[0])
     e_m = np.sort_complex(np.linalg.eigvals(A_m))
     assert np.max(np.abs(e_m - e_r) / np.abs(e_r)) > 0.1  # the circulation poles at 0.75-0.78 of the rotor's
+
+
+def test_advance_ratio_option_is_checked_before_any_run(tmp_path, capsys):
+    # the cruise table's option (--advance-ratio, repeatable): beyond the rotor's range, refused by name
+    with pytest.raises(SystemExit) as exc:
+        rc.main(["--advance-ratio", "0.3", "--advance-ratio", "0.7", "--out", str(tmp_path)])
+    assert exc.value.code == 2 and "--advance-ratio 0.7" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+    assert all(0 < mu <= MAX_ADVANCE_RATIO for mu in rc.CRUISE)
 
 
 @pytest.mark.slow

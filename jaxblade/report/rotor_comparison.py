@@ -21,7 +21,7 @@ propeller moment, centroid coupling) at the rotor's aerodynamics; rotor-nonrotat
 / simulation isolates the stream (span-varying mean and time constants, the gust lift
 U_l U_ref instead of U^2, the radial flow on the flap slope) on the same structure.
 
-    python -m jaxblade.report.rotor_comparison [--quick] --out DIR
+    python -m jaxblade.report.rotor_comparison [--quick] [--blade KEY ...] [--advance-ratio MU_R ...] --out DIR
 
 writes DIR/rotor_comparison.json, DIR/rotor_comparison.md (the table) and
 DIR/rotor_vs_simulation.png (the figure).
@@ -39,7 +39,7 @@ import numpy as np
 
 from .. import api
 from ..structure.galerkin import natural_frequencies
-from ..aero.rotor import R_REF_FRACTION, rotor_flow, tip_radius
+from ..aero.rotor import MAX_ADVANCE_RATIO, R_REF_FRACTION, rotor_flow, tip_radius
 from ..casefile import load_case, to_case
 from ..errors import UnstableSystemError
 from ..params import Case
@@ -252,6 +252,9 @@ def main(argv=None) -> int:
                     help=f"run this advance ratio mu_R (repeatable; default {', '.join(map(str, ADVANCE_RATIOS))}, "
                     f"quick {QUICK['advance_ratios'][0]}; the cruise table: {CRUISE[0]} and {CRUISE[1]})")
     args = ap.parse_args(argv)
+    for mu in args.advance_ratio or ():
+        if not 0.0 <= mu <= MAX_ADVANCE_RATIO:  # before any run (the rotor's own range)
+            ap.error(f"--advance-ratio {mu}: an advance ratio in [0, {MAX_ADVANCE_RATIO}]")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     comp = comparison(quick=args.quick, blades=args.blade, advance_ratios=args.advance_ratio)
