@@ -40,6 +40,8 @@ def test_band_top_is_the_input_band_plus_one_sideband():
     assert tr.band_top_hz(c, {}) == pytest.approx(float(c.gust.f_hi_hz) + float(c.flow.omega) / (2 * math.pi))
     rot = {"rotational": {"max_input_frequency_rad_s": 2 * math.pi * 70.0}}
     assert tr.band_top_hz(c, rot) == pytest.approx(70.0 + float(c.flow.omega) / (2 * math.pi))
+    assert tr.band_top(c, {})[1].startswith("the gust band's top")
+    assert tr.band_top(c, rot)[1].startswith("the field's highest input frequency")
 
 
 def test_strip_at_1125_rpm_with_its_high_flap_modes_in_the_band_is_noted():

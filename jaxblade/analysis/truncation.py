@@ -19,10 +19,12 @@ import math
 
 import numpy as np
 
+from ..errors import InputError
 from ..integrate.timegrid import standing_frequencies
 from ..params import MAX_MODES
 
-__all__ = ["CHECK_MODES", "TRUNCATION_TOL", "finer_case", "truncation_rel", "band_truncation"]
+__all__ = ["CHECK_MODES", "TRUNCATION_TOL", "finer_case", "truncation_rel", "band_top", "band_top_hz",
+           "band_truncation"]
 
 #: (flap, torsion) modes added to the basis for the check
 CHECK_MODES = (2, 1)
@@ -48,37 +50,48 @@ def truncation_rel(f_hz, f_fine_hz) -> np.ndarray:
     return f / np.sort(np.asarray(f_fine_hz, float))[: f.size] - 1.0
 
 
-def band_top_hz(case, info: dict) -> float:
-    """The top of the variance's response band (Hz): the highest input frequency (the
-    gust band's top f_hi_hz, the u_eta band's where there is u_eta, or a rotationally
-    sampled field's max_input_frequency_rad_s from the result's info) plus one sideband of
-    the stream's period (the rotor's speed, or the pulsation Omega)."""
+def band_top(case, info: dict) -> tuple[float, str]:
+    """(f_top in Hz, what it is): the top of the variance's response band, the highest
+    input frequency (the gust band's top f_hi_hz, the u_eta band's where there is u_eta, or
+    a rotationally sampled field's max_input_frequency_rad_s from the result's info) plus
+    one sideband of the stream's period (the rotor's speed, or the pulsation Omega)."""
     g = case.gust
-    f_in = float(g.f_hi_hz)
-    if float(g.u_eta_rms_ratio) > 0:
-        f_in = max(f_in, float(g.u_eta_f_hi_hz))
+    f_in, src = float(g.f_hi_hz), "the gust band's top"
+    if float(g.u_eta_rms_ratio) > 0 and float(g.u_eta_f_hi_hz) > f_in:
+        f_in, src = float(g.u_eta_f_hi_hz), "the u_eta band's top"
     rot = info.get("rotational") or {}
     if "max_input_frequency_rad_s" in rot:
-        f_in = float(rot["max_input_frequency_rad_s"]) / (2 * math.pi)
+        f_in, src = float(rot["max_input_frequency_rad_s"]) / (2 * math.pi), "the field's highest input frequency"
+    elif case.rotor is not None and case.rotor.turbulence == "rotational":
+        src = "the gust band's top (the result gives no field's highest input frequency)"
     omega = float(case.flow.omega) if case.rotor is None else float(case.rotor.speed)
-    return f_in + omega / (2 * math.pi)
+    return f_in + omega / (2 * math.pi), src + " plus one sideband of the period"
+
+
+def band_top_hz(case, info: dict) -> float:
+    """:func:`band_top`'s frequency (Hz)."""
+    return band_top(case, info)[0]
 
 
 def band_truncation(case, info: dict | None = None) -> dict:
-    """The variance's mode-truncation check (module docstring), JSON-able: band_top_hz,
-    modes_in_band (the finer basis's modes at or below it), added_modes [flap, torsion],
+    """The variance's mode-truncation check (module docstring), JSON-able: band_top_hz
+    and band_top (what it is), modes_in_band (the finer basis's modes at or below it), added_modes [flap, torsion],
     truncation_rel (the largest f_k / f_fine_k - 1 of those modes the basis has),
     modes_missing (modes of the finer basis in the band beyond the basis's count),
     tolerance, converged (truncation_rel <= tolerance and none missing; None where no
     mode can be added) and note (None, or what is unconverged). Host side, concrete."""
-    top = band_top_hz(case, info or {})
+    top, src = band_top(case, info or {})
     finer, added = finer_case(case)
-    out = dict(band_top_hz=top, added_modes=list(added), tolerance=TRUNCATION_TOL)
+    out = dict(band_top_hz=top, band_top=src, added_modes=list(added), tolerance=TRUNCATION_TOL)
     if finer is None:
         return dict(out, modes_in_band=None, truncation_rel=None, modes_missing=None, converged=None,
                     note=f"mode truncation not checked: the basis has the most modes Sizes takes ({MAX_MODES} each)")
     f = np.sort(np.asarray(standing_frequencies(case)))
-    f_fine = np.sort(np.asarray(standing_frequencies(finer)))
+    try:
+        f_fine = np.sort(np.asarray(standing_frequencies(finer)))
+    except InputError:  # the finer basis buckles under gravity where the basis asked for does not
+        return dict(out, modes_in_band=None, truncation_rel=None, modes_missing=None, converged=False,
+                    note="unconverged in the modes: with more modes the blade buckles under its own weight")
     k = max(1, int(np.sum(f_fine <= top)))  # at least the first mode
     rel = truncation_rel(f[: min(k, f.size)], f_fine)
     worst = float(np.max(rel))

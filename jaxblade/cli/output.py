@@ -143,7 +143,7 @@ _VARIANCE = {
     "info.gust_spectrum.tolerance": "-", "info.gust_spectrum.df_hz": "Hz", "info.gust_spectrum.f_lo_hz": "Hz",
     "info.gust_spectrum.f_hi_hz": "Hz", "info.gust_spectrum.n_bins": "",
     # how well the modes asked for hold the response band's frequencies (analysis.truncation)
-    "info.mode_truncation": "", "info.mode_truncation.band_top_hz": "Hz", "info.mode_truncation.added_modes": "",
+    "info.mode_truncation": "", "info.mode_truncation.band_top_hz": "Hz", "info.mode_truncation.band_top": "", "info.mode_truncation.added_modes": "",
     "info.mode_truncation.tolerance": "-", "info.mode_truncation.modes_in_band": "",
     "info.mode_truncation.truncation_rel": "-", "info.mode_truncation.modes_missing": "",
     "info.mode_truncation.converged": "", "info.mode_truncation.note": "",
