@@ -148,6 +148,11 @@ _VARIANCE = {
     "info.stability": "", "info.stability.verdict": "", "info.stability.model": "",
     "info.stability.u_range_m_s": "m/s", "info.stability.u_m_s": "m/s", "info.stability.mode": "",
     "info.stability.growth_rate_per_s": "1/s", "info.stability.frequency_hz": "Hz", "info.stability.criterion": "",
+    # how well the modes asked for hold the response band's frequencies (analysis.truncation)
+    "info.mode_truncation": "", "info.mode_truncation.band_top_hz": "Hz", "info.mode_truncation.band_top": "", "info.mode_truncation.added_modes": "",
+    "info.mode_truncation.tolerance": "-", "info.mode_truncation.modes_in_band": "",
+    "info.mode_truncation.truncation_rel": "-", "info.mode_truncation.modes_missing": "",
+    "info.mode_truncation.converged": "", "info.mode_truncation.note": "",
     "info.rotor": "", "info.rotor.inflow_ratio": "-", "info.rotor.inflow": "", "info.rotor.reference_radius_m": "m",
     "info.rotor.reference_speed_m_s": "m/s", "info.rotor.turbulence": "", "info.rotor.gust": "",
     "info.rotor.mean": "",
