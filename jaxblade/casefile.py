@@ -14,7 +14,10 @@ A case file has these tables (all optional but ``[figure]``):
     [blade.stations]  r_over_R (increasing, 0 to 1) and any of EI_N_m2, GJ_N_m2,
               mass_kg_m, inertia_kg_m, cg_ahead_of_ea_m, semichord_m,
               ea_aft_of_midchord as tables of the same length
-    [onera]   lambda, a0, delta, s, apparent_mass_at ("quarter-chord" | "midchord")
+    [onera]   lambda, a0, delta, s, apparent_mass_at ("quarter-chord" | "midchord"),
+              model ("linear" | "stall": the blade through stall, onera-mc only) with
+              alpha_stall_deg, post_stall_slope_per_rad (the static lift curve's break
+              point), stall_coefficients (a set's name), stall_r0 .. stall_e2 (overrides)
     [gust]    psd_deg2_hz, band_hz = [f0, f1], bins, u_eta_rms_ratio, spectrum ("flat" |
               "dryden" | "von-karman" | "table"), sigma_m_s, length_scale_m (dryden,
               von-karman), table (a file of rows "f_hz G" of w_G in (m/s)^2/Hz,
@@ -52,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .aero.stall import COEFFICIENT_NAMES, COEFFICIENT_SETS, DEFAULT_SET, stall_model
 from .api import default_case
 from .errors import InputError
 from .files import read_toml
@@ -65,12 +69,21 @@ from .params import (
     Case,
     Gust,
     Onera,
+    OneraStall,
     Rotor,
+    StallBreakPoint,
     Sizes,
 )
 from .turbulence.spectra import ALPHA_SPECTRA, alpha_spectrum_fields, read_table
 from .units import DEG, deg2_per_hz_to_rad2_per_hz
 
+#: [onera] model: the linear ONERA model (the paper's) or the nonlinear one through stall
+ONERA_MODELS = ("linear", "stall")
+#: the [onera] keys of the stall model (model = "stall" only)
+STALL_KEYS = ("alpha_stall_deg", "post_stall_slope_per_rad", "stall_coefficients",
+              *(f"stall_{n}" for n in COEFFICIENT_NAMES))
+#: the case-file methods that take the stall model
+STALL_METHODS = ("onera-mc", "onera-mc-single")
 KINDS = ("lift-history", "lift-sweep", "step-response", "gust-psd", "variance", "u-eta-spectrum")
 #: the variance methods of jaxblade.variance, and "onera-mc-single" (onera-mc with one record)
 METHODS = ("classical-tf", "classical-exact", "onera-exact", "onera-mc", "onera-mc-single", "onera-superposed")
@@ -242,6 +255,12 @@ SCHEMA: dict[str, dict[str, _Spec]] = {
         "s": _Spec("float"),
         "s_m": _Spec("float"),
         "apparent_mass_at": _Spec("str", choices=APPARENT_MASS_AT),
+        "model": _Spec("str", choices=ONERA_MODELS),
+        "alpha_stall_deg": _Spec("float", lo=0.0, lo_open=True, hi=89.0),
+        "post_stall_slope_per_rad": _Spec("float"),
+        "stall_coefficients": _Spec("str", choices=tuple(COEFFICIENT_SETS)),
+        "stall_r0": _Spec("float", **_POS), "stall_r2": _Spec("float", lo=0.0), "stall_a0": _Spec("float", **_POS),
+        "stall_a2": _Spec("float", lo=0.0), "stall_e2": _Spec("float"),
     },
     "gust": {
         "psd_deg2_hz": _Spec("float", lo=0.0),
@@ -287,7 +306,7 @@ DEFAULTS = {
     "blade": {"raw": False, "centroid": "ahead", "n_flap": 3, "n_torsion": 2, "n_elements": 4,
               "n_quad": Sizes().n_quad},
     "onera": {"lambda": 0.15, "a0": 5.9, "delta": 3.245, "s": 5.16, "s_m": Onera().s_m,
-              "apparent_mass_at": "quarter-chord"},
+              "apparent_mass_at": "quarter-chord", "model": "linear", "stall_coefficients": DEFAULT_SET},
     "gust": {"psd_deg2_hz": 0.0027, "band_hz": [0.0, 40.0], "bins": 40, "u_eta_rms_ratio": 0.0,
              "psd_convention": "one-sided-per-hz", "spectrum": "flat", "u_eta_f_hi_hz": Gust().u_eta_f_hi_hz,
              "u_eta_band_hz": Gust().u_eta_band_hz, "u_eta_bins": Gust().u_eta_bins},
@@ -351,6 +370,7 @@ REQUIRED = {
              "table": 'with spectrum = "table"'},
     "rotor": {"speed_rad_s": "in a [rotor] table: this or rpm", "rpm": "in a [rotor] table: this or speed_rad_s"},
     "sweep": {"parameter": "in a [sweep] table", "values": "in a [sweep] table"},
+    "onera": {"alpha_stall_deg": 'with model = "stall"', "post_stall_slope_per_rad": 'with model = "stall"'},
 }
 _PRESET_KEYS = ("raw", "centroid", "preset", "calibrated")
 
@@ -433,6 +453,7 @@ def parse_case(data: dict, path="<case>", quick: bool = False, figure: bool = Tr
                                   + (f": one of {list(KINDS)}" if key == "kind" else ": the figure's number"))
     _check_blade(path, out.get("blade", {}))
     _check_rotor(path, out.get("rotor"))
+    _check_stall(path, out)
     for section, d in DEFAULTS.items():
         merged = dict(d)
         merged.update(out.get(section, {}))
@@ -464,6 +485,53 @@ def parse_case(data: dict, path="<case>", quick: bool = False, figure: bool = Tr
     if not lift["k_max"] > lift["k_min"]:
         raise CaseFileError(path, "lift.k_max", lift["k_max"], f"a value above lift.k_min = {lift['k_min']}")
     return out
+
+
+def _check_stall(path, data: dict) -> None:
+    """The [onera] stall keys' rules: the stall keys only with model = "stall", which
+    needs its break point and takes no rotor, only a variance figure, and of the file's
+    own methods ([run] and [quick]) only onera-mc (the linear methods cannot take it)."""
+    onera = data.get("onera", {})
+    stall = onera.get("model", "linear") == "stall"
+    for key in STALL_KEYS:
+        if key in onera and not stall:
+            raise CaseFileError(path, f"onera.{key}", onera[key], 'a key of model = "stall" only (onera.model is '
+                                f'{onera.get("model", "linear")!r})')
+    if not stall:
+        return
+    for key in ("alpha_stall_deg", "post_stall_slope_per_rad"):
+        if key not in onera:
+            raise MissingKeyError(path, f"onera.{key}", REQUIRED["onera"][key] + ": the static lift curve's break "
+                                  "point (no published NACA 0012 value was found)")
+    if data.get("rotor") is not None:
+        raise CaseFileError(path, "onera.model", "stall", 'model = "linear" with a [rotor] (the stall model is the '
+                            "nonrotating blade's for now)")
+    kind = data["figure"].get("kind")
+    if kind != "variance":
+        raise CaseFileError(path, "onera.model", "stall", f'a variance figure (figure.kind = {kind!r} does not take '
+                            "the stall model)")
+    for table in ("run", "quick"):
+        for m in data.get(table, {}).get("methods", []):
+            if m not in STALL_METHODS:
+                raise CaseFileError(path, f"{table}.methods", data[table]["methods"], f'only {list(STALL_METHODS)} '
+                                    f'with onera.model = "stall" ({m} is a linear method)')
+
+
+def stall_of(case: dict, onera: Onera, path=None) -> OneraStall | None:
+    """The stall model of a read case file's [onera] table (None: model = "linear"),
+    its linear part ``onera`` (the case's: a sweep may change it). A value the model
+    refuses is a CaseFileError naming the key and the file."""
+    table = case["onera"]
+    if table.get("model", "linear") != "stall":
+        return None
+    path = path or case.get("_path", "<case>")
+    overrides = {n: table[f"stall_{n}"] for n in COEFFICIENT_NAMES if f"stall_{n}" in table}
+    try:
+        curve = StallBreakPoint(alpha_s=math.radians(table["alpha_stall_deg"]),
+                                slope_post=table["post_stall_slope_per_rad"])
+        return stall_model(onera, curve, table.get("stall_coefficients", DEFAULT_SET), overrides)
+    except InputError as exc:
+        raise CaseFileError(path, f"onera ({exc.name})", exc.value, exc.allowed) from None
 
 
 def _check_rotor(path, rotor) -> None:
@@ -775,11 +843,17 @@ def _gust_fields(case: dict, gust: dict, u0: float, f0: float, f1: float) -> dic
 TF_REALIZATIONS = (2, 64)
 
 
-def variance_options(method: str, run: dict, *, u_eta: bool) -> tuple[str, dict]:
+def variance_options(method: str, run: dict, *, u_eta: bool, stall: OneraStall | None = None) -> tuple[str, dict]:
     """(method, options) of :func:`jaxblade.variance` for ``method`` in :data:`METHODS`
     and a [run] table (realizations, seed, dt_s, duration_s, azimuth_bins); ``u_eta``:
     whether the case has longitudinal turbulence (classical-tf then averages over
-    min(realizations, 64), at least 2, realizations of it)."""
+    min(realizations, 64), at least 2, realizations of it); ``stall`` (:func:`stall_of`),
+    where not None, passed to every method (a linear one refuses it by name)."""
+    name, opts = _variance_options(method, run, u_eta=u_eta)
+    return name, (opts if stall is None else dict(opts, stall=stall))
+
+
+def _variance_options(method: str, run: dict, *, u_eta: bool) -> tuple[str, dict]:
     if method in ("classical-exact", "onera-exact"):
         return method, dict(n_azimuth=run["azimuth_bins"])
     if method == "classical-tf":

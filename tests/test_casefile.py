@@ -192,3 +192,62 @@ def test_rotor_unused_keys_are_the_keys_that_change_nothing(tmp_path):
         "rotor.sigma_m_s", "rotor.length_scale_m"}
     assert rotor_unused_keys({"rotor": {"sigma_m_s": 0.5, "turbulence": "rotational"}}) == {}
     assert rotor_unused_keys({"flow": {"mu": 0.3, "u0_m_s": 20.0}}) == {}
+
+
+_STALL = ('[onera]\nmodel = "stall"\nalpha_stall_deg = 12.0\npost_stall_slope_per_rad = -1.0\nstall_r0 = 0.3\n'
+          '[run]\nmethods = ["onera-mc"]\n')
+
+
+def test_an_onera_model_stall_table_is_the_stall_model_of_the_entry_points(tmp_path):
+    """[onera] model = "stall" is read into the OneraStall that ``variance --stall`` and
+    the API take: the break point in rad, the named set with the file's override, the
+    case's linear part; variance_options hands it to the method."""
+    import math
+
+    from jaxblade.aero.stall import COEFFICIENT_SETS
+    from jaxblade.casefile import stall_of, variance_options
+
+    p = tmp_path / "stall.toml"
+    p.write_text(_STALL)
+    data = load_case(p, figure=False)
+    c = to_case(data)
+    st = stall_of(data, c.onera)
+    assert float(st.lift.curve.alpha_s) == pytest.approx(math.radians(12.0), rel=1e-15)
+    assert float(st.lift.curve.slope_post) == -1.0 and st.moment is None and st.onera == c.onera
+    k = st.lift.coefficients
+    assert float(k.r0) == 0.3 and float(k.e2) == COEFFICIENT_SETS["quoted-naca0012-lift"]["e2"]
+    assert variance_options("onera-mc", data["run"], u_eta=False, stall=st)[1]["stall"] is st
+    p.write_text("[flow]\nmu = 0.2\n")
+    assert stall_of(load_case(p, figure=False), c.onera) is None  # model = "linear", the default
+
+
+@pytest.mark.parametrize("text,key", [
+    ('[onera]\nalpha_stall_deg = 12.0\n', "onera.alpha_stall_deg"),  # a stall key with the linear model
+    ('[onera]\nmodel = "linear"\nstall_r0 = 0.3\n', "onera.stall_r0"),
+    ('[onera]\nmodel = "stall"\npost_stall_slope_per_rad = 0.0\n', "onera.alpha_stall_deg"),  # break point missing
+    (_STALL.replace('"onera-mc"', '"onera-mc", "onera-exact"'), "run.methods"),  # a linear method
+    (_STALL + '[rotor]\nrpm = 300.0\n', "onera.model"),
+    ('[onera]\nmodel = "dynamic"\n', "onera.model"),
+    (_STALL.replace("12.0", "95.0"), "onera.alpha_stall_deg"),
+    (_STALL.replace("stall_r0 = 0.3", "stall_r0 = 0.0"), "onera.stall_r0"),
+])
+def test_a_stall_key_that_does_not_apply_is_refused_by_name(tmp_path, text, key):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(CaseFileError, match=key.replace(".", r"\.")):
+        load_case(p, figure=False)
+
+
+def test_a_stall_case_is_refused_by_the_linear_commands_and_methods(tmp_path, capsys):
+    """Every entry point that cannot take the stall model says so by name, before any
+    compile: the linear analyses of the case file, and a linear variance method."""
+    from jaxblade.cli.main import main
+
+    p = tmp_path / "stall.toml"
+    p.write_text(_STALL)
+    for argv in (["flutter", "--case", str(p)], ["lift", "--case", str(p)],
+                 ["variance", "--case", str(p), "--method", "onera-exact"],
+                 ["variance", "--case", str(p)]):  # onera-mc at the default dt 1/800 s: h_tau 0.79
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert ("onera.model" in err or "no stall model for onera-exact" in err or "h_tau" in err), (argv, err)

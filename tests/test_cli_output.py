@@ -40,6 +40,8 @@ SLOW_RUNS = [
     ("variance", ["variance", "--method", "onera-mc", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-mc", "--single-record", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-superposed", *SMALL, *MC]),
+    ("variance", ["variance", "--method", "onera-mc", "--stall", "--alpha-stall-deg", "12", "--post-stall-slope", "0",
+                  "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # slow: a stall RK4 (about 50 s)
 ]
 #: the subcommands that run packaged cases (run_paper)
 CASE_RUNS = [

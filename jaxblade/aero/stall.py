@@ -24,9 +24,10 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ..params import StallBreakPoint, StallTable
+from ..errors import InputError
+from ..params import OneraStall, StallBreakPoint, StallCoefficients, StallLoad, StallTable
 
-__all__ = ["H_TAU_LIMIT", "COEFFICIENT_SETS", "stall_deviation", "stall_deviation_rate", "stall_coefficients", "stall_state_rate",
+__all__ = ["H_TAU_LIMIT", "COEFFICIENT_SETS", "COEFFICIENT_NAMES", "DEFAULT_SET", "stall_model", "stall_deviation", "stall_deviation_rate", "stall_coefficients", "stall_state_rate",
            "stall_element_rates", "stall_loads", "stall_steady_states", "static_lift_coefficient",
            "static_moment_coefficient"]
 
@@ -48,6 +49,24 @@ COEFFICIENT_SETS = {
                "(commit 2c58ca1), which attributes them to Petot (NASA TM-88917, App. B) and McAlister, Lambert "
                "& Petot (NASA TP 2399, 1984) for NACA 0012; secondary, not checked against the primary source"),
 }
+
+#: The coefficient set an entry point takes when none is named.
+DEFAULT_SET = "quoted-naca0012-lift"
+#: The coefficients of a set, in the order of :class:`jaxblade.params.StallCoefficients`.
+COEFFICIENT_NAMES = ("r0", "r2", "a0", "a2", "e2")
+
+
+def stall_model(onera, curve, coefficients: str = DEFAULT_SET, overrides: dict | None = None) -> OneraStall:
+    """The lift-only :class:`~jaxblade.params.OneraStall` every entry point builds (the
+    stall command, ``variance --stall``, a case file's ``[onera] model = "stall"``):
+    ``onera`` the linear part, ``curve`` the static lift curve, ``coefficients`` a name
+    in :data:`COEFFICIENT_SETS` with ``overrides`` (name -> value) over it. InputError
+    naming ``coefficients`` for an unknown set, StallCoefficients' own for a value."""
+    if coefficients not in COEFFICIENT_SETS:
+        raise InputError("coefficients", coefficients, f"one of {sorted(COEFFICIENT_SETS)}")
+    values = {n: COEFFICIENT_SETS[coefficients][n] for n in COEFFICIENT_NAMES}
+    values.update(overrides or {})
+    return OneraStall(onera=onera, lift=StallLoad(curve, StallCoefficients(**values)))
 
 
 def _break_point(curve, slope, alpha):

@@ -31,20 +31,7 @@ def register(sub) -> None:
     p.add_argument("--k", type=float, default=0.1, help="reduced frequency k = omega b / u0 (default 0.1)")
     p.add_argument("--alpha-mean-deg", type=float, default=10.0, help="mean angle alpha_m, deg (default 10)")
     p.add_argument("--alpha-amp-deg", type=float, default=8.0, help="amplitude alpha_a, deg (default 8)")
-    p.add_argument("--alpha-stall-deg", type=float, default=None, metavar="DEG",
-                   help="the static curve's break point alpha_s, deg (required without --table: no published "
-                   "NACA 0012 value was found)")
-    p.add_argument("--post-stall-slope", type=float, default=None, metavar="PER_RAD",
-                   help="the static curve's slope beyond alpha_s, 1/rad (required without --table)")
-    p.add_argument("--table", default=None, metavar="FILE.csv",
-                   help="the static lift curve as a table: a CSV with columns alpha_deg, cl (strictly increasing "
-                   "angles covering the motion; interpolated linearly)")
-    p.add_argument("--coefficients", default=SETS[0], choices=list(SETS),
-                   help="the stall coefficient set r0, r2, a0, a2, e2 (default quoted-naca0012-lift: a secondary "
-                   "source's NACA 0012 lift values, see docs/model.md)")
-    for name in COEFFICIENTS:
-        p.add_argument(f"--stall-{name}", dest=f"stall_{name}", type=float, default=None,
-                       help=f"override {name} of the coefficient set (-)")
+    add_stall_model_options(p, table=True)
     p.add_argument("--lambda", dest="lam", type=float, default=0.15, metavar="LAM",
                    help="ONERA lag coefficient lambda_l of the linear part (default 0.15)")
     p.add_argument("--n-steps", type=int, default=None, help="RK4 steps a cycle (default: h_tau <= 0.05)")
@@ -54,9 +41,31 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def add_stall_model_options(p, *, table: bool) -> None:
+    """The stall model's options (the static curve, the coefficient set and its
+    overrides), one copy for ``jaxblade stall`` and ``variance --stall``; ``table``:
+    whether --table (a static curve file) is offered (the blade takes break points only)."""
+    p.add_argument("--alpha-stall-deg", type=float, default=None, metavar="DEG",
+                   help="the static curve's break point alpha_s, deg (required" + (" without --table" if table else "")
+                   + ": no published NACA 0012 value was found)")
+    p.add_argument("--post-stall-slope", type=float, default=None, metavar="PER_RAD",
+                   help="the static curve's slope beyond alpha_s, 1/rad (required" + (" without --table" if table else "")
+                   + ")")
+    if table:
+        p.add_argument("--table", default=None, metavar="FILE.csv",
+                       help="the static lift curve as a table: a CSV with columns alpha_deg, cl (strictly increasing "
+                       "angles covering the motion; interpolated linearly)")
+    p.add_argument("--coefficients", default=None, choices=list(SETS),
+                   help=f"the stall coefficient set r0, r2, a0, a2, e2 (default {SETS[0]}: a secondary "
+                   "source's NACA 0012 lift values, see docs/model.md)")
+    for name in COEFFICIENTS:
+        p.add_argument(f"--stall-{name}", dest=f"stall_{name}", type=float, default=None,
+                       help=f"override {name} of the coefficient set (-)")
+
+
 def _curve(args):
     """The static curve from the options (InputError naming the option)."""
-    if args.table is not None:
+    if _table(args) is not None:
         return _read_table(args.table)
     for opt, v in (("--alpha-stall-deg", args.alpha_stall_deg), ("--post-stall-slope", args.post_stall_slope)):
         if v is None:
@@ -66,6 +75,50 @@ def _curve(args):
                   allowed="a stall angle in (0, 90) deg")
     checks.number("--post-stall-slope", args.post_stall_slope, allowed="a finite slope (1/rad)")
     return params.StallBreakPoint(alpha_s=math.radians(args.alpha_stall_deg), slope_post=args.post_stall_slope)
+
+
+def _table(args):
+    """The static curve's table file: the stall command's --table (variance's --table
+    is its gust spectrum's)."""
+    return args.table if getattr(args, "command", "stall") == "stall" else None
+
+
+def curve_label(args) -> str:
+    """The static curve of the options, in words."""
+    if _table(args) is not None:
+        return "table " + args.table
+    return f"break point alpha_s = {args.alpha_stall_deg:g} deg, slope beyond {args.post_stall_slope:g}/rad"
+
+
+def stall_from_args(args, onera):
+    """(OneraStall, coefficient values, their source in words) of the stall model's
+    options (:func:`add_stall_model_options`) over the linear part ``onera``: each
+    option checked in its own name before anything is built."""
+    curve = _curve(args)
+    chosen = stall_aero.COEFFICIENT_SETS[args.coefficients or SETS[0]]
+    overrides = {}
+    for n in COEFFICIENTS:  # the ranges of params.StallCoefficients, in the options' names
+        v = getattr(args, f"stall_{n}")
+        if v is not None:
+            lo, lo_open = {"r0": (0.0, True), "a0": (0.0, True), "r2": (0.0, False), "a2": (0.0, False)}.get(n, (None,
+                                                                                                           False))
+            checks.number(f"--stall-{n}", v, lo=lo, lo_open=lo_open)
+            overrides[n] = v
+    try:
+        stall = stall_aero.stall_model(onera, curve, args.coefficients or SETS[0], overrides)
+    except InputError as exc:  # only the table's linear part can fail here (the rest is checked above)
+        raise InputError("--table", args.table, f"a valid static curve ({exc.name} = {exc.value}: {exc.allowed})") from None
+    values = {n: overrides.get(n, chosen[n]) for n in COEFFICIENTS}
+    source = chosen["source"] + (f"; overridden: {', '.join(overrides)}" if overrides else "")
+    return stall, values, source
+
+
+def describe_stall(stall) -> str:
+    """A lift stall model in one line: its static curve and its coefficients."""
+    c, k = stall.lift.curve, stall.lift.coefficients
+    curve = (f"break point alpha_s = {math.degrees(float(c.alpha_s)):g} deg, slope beyond {float(c.slope_post):g}/rad"
+             if hasattr(c, "alpha_s") else f"table of {np.asarray(c.alpha).size} angles")
+    return f"static lift curve {curve}; " + ", ".join(f"{n} = {float(getattr(k, n)):g}" for n in COEFFICIENTS)
 
 
 def _read_table(path):
@@ -99,23 +152,8 @@ def run(args) -> int:
     checks.number("--lambda", args.lam, lo=0.0, lo_open=True, allowed="a finite ONERA lag coefficient > 0")
     if args.n_steps is not None:
         checks.integer("--n-steps", args.n_steps, lo=64, hi=2_000_000)
-    curve = _curve(args)
-    chosen = stall_aero.COEFFICIENT_SETS[args.coefficients]
-    values = {n: chosen[n] for n in COEFFICIENTS}
-    overridden = []
-    for n in COEFFICIENTS:  # the ranges of params.StallCoefficients, in the options' names
-        v = getattr(args, f"stall_{n}")
-        if v is not None:
-            lo, lo_open = {"r0": (0.0, True), "a0": (0.0, True), "r2": (0.0, False), "a2": (0.0, False)}.get(n, (None,
-                                                                                                           False))
-            checks.number(f"--stall-{n}", v, lo=lo, lo_open=lo_open)
-            values[n], overridden = v, overridden + [n]
-    coefficients = params.StallCoefficients(**values)
-    onera = params.Onera(lam=args.lam)
-    try:
-        stall = params.OneraStall(onera=onera, lift=params.StallLoad(curve, coefficients))
-    except InputError as exc:  # only the table's linear part can fail here (the rest is checked above)
-        raise InputError("--table", args.table, f"a valid static curve ({exc.name} = {exc.value}: {exc.allowed})") from None
+    stall, values, source = stall_from_args(args, params.Onera(lam=args.lam))
+    onera = stall.onera
     try:
         r = stall_analysis.stall_loop(stall, k=args.k, alpha_m=math.radians(args.alpha_mean_deg),
                                       alpha_a=math.radians(args.alpha_amp_deg), n_steps=args.n_steps)
@@ -126,9 +164,7 @@ def run(args) -> int:
             raise InputError(names[exc.name], value, exc.allowed) from None
         raise
     s = r.stats
-    source = chosen["source"] + (f"; overridden: {', '.join(overridden)}" if overridden else "")
-    curve_text = ("table " + args.table if args.table is not None else
-                  f"break point alpha_s = {args.alpha_stall_deg:g} deg, slope beyond {args.post_stall_slope:g}/rad")
+    curve_text = curve_label(args)
     payload = {
         "model": "onera-stall", "k": r.k, "alpha_mean_deg": args.alpha_mean_deg, "alpha_amp_deg": args.alpha_amp_deg,
         "static_curve": curve_text, "coefficients": values, "coefficients_source": source,
@@ -142,7 +178,7 @@ def run(args) -> int:
     }
     lines = [f"onera-stall: k = {r.k:g}, alpha = {args.alpha_mean_deg:g} +- {args.alpha_amp_deg:g} deg, "
              f"lambda = {args.lam:g}; static curve: {curve_text}",
-             f"  coefficients {args.coefficients}: " + ", ".join(f"{n} = {values[n]:g}" for n in COEFFICIENTS),
+             f"  coefficients {args.coefficients or SETS[0]}: " + ", ".join(f"{n} = {values[n]:g}" for n in COEFFICIENTS),
              f"  C_L max {s['cl_max']:.4f} at {s['alpha_at_cl_max_deg']:.2f} deg (static max {s['cl_static_max']:.4f},"
              f" overshoot {s['cl_overshoot']:+.4f})",
              f"  loop area (closed integral of C_L d alpha, > 0 clockwise) {s['loop_area']:.5f}; downstroke "

@@ -20,9 +20,10 @@ from ..errors import InputError
 from ..lazy import deferred
 from ..report.io import atomic_write_csv
 from ..units import deg2_per_hz_to_rad2_per_hz
+from .cmd_stall import add_stall_model_options, describe_stall, stall_from_args
 from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
                      add_psd_convention_option, add_spectrum_options, add_units_option, case_from_args, emit,
-                     text_quantity, text_units, check_resolved)
+                     text_quantity, text_units, check_resolved, read_case_file)
 from .options import check_case
 from .progress import Progress
 
@@ -106,6 +107,12 @@ def register(sub) -> None:
     g.add_argument("--connect-timeout", type=float, default=None, metavar="S",
                    help=f"seconds for all processes to join before exit 2 (also {ENV['timeout_s']}; default "
                    f"{DEFAULT_TIMEOUT_S:g})")
+    g = p.add_argument_group("onera-mc through stall (the nonlinear ONERA model; docs/model.md section 6.2)")
+    g.add_argument("--stall", action="store_true",
+                   help="onera-mc: the blade through stall, its static lift curve and coefficients from the options "
+                   "below (over a case file's [onera] model); needs --dt with h_tau = dt U_max / b <= 0.25 "
+                   "(e.g. 1/3200 s for the paper's blade)")
+    add_stall_model_options(g, table=False)
     p.add_argument("--csv", default=None, metavar="FILE",
                    help="also write the psi grid and every curve (one column each, units in the header) to "
                    "this CSV, atomically")
@@ -204,6 +211,16 @@ def variance_opts(args, case) -> dict:
     return opts
 
 
+def stall_of_args(args, case):
+    """The stall model of the run: ``--stall``'s options, else a ``--case`` file's
+    [onera] model (:func:`jaxblade.casefile.stall_of`), else None (the linear model)."""
+    if args.stall:
+        return stall_from_args(args, case.onera)[0]
+    if getattr(args, "case", None):
+        return casefile.stall_of(read_case_file(args), case.onera)
+    return None
+
+
 def run(args) -> int:
     checks.variance_args(args)  # every option, before any model is built
     if args.target_stderr is not None and args.method != "onera-mc":
@@ -217,6 +234,9 @@ def run(args) -> int:
     checks.case_args(case, args)  # --dt against the band's and the model's Nyquist limits
     check_resolved(args, _resolution(args, case), "rad^2")  # before any compile
     opts = variance_opts(args, case)
+    stall = stall_of_args(args, case)
+    if stall is not None:
+        opts["stall"] = stall  # a linear method refuses it by name (the API)
     bar = None
     if args.method == "onera-mc" and lead and not args.no_progress and sys.stderr.isatty():
         bar = Progress("onera-mc", total=1 if args.single_record else args.realizations)
@@ -241,6 +261,8 @@ def run(args) -> int:
              f"peak sigma_phi = {_g(peak_p, units)}{_pm(payload, 'phi', p_unit, units)} {p_unit}",
              f"  cycle-mean sigma_w = {_g(math.sqrt(float(np.mean(sw**2))), units)} {w_unit}"]
     info = payload.get("info", {})
+    if stall is not None:
+        lines.append(f"  through stall ({payload['method']}): {describe_stall(stall)}")
     if args.target_stderr is not None:
         lines.append(f"  target stderr {info['target_stderr']:g} of the peak flap variance "
                      f"{'reached' if info['target_reached'] else 'not reached'} at {info['realizations']} "

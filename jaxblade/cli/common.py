@@ -111,6 +111,11 @@ CASE_KEYS = {"u0": ("flow", "u0_m_s"), "mu": ("flow", "mu"), "omega_hz": ("flow"
              "u_eta_rms_ratio": ("gust", "u_eta_rms_ratio"), "apparent_mass_at": ("onera", "apparent_mass_at")}
 
 
+#: the subcommands that take a case file's aerodynamics but only the linear ONERA model:
+#: a case file's [onera] model = "stall" is refused there, by name
+LINEAR_ONERA_COMMANDS = ("flutter", "lift", "sensitivity")
+
+
 def given(args, dest: str) -> bool:
     """Whether option ``dest`` was written on the command line (main sets
     ``args._given``; without it, every option counts as given)."""
@@ -123,6 +128,10 @@ def read_case_file(args) -> dict:
     needed) with the options given on the command line written over it (CASE_KEYS;
     --bins / --bin-width-hz set the gust bins on the final band)."""
     data = casefile.load_case(args.case, figure=False)
+    if data["onera"]["model"] == "stall" and getattr(args, "command", None) in LINEAR_ONERA_COMMANDS:
+        raise casefile.CaseFileError(data["_path"], "onera.model", "stall", f'model = "linear" for `jaxblade '
+                                     f'{args.command}` (a linear analysis; the blade through stall runs with '
+                                     '`jaxblade variance --method onera-mc`)')
     for dest, (table, key) in CASE_KEYS.items():
         if hasattr(args, dest) and given(args, dest):
             v = getattr(args, dest)

@@ -93,6 +93,10 @@ RULES = {
         "coordinator": _method("onera-mc"), "num_processes": _method("onera-mc"),
         "process_id": _method("onera-mc"), "connect_timeout": _method("onera-mc"),
         "discrete": _method("onera-exact"),
+        "stall": _method("onera-mc", extra=" (the blade through stall)"),
+        **{d: Rule(lambda a: a.stall, "--stall (the stall model's options)", ())
+           for d in ("alpha_stall_deg", "post_stall_slope", "coefficients", *(f"stall_{n}" for n in
+                                                                               ("r0", "r2", "a0", "a2", "e2")))},
         "pair_tol": _method(*_CLASSICAL, extra=" (a rotationally sampled field)"),
         "psd_deg2_hz": Rule(lambda a: a.spectrum == "flat" and _no_case(a), "--spectrum flat, without --case "
                             "(a case file's gust.psd_deg2_hz)", ("--spectrum", "dryden")),

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..api import variance
-from ..casefile import to_case, variance_options
+from ..casefile import stall_of, to_case, variance_options
 from ..units import DEG, INCH
 
 
@@ -46,9 +46,11 @@ def count_periodic_peaks(y, rel_prominence: float = 0.1) -> int:
 
 def variance_result(method: str, case: dict, sweep_value=None):
     """Run one method (a case file's name, :data:`jaxblade.casefile.METHODS`) on one
-    case at one value of its sweep, through :func:`jaxblade.variance`."""
+    case at one value of its sweep, through :func:`jaxblade.variance` (with the case's
+    stall model where its [onera] names one)."""
     c = to_case(case, sweep_value)
-    name, opts = variance_options(method, case["run"], u_eta=float(c.gust.u_eta_rms_ratio) > 0)
+    name, opts = variance_options(method, case["run"], u_eta=float(c.gust.u_eta_rms_ratio) > 0,
+                                  stall=stall_of(case, c.onera))
     return variance(c, name, **opts)
 
 
