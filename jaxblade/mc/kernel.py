@@ -227,7 +227,7 @@ class Rk4Plan:
 
 
 def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None = None, what: str = "onera-mc",
-              stall=None):
+              stall=None, rk4: bool = False):
     """(plan, Run) for ``case`` on ``grid`` (``run_grid``) with PRNG seed ``seed``
     (checked by the caller): the ONERA system, its exact step maps, their Floquet
     multipliers (UnstableSystemError if one is on or outside the unit circle), the
@@ -236,7 +236,9 @@ def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None
     Rk4Plan. stall: None, or a checked :class:`jaxblade.params.OneraStall`: an Rk4Plan
     of the :class:`jaxblade.systems.onera_stall.StallSystem` (grid made with
     half_steps; u_eta = 0 runs as a zero u_eta record), the Floquet check and the
-    transient those of its linear part (the below-stall system)."""
+    transient those of its linear part (the below-stall system). rk4: an Rk4Plan even
+    for the linear u_eta = 0 system (grid made with half_steps: ``rk4_records`` keeps
+    every step of it)."""
     if settle_time is not None:
         settle_time = number("settle_time", settle_time, lo=0.0, allowed="a time >= 0 (s)")
     flow, dt, P = case.flow, grid.dt, grid.P
@@ -247,7 +249,7 @@ def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None
     amps = grid.alpha.amplitudes()
     key = jax.random.PRNGKey(seed)
     cs = jnp.asarray(c_settle, jnp.int32)
-    if grid.u_eta is None and stall is None:
+    if grid.u_eta is None and stall is None and not rk4:
         K = block_length(P)
         # a rotor case: the gust part alone (its pitch and inflow are not one input times B)
         theta0 = jnp.asarray(flow.theta0 if case.rotor is None else 0.0, jnp.float64)
