@@ -116,3 +116,68 @@ def test_bad_stall_runs_are_refused_before_compiling(case):
         jaxblade.variance(case, "onera-mc", stall=case.onera, **SHORT)
     with pytest.raises(InputError, match=r"Case\.rotor.*stall model"):
         jaxblade.variance(replace(case, rotor=jaxblade.Rotor(speed=50.0)), "onera-mc", stall=_stall(case), **SHORT)
+
+
+@pytest.mark.slow
+def test_grad_of_a_monte_carlo_statistic_through_stall_is_the_central_difference(case):
+    """jax.grad of the peak tip flap variance over a fixed set of 16 realizations
+    (records of ``rk4_records``, statistics from the 3rd of 4 cycles) through stall
+    (theta0 = 10 deg, 400 x the paper's PSD, break point 12 deg), w.r.t. a blade
+    parameter (the flap stiffness EI, as a factor; the system's dof mass solved per
+    step, as without a resolvent) and a stall parameter (the break point
+    alpha_s, rad), against central differences of the same function. Slow (about 60 s):
+    the reverse pass of a 2000-step scan of the stall system is compiled."""
+    from jaxblade.aero.stall import stall_model
+    from jaxblade.mc.kernel import make_plan
+    from jaxblade.systems.onera import onera_system
+    from jaxblade.systems.onera_stall import stall_system
+
+    c = replace(case, flow=replace(case.flow, theta0=10.0 * DEG), gust=Gust(alpha_psd=400 * case.gust.alpha_psd))
+    grid = run_grid(c, DT, 0.5, half_steps=True)
+    plan, run = make_plan(c, grid, seed=3, settle_time=0.25, stall=_stall(c, 12.0, 0.0))
+    r = jnp.arange(16, dtype=jnp.uint32)
+    first, P = run.c_settle * grid.P, grid.P
+
+    def peak_var(ei_factor, alpha_s):
+        cp = replace(c, blade=replace(c.blade, EI=c.blade.EI * ei_factor))
+        st = stall_model(c.onera, StallBreakPoint(alpha_s, 0.0))
+        system = stall_system(cp, st, onera_system(cp))  # the solve (the closed-form resolvent is host-side)
+        w = rk4_records(replace(plan, system=system), r)[first:, 0].reshape(-1, P, r.shape[0])
+        return jnp.max(jnp.var(w, axis=(0, 2)))  # m^2: the peak over the cycle of the ensemble variance
+
+    f = jax.jit(peak_var)
+    x = (1.0, 12.0 * DEG)
+    g = jax.jit(jax.grad(peak_var, argnums=(0, 1)))(*x)
+    # steps from a convergence study (seen: EI's central difference -1.68371e-3 at h = 1e-4,
+    # -1.683034651e-3 at 1e-5, grad -1.683034660e-3; alpha_s's -8.72819e-3 at 1e-4, -8.72841e-3
+    # at 1e-5, -8.728576e-3 at 1e-6, grad -8.72858e-3: the break point's kinks need the small step)
+    for i, h, rel in ((0, 1e-5, 1e-6), (1, 1e-6, 1e-5)):
+        xp, xm = list(x), list(x)
+        xp[i] += h
+        xm[i] -= h
+        fd = (f(*xp) - f(*xm)) / (2 * h)
+        print(f"d peak var_w / d x{i}: grad {float(g[i]):.8e}, central difference {float(fd):.8e}")
+        assert abs(float(g[i])) > 0 and float(g[i]) == pytest.approx(float(fd), rel=rel), i
+
+
+@pytest.mark.slow
+def test_theta0_moves_the_stall_variance_and_not_the_linear_one(case):
+    """The paper's Fig. 10 setting (mu = 0.2) at 400 x its PSD against a 12 deg break
+    point: the stall blade's peak flap variance at theta0 = 10 deg is not the one at 0
+    beyond three standard errors (seen in the study's sizes: 2.26e-4 and 1.13e-3 m^2,
+    errors 1.5e-5, 8.3e-5), while the linear one moves by less than one (the linear
+    variance does not depend on theta0; what it moves here is the transient's mean left
+    in the short record). Slow (about 2 minutes): the linear and the stall kernels, on
+    the SHORT records (0.5 s at 1/3200 s, one lane batch)."""
+    runs = {}
+    for th in (0.0, 10.0):
+        c = replace(case, flow=replace(case.flow, mu=0.2, theta0=th * DEG), gust=Gust(alpha_psd=400 * case.gust.alpha_psd))
+        for name, st in (("linear", None), ("stall", _stall(c, 12.0, 0.0))):
+            r = jaxblade.variance(c, "onera-mc", stall=st, **SHORT)
+            i = int(np.argmax(np.asarray(r.var_w)))
+            runs[name, th] = float(r.var_w[i]), float(r.stderr_var_w[i])
+    for name, beyond in (("linear", False), ("stall", True)):
+        (v0, s0), (v1, s1) = runs[name, 0.0], runs[name, 10.0]
+        print(f"{name}: peak var_w {v0:.4e} +- {s0:.1e} at theta0 = 0, {v1:.4e} +- {s1:.1e} m^2 at 10 deg")
+        se = math.hypot(s0, s1)
+        assert (abs(v1 - v0) > 3 * se) if beyond else (abs(v1 - v0) < se), name
