@@ -132,7 +132,7 @@ _VARIANCE = {
     "info.steps_per_cycle": "", "info.cycles": "", "info.settle_time_s": "s", "info.stat_cycles": "",
     "info.realizations": "", "info.dt_s": "s", "info.duration_s": "s", "info.single_record": "",
     "info.groups": "", "info.deterministic_runs": "", "info.stderr": "", "info.psd_convention": "",
-    "info.gust_force": "",
+    "info.gust_force": "", "info.stall_model": "",
     # onera-mc with target_stderr
     "info.target_stderr": "-", "info.target_reached": "", "info.realizations_max": "",
     "info.peak_var_w_rel_stderr": "-",
