@@ -164,8 +164,9 @@ def test_grad_of_a_monte_carlo_statistic_through_stall_is_the_central_difference
 def test_theta0_moves_the_stall_variance_and_not_the_linear_one(case):
     """The paper's Fig. 10 setting (mu = 0.2) at 400 x its PSD against a 12 deg break
     point: the stall blade's peak flap variance at theta0 = 10 deg is not the one at 0
-    beyond three standard errors (seen in the study's sizes: 2.26e-4 and 1.13e-3 m^2,
-    errors 1.5e-5, 8.3e-5), while the linear one moves by less than one (the linear
+    beyond three standard errors (seen: 8.30e-4 +- 7.5e-5 and 1.49e-3 +- 1.1e-4 m^2, 5.0
+    combined errors), while the linear one moves by less than one (seen: 8.583e-4 and
+    8.596e-4 +- 7.4e-5 m^2; the linear
     variance does not depend on theta0; what it moves here is the transient's mean left
     in the short record). Slow (about 2 minutes): the linear and the stall kernels, on
     the SHORT records (0.5 s at 1/3200 s, one lane batch)."""
