@@ -81,7 +81,9 @@ def _calibrated_table1(sizes: Sizes) -> Blade:
 def calibrated_blade(sizes: Sizes = Sizes()) -> Blade:
     """Table 1 with EI and K_phi calibrated so that the coupled first flap and first
     torsion frequencies are 10.0 and 17.8 Hz (the default blade)."""
-    return _calibrated_table1(sizes)
+    # the ONERA element count does not enter the frequencies: one calibration per
+    # (modes, quadrature), not one more for each element count
+    return _calibrated_table1(replace(sizes, n_elements=Sizes().n_elements))
 
 
 def default_blade(raw: bool = False, sizes: Sizes = Sizes()) -> Blade:

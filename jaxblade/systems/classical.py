@@ -94,6 +94,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jit import jitted
 from ..aero.classical import (apparent_mass_loads, circulatory_loads, circulatory_velocity, classical_loads,
                               pulsation_through_c)
 from ..aero.functions import sears, theodorsen
@@ -647,6 +648,11 @@ def assemble_classical(strip: Strip, stream: PulsatingStream | RotorStream) -> C
 def classical_system(case: Case, *, radial: bool = True) -> ClassicalSystem:
     """The classical system of ``case`` (differentiable in every physical leaf of blade,
     flow and rotor): the blade's strip in :func:`classical_stream`. radial as there."""
+    # one compiled assembly, not one XLA compile per array operation when called eagerly
+    return jitted(_assembled_classical, radial=radial)(case)
+
+
+def _assembled_classical(case: Case, *, radial: bool) -> ClassicalSystem:
     return assemble_classical(blade_strip(rotor_case(case)), classical_stream(case, radial=radial))
 
 

@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 import jax
 import jax.numpy as jnp
 
+from .._jit import program
 from ..aero.rotor import element_speeds, element_time_speeds, rotor_case
 from ..aero.onera import onera_circulation_rate, onera_circulation_rate_normal, onera_loads, onera_loads_normal
 from ..params import Case, Sizes, pytree_dataclass, static_field
@@ -315,6 +316,7 @@ def assemble_onera(strip: Strip, onera, u0) -> OneraSystem:
     return OneraSystem(J0=f0, J1=J1, J2=J2, J3=J3, M=strip.M, C=strip.C, K=strip.K, outputs=out, layout=lay)
 
 
+@program  # one compiled assembly, not one XLA compile per array operation when called eagerly
 def onera_system(case: Case) -> OneraSystem:
     """Assemble the ONERA blade system of ``case`` (blade, flow, onera, sizes).
 

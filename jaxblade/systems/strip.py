@@ -26,6 +26,7 @@ import math
 import jax
 import jax.numpy as jnp
 
+from .._jit import program
 from ..params import Case, pytree_dataclass, static_field
 from ..structure.galerkin import structural_matrices
 from ..structure.shapes import element_midpoints, gauss_legendre, modal_basis, span_projections, tip_vectors
@@ -122,6 +123,7 @@ def element_projections(blade, sizes):
     return basis.flap(mid), basis.torsion(mid), P_psi, P_theta
 
 
+@program  # one compiled assembly, not one XLA compile per array operation when called eagerly
 def blade_strip(case: Case) -> Strip:
     """The blade of ``case`` (blade, sizes; the air density of case.flow) as a
     :class:`Strip` (docs/model.md sections 3 and 8): Galerkin structure, the span
