@@ -23,6 +23,8 @@ import pytest
 
 from jaxblade.errors import InputError
 from jaxblade.mc import processes
+from jaxblade.params import Sizes
+from jaxblade.structure.calibrate import default_blade
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FIELDS = ("var_w", "var_phi", "stderr_var_w", "stderr_var_phi", "var_wdot", "var_phidot", "mean_w", "mean_phi")
@@ -32,19 +34,27 @@ SCRIPT = textwrap.dedent("""
     from jaxblade.mc import processes
     grp = processes.connect()  # from JAXBLADE_COORDINATOR / _NUM_PROCESSES / _PROCESS_ID
     import jax
-    from jaxblade.params import Case, Sizes
-    from jaxblade.structure import default_blade
+    from dataclasses import replace
+    from jaxblade.params import Case, Sizes, raw_blade
     from jaxblade.mc.driver import onera_mc_variance
 
     sizes = Sizes(n_flap=2, n_torsion=1, n_elements=2)
-    case = Case(blade=default_blade(sizes=sizes), sizes=sizes)
-    kw = json.loads(sys.argv[1])
+    kw, (EI, K_phi) = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+    case = Case(blade=replace(raw_blade(), EI=EI, K_phi=K_phi), sizes=sizes)
     r = onera_mc_variance(case, seed=3, duration=1.0, settle_time=0.25, azimuth_bins=20, **kw)
     if grp is None or grp.index == 0:
         out = {f: getattr(r, f).tolist() for f in %r}
         out.update(processes=jax.process_count(), local_devices=len(jax.local_devices()), info=r.info)
         json.dump(out, sys.stdout)
 """ % (FIELDS,))
+
+
+def _calibration():
+    """The default blade's (EI, K_phi) at the scripts' sizes, as JSON: computed once here
+    (JSON floats round-trip bit for bit), so that each process does not calibrate again
+    (a compile of several seconds per process; the processes are the fact here)."""
+    b = default_blade(sizes=Sizes(n_flap=2, n_torsion=1, n_elements=2))
+    return json.dumps([b.EI, b.K_phi])
 
 
 def _free_port():
@@ -68,7 +78,8 @@ def _env(n=None, i=None, port=None, **extra):
 
 def _start(n, kw, **extra):
     port = _free_port()
-    return [subprocess.Popen([sys.executable, "-c", SCRIPT, json.dumps(kw)], cwd=ROOT, env=_env(n, i, port, **extra),
+    argv = [sys.executable, "-c", SCRIPT, json.dumps(kw), _calibration()]
+    return [subprocess.Popen(argv, cwd=ROOT, env=_env(n, i, port, **extra),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for i in range(n)]
 
 
@@ -81,8 +92,8 @@ def _finish(procs, timeout=900):
 
 
 def _one(kw):
-    p = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps(kw)], cwd=ROOT, env=_env(), capture_output=True,
-                       text=True, timeout=900)
+    p = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps(kw), _calibration()], cwd=ROOT, env=_env(),
+                       capture_output=True, text=True, timeout=900)
     assert p.returncode == 0, p.stderr[-3000:]
     return json.loads(p.stdout)
 

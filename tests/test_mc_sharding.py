@@ -20,6 +20,8 @@ pytestmark = pytest.mark.slow
 
 from jaxblade.errors import InputError
 from jaxblade.mc.sharding import chunk_layout, realization_mesh, resolve_devices
+from jaxblade.params import Sizes
+from jaxblade.structure.calibrate import default_blade
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -28,13 +30,14 @@ SCRIPT = textwrap.dedent("""
     import numpy as np
     import jax
     import jaxblade
-    from jaxblade.params import Case, Sizes
-    from jaxblade.structure import default_blade
+    from dataclasses import replace
+    from jaxblade.params import Case, Sizes, raw_blade
     from jaxblade.mc.driver import onera_mc_variance
     from jaxblade.mc.superposed import superposed_variance
 
     sizes = Sizes(n_flap=2, n_torsion=1, n_elements=2)
-    case = Case(blade=default_blade(sizes=sizes), sizes=sizes)
+    EI, K_phi = json.loads(sys.argv[1])  # the test process's calibration: the same bits, not compiled again
+    case = Case(blade=replace(raw_blade(), EI=EI, K_phi=K_phi), sizes=sizes)
     out = dict(n_devices=len(jax.devices()))
 
     def fields(r):
@@ -62,8 +65,9 @@ def _run(n_devices):
     # one OpenBLAS thread: its pool was seen to deadlock in np.linalg.eigvals (the
     # Floquet check) after XLA work in a fresh process
     env["OPENBLAS_NUM_THREADS"] = "1"
-    p = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, env=env, cwd=ROOT,
-                       timeout=600)
+    b = default_blade(sizes=Sizes(n_flap=2, n_torsion=1, n_elements=2))
+    p = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps([b.EI, b.K_phi])], capture_output=True, text=True,
+                       env=env, cwd=ROOT, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     return json.loads(p.stdout.strip().splitlines()[-1])
 
