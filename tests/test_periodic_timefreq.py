@@ -1,6 +1,7 @@
 """The paper's time-frequency method (jaxblade.periodic.timefreq): from rest against the exact
 steady state, convergence in bin width, random parametric excitation, the CLI."""
 
+import functools
 import json
 from dataclasses import replace
 
@@ -41,9 +42,10 @@ def test_variance_converges_in_bin_width(case):
     need four bin counts, and the second order shows only once 40-80 bins resolve the
     resonances."""
     vals = []
+    curves = jax.jit(functools.partial(classical_variance_curves, n_azimuth=20))  # one program per n, not op by op
     for n in (10, 20, 40, 80):
         c = replace(case, gust=Gust(n_bins=n))
-        v = classical_variance_curves(c, n_azimuth=20)
+        v = curves(c)
         vals.append([float(np.max(v["var_w"])), float(np.mean(v["var_w"])), float(np.max(v["var_phi"]))])
     vals = np.array(vals)
     d = np.abs(np.diff(vals, axis=0)) / vals[-1]

@@ -111,6 +111,7 @@ def test_no_air_gives_structural_frequencies(case):
 
 def test_differentiable_in_physical_parameters(case):
     """d(trace A)/d(e) and d/d(lam) by jax.grad agree with central differences."""
+    @jax.jit  # one program (and its gradient), not one compile per operation
     def tr(e, lam):
         c = replace(case, blade=replace(case.blade, e=e), onera=replace(case.onera, lam=lam))
         A, B = onera_system(c).AB(23.0, 10.0)
