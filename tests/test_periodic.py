@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from jaxblade.errors import InputError, UnstableSystemError
-from jaxblade.periodic.floquet import check_stable, monodromy
+from jaxblade.periodic.floquet import check_stable, monodromy, periodic_start
 from jaxblade.periodic.steady import periodic_steady_state, response_from_rest
 
 OM = 2 * math.pi * 8.0
@@ -79,6 +79,21 @@ def test_floquet_multipliers_of_a_constant_system_are_exponentials():
     M = monodromy(lambda t: A, T, 200, "magnus4")
     rho = np.sort_complex(np.linalg.eigvals(np.asarray(M)))
     np.testing.assert_allclose(rho, np.sort_complex(np.exp(lam * T)), rtol=1e-12)
+
+
+def test_periodic_start_is_the_closed_form_periodic_solution():
+    """z' = A z + b e^{i omega t} with a constant diagonal A: from rest z(T) = (e^{i omega T} - e^{a T})
+    b / (i omega - a), and the periodic solution starts at b / (i omega - a); omega = 0 (lam
+    None, a T-periodic solution) starts at -b / a."""
+    a = np.array([-3.0, -0.5 + 0.0j, -7.0])
+    b = np.array([1.0, 2.0 - 1.0j, -0.5])
+    mono = jnp.diag(jnp.exp(a * T))
+    for om in (2 * math.pi * 13.5, -2 * math.pi * 4.0):
+        z_T = (np.exp(1j * om * T) - np.exp(a * T)) * b / (1j * om - a)
+        z0 = periodic_start(mono, jnp.asarray(z_T)[None], jnp.exp(1j * om * T)[None])[0]
+        np.testing.assert_allclose(np.asarray(z0), b / (1j * om - a), rtol=1e-12)
+    z0 = periodic_start(mono, jnp.asarray((np.exp(a * T) - 1.0) * b / a))
+    np.testing.assert_allclose(np.asarray(z0), -b / a, rtol=1e-12)
 
 
 def test_unstable_system_is_refused_with_its_multiplier():

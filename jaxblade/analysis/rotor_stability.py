@@ -33,6 +33,7 @@ from ..checks import integer, number
 from ..errors import InputError
 from ..integrate.timegrid import highest_frequency_hz
 from ..periodic.exact import onera_multipliers
+from ..periodic.floquet import growth_rate
 from ..periodic.responses import DEFAULT_STEPS_PER_PERIOD
 from ..periodic.stepcount import H_LAMBDA
 
@@ -100,7 +101,7 @@ def _rate(case, speed, h_max):
     if not np.all(np.isfinite(mult)):  # the monodromy overflowed: unbounded growth
         return math.inf, math.inf, complex(math.inf)
     rho = float(np.max(np.abs(mult)))
-    return (math.log(rho) / T if rho > 0 else -math.inf), rho, complex(mult[0])
+    return growth_rate(rho, T), rho, complex(mult[0])
 
 
 def _bisect(f, lo, hi, xtol):

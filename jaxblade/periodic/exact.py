@@ -41,7 +41,7 @@ from ..integrate.maps import METHODS
 from ..systems.classical import bin_aero, bin_table, check_classical_rotor, classical_system, mean_system
 from ..systems.onera import onera_system
 from .floquet import (check_stable, confirmed_stable, floquet_multipliers, growth_rate, maps_monodromy, monodromy,
-                      monodromy_stages)
+                      monodromy_stages, periodic_start)
 from .responses import (
     DEFAULT_STEPS_PER_PERIOD,
     bin_weights,
@@ -346,7 +346,7 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
         eye = jnp.eye(n + 1, dtype=complex)
         _, Ys = jax.lax.scan(body, eye, aug)
         Ys = jnp.concatenate([eye[None], Ys], axis=0)  # Y_k, k = 0..P
-        p0 = jnp.linalg.solve(jnp.eye(n) - Ys[-1, :n, :n], Ys[-1, :n, n])
+        p0 = periodic_start(Ys[-1, :n, :n], Ys[-1, :n, n])
         p = jnp.einsum("kij,j->ki", Ys[:-1, :n, :n], p0) + Ys[:-1, :n, n]
         return (p @ system.outputs.T.astype(p.dtype)) * jnp.exp(1j * om * ts)[:, None]
 

@@ -58,6 +58,21 @@ def multipliers_of_maps(Phi):
     return mult[np.argsort(-np.abs(mult))]
 
 
+def periodic_start(mono, z_T, lam=None):
+    """The start z(0) (..., n) of the periodic solution of a T-periodic linear system,
+    Floquet's condition z(T) = lam z(0) with z(T) = mono z(0) + z_T: (lam I - mono)^{-1} z_T.
+
+    mono (n, n): the monodromy (or the discrete one, the step maps' product); z_T (..., n):
+    the response over the period from rest; lam: None for 1 (a T-periodic solution), or
+    (...) e^{i omega T} for inputs e^{i omega t} times a T-periodic vector (one per row
+    of z_T). Every periodic method's solve."""
+    n = mono.shape[-1]
+    if lam is None:
+        return jnp.linalg.solve(jnp.eye(n) - mono, z_T)
+    lhs = jnp.asarray(lam)[..., None, None] * jnp.eye(n) - mono
+    return jnp.linalg.solve(lhs, z_T[..., None])[..., 0]
+
+
 def growth_rate(rho, T):
     """ln(rho) / T (1/s) of a multiplier modulus rho over the period T (s); negative
     when the mode decays, -inf for rho = 0."""

@@ -69,11 +69,13 @@ from ..aero.rotor import check_rotor, element_radii, rotor_case, tip_radius
 from ..aero.stream import pulsating_stream
 from ..checks import integer, number
 from ..errors import InputError
+from ..integrate.maps import per_stage
+from ..integrate.rk4 import rk4_step
 from ..systems.onera import FF_UPWASH, onera_system
 from ..turbulence.rotational import (element_harmonics, field_grid, grid_correlation, harmonic_order, radial_cdf,
                                      transverse_correlation, wavenumber_shells)
 from .exact import check_periodic, onera_mean_response, onera_multipliers
-from .floquet import confirmed_stable, floquet_multipliers, growth_rate
+from .floquet import confirmed_stable, floquet_multipliers, growth_rate, periodic_start
 from .responses import check_grid, sample_grid_over_pi, variance_from_responses, variance_result
 from .stepcount import steps_per_period
 
@@ -202,20 +204,17 @@ def field_weights(rotor, plan):
     return w_shell[plan.shell_index]
 
 
-def _rk4(z, A, g, h):
-    """One classical RK4 step of zdot = A(t) z + g(t) for row states z (B, n):
-    A (3, n, n) and g (3, B, n) at t, t + h/2, t + h."""
-    f = lambda i, y: y @ A[i].T + g[i]  # noqa: E731
-    k1 = f(0, z)
-    k2 = f(1, z + 0.5 * h * k1)
-    k3 = f(1, z + 0.5 * h * k2)
-    k4 = f(2, z + h * k3)
-    return z + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def _rows_step(z, A, g, h):
+    """One RK4 step (``integrate.rk4.rk4_step``) of zdot = A(t) z + g(t) for row states
+    z (B, n): A (3, n, n) and g (3, B, n) (or None: 0) at t, t + h/2, t + h."""
+    if g is None:
+        return rk4_step(lambda y, i: y @ A[i].T, z, 0, h, 1, 2)
+    return rk4_step(lambda y, i: y @ A[i].T + g[i], z, 0, h, 1, 2)
 
 
-def _stage(x, S):
+def _stages(x):
     """(2S + 1, ...) values at the half steps -> (S, 3, ...) stage triples of each step."""
-    return jnp.stack([x[0:-1:2], x[1::2], x[2::2]], axis=1)
+    return jnp.stack(per_stage(x), axis=1)
 
 
 def rotational_variance_curves(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: int = 100,
@@ -267,13 +266,13 @@ def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: i
     # one small solve a half step, in a loop: batched LAPACK solves (a vmap) were seen to
     # deadlock XLA's 2-thread CPU pool here
     Aq, Bq = jax.lax.map(mats, (U, Ud))  # (2S+1, n, n), (2S+1, n, NN)
-    A3 = _stage(Aq, S)
+    A3 = _stages(Aq)
     n = Aq.shape[-1]
     c = system.outputs
 
     # the homogeneous fundamental matrix Phi(t_k) (rows of Phi^T evolve as the states), once
     def hom_inner(Z, A):
-        return _rk4(Z, A, jnp.zeros((3,) + Z.shape), h), None
+        return _rows_step(Z, A, None, h), None
 
     def hom_outer(Z, As):
         Z1, _ = jax.lax.scan(hom_inner, Z, As)
@@ -302,10 +301,10 @@ def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: i
         Hb, w0 = args  # (B, 2N+1, NN), (B,)
         hq = jnp.einsum("qn,bnj->bqj", Eq, Hb)  # h_m at the half steps
         gq = jnp.einsum("qij,bqj->qbi", Bq, hq) * jnp.exp(1j * tq[:, None] * w0[None, :])[:, :, None]
-        g3 = _stage(gq, S).reshape((n_azimuth, steps_per_azimuth, 3, B, n))
+        g3 = _stages(gq).reshape((n_azimuth, steps_per_azimuth, 3, B, n))
 
         def inner(z, xs):
-            return _rk4(z, xs[0], xs[1], h), None
+            return _rows_step(z, xs[0], xs[1], h), None
 
         def outer(z, xs):
             z1, _ = jax.lax.scan(inner, z, xs)
@@ -319,8 +318,7 @@ def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: i
     zT, cz = jax.lax.map(chunk, (Hp, w0p))
     zT = zT.reshape((n_chunks * B, n))[:ncomp]
     cz = cz.reshape((n_chunks * B, n_azimuth, 4))[:ncomp]
-    lhs = jnp.exp(1j * omega0 * T)[:, None, None] * jnp.eye(n) - Phi_T[None]
-    z0 = jnp.linalg.solve(lhs, zT[..., None])[..., 0]  # (ncomp, n)
+    z0 = periodic_start(Phi_T, zT, jnp.exp(1j * omega0 * T))  # (ncomp, n)
     y = jnp.einsum("kij,bj->bki", cPhi, z0) + cz
     return y, G, floquet_multipliers(Phi_T)
 

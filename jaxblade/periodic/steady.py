@@ -40,7 +40,7 @@ from ..errors import InputError
 from ..integrate.maps import STAGES, per_stage, stage_map, step_map
 from ..integrate.rk4 import harmonic_rk4_cycle, rk4_step
 from ..params import pytree_dataclass
-from .floquet import floquet_multipliers
+from .floquet import floquet_multipliers, periodic_start
 
 __all__ = [
     "propagate",
@@ -238,7 +238,7 @@ def _steady(Phi, pp, omega, T, n_steps, n_out, multipliers):
     """The periodic steady state from one period's (Phi, p_part) (:func:`propagate`)."""
     n_out = n_steps if n_out is None else n_out
     n = Phi.shape[-1]
-    p0 = jnp.linalg.solve(jnp.eye(n) - Phi[-1], pp[-1])
+    p0 = periodic_start(Phi[-1], pp[-1])
     stride = n_steps // n_out
     Phi_k, pp_k = Phi[:-1:stride], pp[:-1:stride]
     p = jnp.einsum("kij,j->ki", Phi_k, p0) + pp_k
