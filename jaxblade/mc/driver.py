@@ -120,11 +120,10 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
     if single_record:
         realizations = 1
 
-    rotational = case.rotationally_sampled
-    if rotational:  # the rotationally sampled field (mc.rotational), its resources checked first
-        plan, run, field = _rotational_plan(case, grid, realizations, seed, settle_time, devs)
+    if case.rotationally_sampled:  # the rotationally sampled field (mc.rotational), its resources checked first
+        plan, run, note = _rotational_plan(case, grid, realizations, seed, settle_time, devs)
     else:
-        plan, run = make_plan(case, grid, seed=seed, settle_time=settle_time, stall=stall)
+        (plan, run), note = make_plan(case, grid, seed=seed, settle_time=settle_time, stall=stall), {}
     u_eta = grid.u_eta is not None
     B = -(-min(chunk or DEFAULT_CHUNK, realizations) // LANES) * LANES  # whole lane batches
     fp = ckpt.fingerprint(case, seed=seed, dt=dt, duration=duration, single_record=single_record,
@@ -154,14 +153,11 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
                 and not reached):
             return None
 
-    extra = {}
-    if rotational:
-        extra = dict(field=field_note(case, field, grid.dt))
+    extra = dict(note)
     if target_stderr is not None:
         extra.update(target_stderr=target_stderr, target_reached=bool(reached),
                      peak_var_w_rel_stderr=_finite_or_none(peak_rel_stderr(state, nbins)),
                      realizations_max=realizations)
-    rk4 = u_eta or stall is not None
     if stall is not None:
         extra.update(stall_model=repr(stall))
     return variance_result(
@@ -169,19 +165,19 @@ def onera_mc_variance(case: Case, *, realizations: int = 256, seed: int = 0, dt:
         state, grid, run, nbins, psi,
         with_stderr=not single_record, realizations=state.count, seed=seed, dt_s=dt, duration_s=duration,
         single_record=single_record,
-        integrator="RK4 (order 4)" if rk4 else "exact periodic discretization (Magnus 4, FOH input)"
-        + (", per-element upwash inputs" if rotational else ""), **extra)
+        integrator=plan.integrator, **extra)
 
 
 def _rotational_plan(case, grid, realizations, seed, settle_time, devs):
-    """(plan, Run, FieldGrid) of a rotationally sampled run (``mc.rotational``), after
-    its resource estimate (``limits.rotational_mc_estimate``): InputError naming the
-    size furthest above its default before anything is compiled."""
+    """(plan, Run, its info entries: the field) of a rotationally sampled run
+    (``mc.rotational``), after its resource estimate (``limits.rotational_mc_estimate``):
+    InputError naming the size furthest above its default before anything is compiled."""
     settle_time, field, sizes = field_run_sizes(case, grid, realizations, settle_time)
     s = case.sizes
     limits.check_resources(*limits.blame(sizes), **limits.rotational_mc_estimate(
         realizations, grid.n_cycles, grid.P, s.n_state, s.n_elements, field.n, LANES, len(devs)))
-    return rotational_plan(case, grid, seed=seed, settle_time=settle_time, field=field)
+    plan, run, field = rotational_plan(case, grid, seed=seed, settle_time=settle_time, field=field)
+    return plan, run, dict(field=field_note(case, field, grid.dt))
 
 
 def peak_rel_stderr(acc, nbins: int) -> float:

@@ -191,8 +191,9 @@ class LiftedPlan:
     dt: float = static_field(1.0 / 800.0)
 
     #: the plan protocol of :func:`step`: ``lanes(r, w)``, the kernel of one lane batch,
-    #: and whether it returns a growth ``dln`` to check
+    #: whether it returns a growth ``dln`` to check, and the integrator (the result's info)
     growth_checked = False
+    integrator = "exact periodic discretization (Magnus 4, FOH input)"
 
     def lanes(self, r, w):
         return lifted_lanes(self, r, w)
@@ -221,6 +222,7 @@ class Rk4Plan:
     dt: float = static_field(1.0 / 800.0)
 
     growth_checked = True  # (the plan protocol of :func:`step`, as LiftedPlan's)
+    integrator = "RK4 (order 4)"
 
     def lanes(self, r, w):
         return rk4_lanes(self, r, w)

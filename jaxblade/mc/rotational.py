@@ -120,6 +120,7 @@ class RotationalPlan:
     dt: float = static_field(1.0 / 800.0)
 
     growth_checked = False  # (the plan protocol of ``kernel.step``)
+    integrator = "exact periodic discretization (Magnus 4, FOH input), per-element upwash inputs"
 
     def lanes(self, r, w):
         return rotational_lanes(self, r, w)

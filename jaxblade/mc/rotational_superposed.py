@@ -43,18 +43,18 @@ import numpy as np
 from ..aero.rotor import element_radii
 from ..integrate.discretize import discretize_periodic_inputs
 from ..params import Case, pytree_dataclass, static_field
+from ..periodic.floquet import periodic_start
 from ..systems.onera import FF_UPWASH
 from .kernel import LANES, N_OUT, RunGrid, onera_system_jit, plan_run
-from .rotational import field_grid_of, field_phases, forward_speed, trig_table
+from .rotational import RotationalPlan, field_grid_of, field_phases, forward_speed, trig_table
 from .sharding import process_chunk_sums
-from .sums import Accumulator, unit_sums
 
 __all__ = ["SuperposedRotationalPlan", "superposed_rotational_plan", "revolution_responses", "periodic_tables",
            "superposed_lanes", "superposed_rotational_sums", "SOLVE_BATCH"]
 
 _disc_j = jax.jit(discretize_periodic_inputs, static_argnums=(2, 3, 4, 5))
 
-#: Components per batch of the periodic solves (host side, NumPy): bounds their
+#: Components per batch of the periodic solves (called from the host, a batch at a time): bounds their
 #: memory to SOLVE_BATCH n^2 complex numbers.
 SOLVE_BATCH = 2048
 
@@ -84,6 +84,8 @@ class SuperposedRotationalPlan:
     n_cycles: int = static_field(2)
     dt: float = static_field(1.0 / 800.0)
 
+    integrator = RotationalPlan.integrator + ", superposed field components (discrete periodic solves)"
+
 
 @jax.jit
 def revolution_responses(Phi, G0, G1, outputs, trig):
@@ -108,17 +110,17 @@ def revolution_responses(Phi, G0, G1, outputs, trig):
 def periodic_tables(xT, y, C, mono, lam):
     """(H (P N_OUT, 2 M), S (2 M, n)) of the plan (host side, NumPy) from
     :func:`revolution_responses`' arrays and lambda_m = e^{-i k1_m V T} (M,): the discrete
-    periodic solutions s_m = (lambda_m I - mono)^{-1} x_m(T), by batches of SOLVE_BATCH
-    components, and p_m(k) = C_k s_m + y_m(k)."""
+    periodic solutions s_m = (lambda_m I - mono)^{-1} x_m(T) (``periodic.floquet.periodic_start``),
+    by batches of SOLVE_BATCH components, and p_m(k) = C_k s_m + y_m(k)."""
     xT, y, C, mono = (np.asarray(a) for a in (xT, y, C, mono))
     M = lam.shape[0]
     n = mono.shape[0]
     z = xT[:, :M] + 1j * xT[:, M:]  # (n, M): the response to e^{iA} = cos A + i sin A
     s = np.empty((M, n), complex)
+    mono_j = jnp.asarray(mono)
     for i in range(0, M, SOLVE_BATCH):
-        lb = lam[i:i + SOLVE_BATCH]
-        lhs = lb[:, None, None] * np.eye(n) - mono[None]
-        s[i:i + SOLVE_BATCH] = np.linalg.solve(lhs, z[:, i:i + SOLVE_BATCH].T[..., None])[..., 0]
+        s[i:i + SOLVE_BATCH] = np.asarray(periodic_start(mono_j, jnp.asarray(z[:, i:i + SOLVE_BATCH].T),
+                                                         jnp.asarray(lam[i:i + SOLVE_BATCH])))
     pk = np.einsum("kon,mn->mko", C, s) + np.moveaxis(y[:, :, :M] + 1j * y[:, :, M:], 2, 0)  # (M, P, N_OUT)
     pk = pk.reshape(M, -1).T
     return np.ascontiguousarray(np.concatenate([pk.real, -pk.imag], axis=1)), np.concatenate([s.real, -s.imag])
@@ -208,13 +210,13 @@ def _lane_cycle_sums(plan: SuperposedRotationalPlan, r, w):
 HOST_BATCHES = 64
 
 
-def superposed_rotational_sums(plan: SuperposedRotationalPlan, run, realizations: int, groups: int,
-                               devices=None) -> Accumulator:
-    """The Accumulator of the run: realizations 0..realizations-1 in lane batches of
+def superposed_rotational_sums(plan: SuperposedRotationalPlan, realizations: int, groups: int, devices=None):
+    """(s1, s2), each (groups, P N_OUT): per group of realizations/groups consecutive
+    realizations the sums over its realizations and counted revolutions of y and y^2
+    (``mc.sums.group_accumulator``'s), realizations 0..realizations-1 in lane batches of
     LANES (the last padded), spread over ``devices`` (``sharding.resolve_devices``: None
-    for every local device) as onera-mc's; each group of realizations/groups
-    consecutive ones a unit (its means over its realizations and counted revolutions),
-    summed on the host in realization order (the same bits on any device count)."""
+    for every local device) as onera-mc's, summed on the host in realization order (the
+    same bits on any device count)."""
     n_g = realizations // groups
     PO = plan.P * N_OUT
     g1, g2 = np.zeros((groups, PO)), np.zeros((groups, PO))
@@ -228,6 +230,4 @@ def superposed_rotational_sums(plan: SuperposedRotationalPlan, run, realizations
             gi = r[keep] // n_g
             np.add.at(g1, gi, out["s1"][q][:, keep].T)
             np.add.at(g2, gi, out["s2"][q][:, keep].T)
-    per = n_g * run.n_stat
-    return Accumulator.empty((plan.P, N_OUT)).add(
-        {f: a.reshape(plan.P, N_OUT) for f, a in unit_sums(g1 / per, g2 / per).items()}, groups)
+    return g1, g2

@@ -30,7 +30,7 @@ import numpy as np
 from ..checks import integer
 from ..errors import InputError
 
-__all__ = ["Accumulator", "FIELDS", "unit_sums", "bin_samples", "azimuth_grid"]
+__all__ = ["Accumulator", "FIELDS", "unit_sums", "group_accumulator", "bin_samples", "azimuth_grid"]
 
 #: The additive sums over units: of m, z, m^2, z^2, z m.
 FIELDS = ("m", "z", "mm", "zz", "zm")
@@ -96,6 +96,14 @@ def unit_sums(m, z) -> dict:
     m (U, ...) of y and z (U, ...) of y^2."""
     m, z = np.asarray(m, dtype=np.float64), np.asarray(z, dtype=np.float64)
     return dict(m=m.sum(0), z=z.sum(0), mm=(m * m).sum(0), zz=(z * z).sum(0), zm=(z * m).sum(0))
+
+
+def group_accumulator(s1, s2, shape, per: int, groups: int) -> Accumulator:
+    """The Accumulator of ``groups`` units, groups of realizations (batch means): s1, s2
+    (groups, prod(shape)) each group's sums of y and y^2, over ``per`` samples (its
+    realizations times the counted cycles)."""
+    return Accumulator.empty(shape).add({f: a.reshape(shape) for f, a in unit_sums(s1 / per, s2 / per).items()},
+                                        groups)
 
 
 def bin_samples(a, n_bins: int, axis: int = 0):

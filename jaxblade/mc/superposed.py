@@ -28,6 +28,7 @@ standard error.
 from __future__ import annotations
 
 from functools import partial
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -42,16 +43,31 @@ from ..integrate.lifted import lifted_outputs, periodic_table
 from ..params import Case
 from ..results import VarianceResult
 from ..turbulence.synthesis import STREAM_ALPHA_G, realization_phases
-from .kernel import LANES, N_OUT, LiftedPlan, make_plan, run_grid, variance_result
+from .kernel import LANES, N_OUT, LiftedPlan, Run, RunGrid, make_plan, run_grid, variance_result
 from .rotational import field_note, field_run_sizes
 from .rotational_superposed import superposed_rotational_plan, superposed_rotational_sums
-from .sums import Accumulator, azimuth_grid, unit_sums
+from .sums import azimuth_grid, group_accumulator
 from .table import fft_table
 
-__all__ = ["superposed_variance", "default_groups", "MAX_DEFAULT_GROUPS"]
+__all__ = ["superposed_variance", "Superposition", "gust_superposition", "field_superposition", "default_groups",
+           "MAX_DEFAULT_GROUPS"]
 
 #: The default number of groups is the largest divisor of the realizations up to this.
 MAX_DEFAULT_GROUPS = 64
+
+
+class Superposition(NamedTuple):
+    """What a superposition of one excitation gives the one estimate (:func:`superposed_variance`):
+    s1, s2 (groups, P N_OUT) each group's sums over its realizations and counted cycles of
+    y and y^2; its Run (transient, Floquet figures); the deterministic runs it took; the
+    integrator's description; its own info entries."""
+
+    s1: np.ndarray
+    s2: np.ndarray
+    run: Run
+    deterministic_runs: int
+    integrator: str
+    note: dict
 
 
 def default_groups(realizations: int) -> int:
@@ -103,15 +119,17 @@ def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, d
     consecutive realizations for the batch-means standard error (a divisor of
     realizations; default the largest one <= 64; at least 2 for an error).
 
-    A rotor case: the gust part, as onera-mc's (its mean is onera-exact's); with
-    Rotor.turbulence = "rotational" by superposition of the field's M components
-    (``mc.rotational_superposed``: M discrete periodic solves, then per realization and
-    counted revolution one GEMM with its phases), resources checked first
-    (``limits.rotational_superposed_estimate``). Returns a VarianceResult (method
-    "onera-superposed"): the variances equal onera-mc's for the same arguments to
-    rounding; their standard errors by batch means over the groups (of the same size
-    as onera-mc's delta-method errors; with groups = realizations, in the rotationally
-    sampled field, equal to them; None with one group). Raises InputError (bad input, u_eta != 0, before compiling) and
+    One estimate over the excitation's superposition: the gust bins
+    (:func:`gust_superposition`), or with a rotor case's Rotor.turbulence = "rotational"
+    the field's M components (:func:`field_superposition`, ``mc.rotational_superposed``:
+    M discrete periodic solves, then per realization and counted revolution one GEMM
+    with its phases, resources checked first, ``limits.rotational_superposed_estimate``);
+    a rotor case's body-fixed gust part as onera-mc's (its mean is onera-exact's).
+    Returns a VarianceResult (method "onera-superposed"): the variances equal onera-mc's
+    for the same arguments to rounding; their standard errors by batch means over the
+    groups (of the same size as onera-mc's delta-method errors; with groups =
+    realizations, in the rotationally sampled field, equal to them; None with one
+    group). Raises InputError (bad input, u_eta != 0, before compiling) and
     UnstableSystemError.
     """
     check_rotor(case, rotational=True, reversed_flow=True)
@@ -126,23 +144,27 @@ def superposed_variance(case: Case, *, realizations: int = 256, seed: int = 0, d
         raise InputError("groups", groups, f"a divisor of realizations = {realizations}")
     grid = run_grid(case, dt, duration)
     nbins, psi = azimuth_grid(grid.P, azimuth_bins)
-    if case.rotationally_sampled:
-        return _rotational(case, grid, nbins, psi, realizations=realizations, seed=seed, settle_time=settle_time,
-                           groups=groups)
+    superpose = field_superposition if case.rotationally_sampled else gust_superposition
+    sp = superpose(case, grid, realizations=realizations, seed=seed, settle_time=settle_time, groups=groups)
+    n_g = realizations // groups
+    acc = group_accumulator(sp.s1, sp.s2, (grid.P, N_OUT), n_g * sp.run.n_stat, groups)
+    return variance_result(
+        "onera-superposed", acc, grid, sp.run, nbins, psi, realizations=realizations, seed=seed, dt_s=grid.dt,
+        duration_s=grid.duration, groups=groups, deterministic_runs=sp.deterministic_runs,
+        stderr=f"batch means over {groups} groups of {n_g} realizations" if groups >= 2 else None,
+        integrator=sp.integrator, **sp.note)
+
+
+def gust_superposition(case: Case, grid: RunGrid, *, realizations: int, seed: int, settle_time, groups: int):
+    """The :class:`Superposition` of the gust bins (module docstring): the lifted plan
+    and its 2M + 1 basis runs, the group sums by their quadratic forms."""
     plan, run = make_plan(case, grid, seed=seed, settle_time=settle_time, what="onera-superposed")
     s1, s2 = (np.asarray(a) for a in _group_sums(plan, realizations, groups))
-    per = (realizations // groups) * run.n_stat  # cycle-samples per group and azimuth step
-    acc = Accumulator.empty((grid.P, N_OUT)).add(
-        {f: a.reshape(grid.P, N_OUT) for f, a in unit_sums(s1 / per, s2 / per).items()}, groups)
-    return variance_result(
-        "onera-superposed", acc, grid, run, nbins, psi, realizations=realizations, seed=seed, dt_s=dt,
-        duration_s=duration, groups=groups, deterministic_runs=2 * int(plan.amps.shape[0]) + 1,
-        stderr=f"batch means over {groups} groups of {realizations // groups} realizations" if groups >= 2 else None,
-        integrator="exact periodic discretization (Magnus 4, FOH input), superposed")
+    return Superposition(s1, s2, run, 2 * int(plan.amps.shape[0]) + 1, plan.integrator + ", superposed", {})
 
 
-def _rotational(case, grid, nbins, psi, *, realizations, seed, settle_time, groups) -> VarianceResult:
-    """onera-superposed of a rotor case in the rotationally sampled field
+def field_superposition(case: Case, grid: RunGrid, *, realizations: int, seed: int, settle_time, groups: int):
+    """The :class:`Superposition` of the rotationally sampled field's components
     (``mc.rotational_superposed``), after its resource estimate: InputError naming the
     size furthest above its default before anything is compiled."""
     settle_time, field, sizes = field_run_sizes(case, grid, realizations, settle_time)
@@ -151,10 +173,5 @@ def _rotational(case, grid, nbins, psi, *, realizations, seed, settle_time, grou
     limits.check_resources(*limits.blame(sizes), **limits.rotational_superposed_estimate(
         realizations, grid.n_cycles, grid.P, s.n_state, s.n_elements, field.n, LANES, groups))
     plan, run, field = superposed_rotational_plan(case, grid, seed=seed, settle_time=settle_time, field=field)
-    acc = superposed_rotational_sums(plan, run, realizations, groups)
-    return variance_result(
-        "onera-superposed", acc, grid, run, nbins, psi, realizations=realizations, seed=seed, dt_s=grid.dt,
-        duration_s=grid.duration, groups=groups, deterministic_runs=2 * field.n,
-        stderr=f"batch means over {groups} groups of {realizations // groups} realizations" if groups >= 2 else None,
-        integrator="exact periodic discretization (Magnus 4, FOH input), per-element upwash inputs, superposed "
-        "field components (discrete periodic solves)", field=field_note(case, field, grid.dt))
+    s1, s2 = superposed_rotational_sums(plan, realizations, groups)
+    return Superposition(s1, s2, run, 2 * field.n, plan.integrator, dict(field=field_note(case, field, grid.dt)))
