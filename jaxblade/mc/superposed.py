@@ -1,5 +1,8 @@
 """The Monte Carlo estimate of onera-mc by superposition (u_eta = 0): method
-"onera-superposed".
+"onera-superposed", one estimate over the excitation's superposition
+(:class:`Superposition`): the gust bins (below), or a rotor's rotationally sampled
+field's components (``mc.rotational_superposed``); either gives per group of
+realizations its sums, and the rest (batch means, the result) is common.
 
 From rest the lifted maps are linear in the input samples, and every record of the
 plan's gust table (``mc.table``: one inverse FFT, linear in its coefficients) is
