@@ -43,7 +43,6 @@ import numpy as np
 from ..aero.rotor import element_radii
 from ..integrate.discretize import discretize_periodic_inputs
 from ..params import Case, pytree_dataclass, static_field
-from ..periodic.floquet import periodic_start
 from ..systems.onera import FF_UPWASH
 from .kernel import LANES, N_OUT, RunGrid, onera_system_jit, plan_run
 from .rotational import RotationalPlan, field_grid_of, field_phases, forward_speed, trig_table
@@ -54,7 +53,7 @@ __all__ = ["SuperposedRotationalPlan", "superposed_rotational_plan", "revolution
 
 _disc_j = jax.jit(discretize_periodic_inputs, static_argnums=(2, 3, 4, 5))
 
-#: Components per batch of the periodic solves (called from the host, a batch at a time): bounds their
+#: Components per batch of the periodic solves (host side, NumPy): bounds their
 #: memory to SOLVE_BATCH n^2 complex numbers.
 SOLVE_BATCH = 2048
 
@@ -110,17 +109,18 @@ def revolution_responses(Phi, G0, G1, outputs, trig):
 def periodic_tables(xT, y, C, mono, lam):
     """(H (P N_OUT, 2 M), S (2 M, n)) of the plan (host side, NumPy) from
     :func:`revolution_responses`' arrays and lambda_m = e^{-i k1_m V T} (M,): the discrete
-    periodic solutions s_m = (lambda_m I - mono)^{-1} x_m(T) (``periodic.floquet.periodic_start``),
-    by batches of SOLVE_BATCH components, and p_m(k) = C_k s_m + y_m(k)."""
+    periodic solutions s_m = (lambda_m I - mono)^{-1} x_m(T) (``periodic.floquet.periodic_start``'s
+    solve, in NumPy: XLA's batched solve on a CPU took 1.7 times as long at M = 1220), by
+    batches of SOLVE_BATCH components, and p_m(k) = C_k s_m + y_m(k)."""
     xT, y, C, mono = (np.asarray(a) for a in (xT, y, C, mono))
     M = lam.shape[0]
     n = mono.shape[0]
     z = xT[:, :M] + 1j * xT[:, M:]  # (n, M): the response to e^{iA} = cos A + i sin A
     s = np.empty((M, n), complex)
-    mono_j = jnp.asarray(mono)
     for i in range(0, M, SOLVE_BATCH):
-        s[i:i + SOLVE_BATCH] = np.asarray(periodic_start(mono_j, jnp.asarray(z[:, i:i + SOLVE_BATCH].T),
-                                                         jnp.asarray(lam[i:i + SOLVE_BATCH])))
+        lb = lam[i:i + SOLVE_BATCH]
+        lhs = lb[:, None, None] * np.eye(n) - mono[None]
+        s[i:i + SOLVE_BATCH] = np.linalg.solve(lhs, z[:, i:i + SOLVE_BATCH].T[..., None])[..., 0]
     pk = np.einsum("kon,mn->mko", C, s) + np.moveaxis(y[:, :, :M] + 1j * y[:, :, M:], 2, 0)  # (M, P, N_OUT)
     pk = pk.reshape(M, -1).T
     return np.ascontiguousarray(np.concatenate([pk.real, -pk.imag], axis=1)), np.concatenate([s.real, -s.imag])
