@@ -13,6 +13,7 @@ trace (``jax.grad``, ``jax.vmap``, an outer ``jax.jit``) always take the plain p
 from __future__ import annotations
 
 import functools
+import hashlib
 import threading
 
 import jax
@@ -30,6 +31,37 @@ _FAILED_EXPORT: set = set()
 #: key -> the jitted call of the deserialized program (one per process)
 _LOADED: dict = {}
 _LOCK = threading.Lock()
+
+
+def fingerprint(value) -> bytes:
+    """A digest of a host-side value (nested dicts, lists and tuples of arrays, numbers
+    and strings; None), equal for equal contents: the hash of a static argument that is
+    built afresh on every call but is the same plan."""
+    h = hashlib.sha256()
+
+    def feed(v):
+        if isinstance(v, dict):
+            h.update(b"{")
+            for k in sorted(v, key=repr):
+                h.update(repr(k).encode())
+                feed(v[k])
+            h.update(b"}")
+        elif isinstance(v, (list, tuple)):
+            h.update(f"{type(v).__name__}{len(v)}(".encode())
+            for x in v:
+                feed(x)
+            h.update(b")")
+        elif isinstance(v, (np.ndarray, jax.Array)):
+            a = np.asarray(v)
+            h.update(f"{a.dtype.str}{a.shape}".encode())
+            h.update(np.ascontiguousarray(a).tobytes())
+        elif v is None or isinstance(v, (bool, int, float, complex, str, np.generic)):
+            h.update(f"{type(v).__name__}:{v!r}".encode())
+        else:
+            raise TypeError(f"fingerprint: no digest for a {type(v).__name__}")
+
+    feed(value)
+    return h.digest()
 
 
 def _static_text(v) -> str | None:

@@ -64,7 +64,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import limits
-from .._jit import jitted
+from .._jit import fingerprint, jitted
 from ..aero.rotor import check_rotor, element_radii, rotor_case, tip_radius
 from ..aero.stream import pulsating_stream
 from ..checks import integer, number
@@ -96,7 +96,7 @@ DEFAULT_BATCH = 64
 
 
 class RotationalPlan:
-    """The host-side part of the method (concrete, not traced; hashable by identity, so
+    """The host-side part of the method (concrete, not traced; hashable by its values, so
     a static argument of ``jitted``): the field grid's geometry (shells: edges (rad/m),
     n_theta; per component k1 (rad/m), shell index), the harmonic order N, the element
     radii r_j (m) H was built at, and the truncation figures (dropped (NN,) (m/s)^2,
@@ -117,6 +117,19 @@ class RotationalPlan:
     @property
     def n_components(self) -> int:
         return int(self.k1.size)
+
+    def _fingerprint(self) -> bytes:
+        if "_digest" not in self.__dict__:  # the plan is immutable once built
+            self.__dict__["_digest"] = fingerprint(vars(self))
+        return self.__dict__["_digest"]
+
+    # Equal by value, so that a plan built again for the same case (every call of
+    # the method builds one) finds the program compiled for the first.
+    def __eq__(self, other):
+        return type(other) is type(self) and other._fingerprint() == self._fingerprint()
+
+    def __hash__(self):
+        return hash(self._fingerprint())
 
 
 def rotational_plan(case, *, max_separation=None, harmonic_tol: float = DEFAULT_HARMONIC_TOL,
