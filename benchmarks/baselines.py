@@ -31,7 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxblade  # noqa: F401  (float64)
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import onera_system
 from jaxblade.turbulence.synthesis import STREAM_ALPHA_G, realization_phases
 
 __all__ = ["Problem", "make_problem", "scipy_solve_ivp", "numpy_rk4", "jax_rk4", "diffrax_tsit5",

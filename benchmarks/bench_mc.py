@@ -363,7 +363,7 @@ def exact_section(case) -> dict:
         # pdot = (A - i w) p + B (jaxblade.periodic), y = C p e^{iwt}, var = sum G df |y|^2
         from jaxblade.aero.stream import pulsating_stream
         from jaxblade.periodic.steady import periodic_steady_state
-        from jaxblade.systems.onera import onera_system
+        from jaxblade.systems.build import onera_system
 
         g = case.gust
         w_i = jnp.asarray(2 * np.pi * g.bin_centres_hz())

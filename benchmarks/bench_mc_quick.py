@@ -29,7 +29,7 @@ from jaxblade.integrate.lifted import lifted_blocks
 from jaxblade.mc.kernel import LANES, init, make_plan, run_grid, step
 from jaxblade.params import Case, Gust
 from jaxblade.structure.calibrate import default_blade
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import onera_system
 
 SETTLE_CYCLES = 28  # the paper's case's default transient (from its Floquet rate)
 

@@ -55,10 +55,11 @@ from .integrate.timegrid import standing_frequencies
 from .mc.driver import onera_mc_variance
 from .mc.kernel import LANES
 from .mc.superposed import superposed_variance
-from .params import MAX_MODES, Case, Classical, Flow, Gust, Onera, Rotor, Sizes
+from .params import MAX_MODES, Case, Classical, Flow, Gust, Onera, Sizes
 from .periodic import classical_rotational, exact, rotational, timefreq
 from .periodic.responses import sample_grid_over_pi, variance_result
 from .results import Fan, LiftCycle, Modes, VarianceResult
+from .systems import build
 from .structure import default_blade, flap_energy_fraction, labels_from_flap_fraction, structural_matrices
 from .turbulence.spectra import alpha_resolution
 from .units import RHO_AIR
@@ -412,14 +413,18 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
     checks.choice("method", method, tuple(METHODS))
     spec = METHODS[method]
     opts = _check_options(method, opts)
-    if isinstance(case, Case) and case.rotor is not None:
-        return _rotor_variance(case, method, spec, opts)
+    case = _case(case)
+    return _VARIANCE_OF_FLIGHT[build.flight(case)](case, method, spec, opts)
+
+
+def _nonrotating_variance(case: Case, method: str, spec, opts) -> VarianceResult:
+    """:func:`variance` of a case without a rotor (the paper's blade)."""
     if checks.traced(case):
         if spec.traced is None:
             raise InputError("case", "traced leaves", f"concrete values for {method} (a host-side Monte Carlo); "
                              "differentiate classical-exact, onera-exact or classical-tf")
         return _echo(spec.traced(case, **opts), case, method)
-    return _with_gust_resolution(_echo(spec.run(_case(case), **opts), case, method), case)
+    return _with_gust_resolution(_echo(spec.run(case, **opts), case, method), case)
 
 
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
@@ -431,14 +436,14 @@ REVERSED_FLOW_METHODS = ("onera-exact", "onera-mc", "onera-superposed")
 
 
 def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
-    """:func:`variance` of a rotor case: its limits checked (``aero.rotor.check_rotor``),
-    then the method on ``aero.rotor.rotor_case(case)`` (the rotor's period and
+    """:func:`variance` of a rotor case: its limits checked (``systems.build.check_rotor``),
+    then the method on ``systems.build.rotor_case(case)`` (the rotor's period and
     reference stream), with the rotor's readings in info["rotor"]."""
     if method not in ROTOR_METHODS:
         raise InputError("method", method, f"one of {', '.join(ROTOR_METHODS)} for a rotor case (Case.rotor set)")
     rotational = case.rotor.turbulence == "rotational"
-    rotor.check_rotor(case, rotational=method in ROTATIONAL_METHODS, reversed_flow=method in REVERSED_FLOW_METHODS)
-    rc = rotor.rotor_case(case)
+    build.check_rotor(case, rotational=method in ROTATIONAL_METHODS, reversed_flow=method in REVERSED_FLOW_METHODS)
+    rc = build.rotor_case(case)
     traced = checks.traced(case)
     if traced and rotational:
         raise InputError("case", "traced leaves", "concrete values for the rotationally sampled field (its grid "
@@ -470,6 +475,10 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     result = _echo(result, case, method)
     # (the rotational field is not the case's Gust spectrum: no alpha_G resolution to report)
     return result if traced or rotational else _with_gust_resolution(result, case)
+
+
+#: variance's path for each flight of ``systems.build.flight``.
+_VARIANCE_OF_FLIGHT = {build.NONROTATING: _nonrotating_variance, build.FORWARD_FLIGHT: _rotor_variance}
 
 
 def _echo(result: VarianceResult, case: Case, method: str) -> VarianceResult:
@@ -552,7 +561,7 @@ def fan(case: Case, speeds_rad_s, *, progress=None) -> Fan:
                                           allowed="rotation speeds >= 0 (rad/s)"))
     if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_FAN_SPEEDS:
         raise InputError("speeds_rad_s", f"shape {speeds.shape}", f"a list of 1 to {MAX_FAN_SPEEDS} speeds (rad/s)")
-    rotor = case.rotor if case.rotor is not None else Rotor()
+    rotor = build.spin(case)  # (a Rotor at zero speed, hub at the axis, for the nonrotating blade)
     reach = float(case.blade.R) + float(rotor.hub_radius)  # m, the tip's radius
     if float(np.max(speeds)) * reach > MAX_TIP_SPEED_M_S:
         raise InputError("speeds_rad_s", float(np.max(speeds)), f"rotation speeds <= {MAX_TIP_SPEED_M_S / reach:.6g} "
@@ -600,9 +609,8 @@ def flutter(case: Case, model: str = "onera", *, u_min: float = 0.5, u_max: floa
     ignored. See :mod:`jaxblade.analysis.flutter`. A rotor case: :func:`rotor_stability`.
     progress: None or progress(done, total), called after each stage of the search
     (each eigenvalue grid, the refinement)."""
-    if _case(case).rotor is not None:
-        raise InputError("Case.rotor", "a Rotor", "None for flutter (the u0 sweep of the nonrotating blade); a "
-                         "rotor's stability against its rotation speed is jaxblade.rotor_stability")
+    build.not_for_rotor(_case(case), "flutter", "the u0 sweep of the nonrotating blade; a rotor's stability against "
+                        "its rotation speed is jaxblade.rotor_stability")
     return flutter_speed(_case(case), model, u_min=u_min, u_max=u_max, n_grid=n_grid, xtol=xtol,
                          progress=_optional_callable("progress", progress))
 

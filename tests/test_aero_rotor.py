@@ -21,8 +21,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import jaxblade as jb
-from jaxblade.aero.rotor import (MAX_ADVANCE_RATIO, element_speeds, element_time_speeds, inflow_ratio, rotor_case,
-                                 rotor_flow)
+from jaxblade.aero.rotor import MAX_ADVANCE_RATIO, element_speeds, element_time_speeds, inflow_ratio, rotor_flow
+from jaxblade.systems.build import rotor_case
 from jaxblade.errors import InputError
 from jaxblade.mc.sums import bin_samples
 from jaxblade.params import Rotor
@@ -31,7 +31,8 @@ from jaxblade.periodic.floquet import multipliers_of_maps
 from jaxblade.integrate.discretize import discretize_periodic
 from jaxblade.structure.shapes import flap_roots, flap_shape, modal_basis
 from jaxblade.aero.onera import onera_circulation_rate_normal, onera_loads_normal
-from jaxblade.systems.onera import FF_UPWASH, forward_flight_jacobian, forward_flight_system, onera_system
+from jaxblade.systems.onera import FF_UPWASH, forward_flight_jacobian, forward_flight_system
+from jaxblade.systems.build import onera_system
 from jaxblade.systems.strip import blade_strip
 
 OMEGA_R = 2 * math.pi * 8.0  # rad/s: the paper's 8 Hz pulsation as a rotation

@@ -15,7 +15,7 @@ import pytest
 from scipy.optimize import brentq
 
 import jaxblade as jb
-from jaxblade.aero.rotor import rotor_case
+from jaxblade.systems.build import rotor_case
 from jaxblade.cli.output import KEYS
 from jaxblade.errors import InputError, UnstableSystemError
 from jaxblade.params import Rotor

@@ -109,7 +109,7 @@ def test_rotational_field_sensitivities_against_central_differences():
         assert s["derivatives"][k]["rotor.sigma_w"] == pytest.approx(2 * v / 1.0, rel=1e-9)
         assert s["elasticities"][k]["rotor.sigma_w"] == pytest.approx(2.0, rel=1e-9)
     # the length scale: the same grid geometry on both sides (the plan's shells are fixed)
-    from jaxblade.aero.rotor import rotor_case
+    from jaxblade.systems.build import rotor_case
     from jaxblade.periodic.rotational import rotational_plan, rotational_variance_curves
 
     plan = rotational_plan(rotor_case(c), memory_time_s=direct.info["rotational"]["memory_time_s"])

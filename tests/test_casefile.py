@@ -163,7 +163,7 @@ def test_rotor_unused_keys_are_the_keys_that_change_nothing(tmp_path):
     and each listed [flow] key indeed changes nothing in the case solved (the rotor's
     reference flow and the gust), while flow.u0_m_s with a Dryden gust does (it turns
     w_G into alpha_G) and is not listed. Without a [rotor], nothing is listed."""
-    from jaxblade.aero.rotor import rotor_case
+    from jaxblade.systems.build import rotor_case
     from jaxblade.casefile import rotor_unused_keys
 
     blade = Path("examples/rotor_blade.toml").read_text().split("[rotor]")[0]

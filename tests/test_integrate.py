@@ -16,7 +16,7 @@ from jaxblade.errors import InputError
 from jaxblade.aero.stream import pulsating_stream
 from jaxblade.integrate.rk4 import RK4_ORDER, integrate_rk4
 from jaxblade.params import Case
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import onera_system
 from jaxblade.structure.calibrate import default_blade
 
 DT = 1.0 / 800.0

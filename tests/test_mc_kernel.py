@@ -17,7 +17,7 @@ from jaxblade.integrate.discretize import discretize_periodic
 from jaxblade.mc.driver import onera_mc_variance
 from jaxblade.mc.kernel import LANES, N_OUT, gust_table, init, make_plan, run_grid, step
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import onera_system
 from jaxblade.structure.calibrate import default_blade
 
 DT = 1.0 / 800.0

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import jaxblade as jb
-from jaxblade.aero.rotor import element_radii, rotor_case
+from jaxblade.aero.rotor import element_radii
+from jaxblade.systems.build import rotor_case
 from jaxblade.aero.stream import pulsating_stream
 from jaxblade.errors import InputError
 from jaxblade.mc import rotational as MR

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import jaxblade as jb
-from jaxblade.aero.rotor import rotor_case
+from jaxblade.systems.build import rotor_case
 from jaxblade.errors import InputError
 from jaxblade.mc import rotational as MR
 from jaxblade.mc import rotational_superposed as RS

@@ -19,7 +19,8 @@ import pytest
 
 import jaxblade as jb
 from jaxblade._jit import jitted
-from jaxblade.aero.rotor import R_REF_FRACTION, rotor_case, tip_radius
+from jaxblade.aero.rotor import R_REF_FRACTION, tip_radius
+from jaxblade.systems.build import rotor_case
 from jaxblade.casefile import parse_case, to_case
 from jaxblade.errors import InputError
 from jaxblade.periodic.classical_rotational import (classical_rotational_curves, classical_rotational_plan,
@@ -27,7 +28,8 @@ from jaxblade.periodic.classical_rotational import (classical_rotational_curves,
 from jaxblade.periodic.exact import classical_exact_responses
 from jaxblade.periodic.rotational import field_weights
 from jaxblade.periodic.steady import response_from_rest
-from jaxblade.systems.classical import classical_system, frequency_aero
+from jaxblade.systems.classical import frequency_aero
+from jaxblade.systems.build import classical_system
 
 EXAMPLE = "examples/rotor_rotational.toml"
 

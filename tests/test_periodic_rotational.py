@@ -19,13 +19,15 @@ import pytest
 
 import jaxblade as jb
 from jaxblade._jit import jitted
-from jaxblade.aero.rotor import R_REF_FRACTION, element_radii, rotor_case, tip_radius
+from jaxblade.aero.rotor import R_REF_FRACTION, element_radii, tip_radius
+from jaxblade.systems.build import rotor_case
 from jaxblade.aero.stream import pulsating_stream
 from jaxblade.casefile import parse_case, to_case
 from jaxblade.errors import InputError
 from jaxblade.periodic.exact import onera_exact_responses, onera_multipliers
 from jaxblade.periodic.rotational import field_weights, rotational_plan, rotational_responses, rotational_variance_curves
-from jaxblade.systems.onera import FF_UPWASH, onera_system
+from jaxblade.systems.onera import FF_UPWASH
+from jaxblade.systems.build import onera_system
 from jaxblade.turbulence.rotational import STREAM_FIELD, field_grid, sample_gusts
 from jaxblade.turbulence.synthesis import realization_phases
 

@@ -41,7 +41,7 @@ GUST4 = Gust(n_bins=4)
 
 @pytest.fixture(scope="module")
 def exact_fns():
-    from jaxblade.systems.classical import bin_aero, classical_system
+    from jaxblade.systems.build import bin_aero, classical_system
     from jaxblade.periodic.exact import classical_variance_curves
     from jaxblade.periodic.floquet import floquet_multipliers, monodromy
 

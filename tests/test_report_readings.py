@@ -16,7 +16,7 @@ from jaxblade.params import Classical, Gust
 from jaxblade.periodic.responses import bin_weights
 from jaxblade.periodic.single_record import single_record_variances
 from jaxblade.report.figures import count_periodic_peaks
-from jaxblade.systems.classical import bin_aero, classical_system
+from jaxblade.systems.build import bin_aero, classical_system
 from jaxblade.turbulence import spectra
 
 

@@ -18,9 +18,10 @@ import pytest
 import jax
 
 import jaxblade as jb
-from jaxblade.aero.rotor import R_REF_FRACTION, rotor_case
+from jaxblade.aero.rotor import R_REF_FRACTION
+from jaxblade.systems.build import rotor_case
 from jaxblade.report import rotor_comparison as rc
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import onera_system
 
 
 @pytest.mark.parametrize("key,label,file,over,rot", rc.BLADES[:2])

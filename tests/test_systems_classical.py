@@ -9,16 +9,9 @@ import pytest
 
 from jaxblade.aero.classical import classical_loads
 from jaxblade.aero.functions import theodorsen
-from jaxblade.systems.classical import (
-    PulsatingStream,
-    assemble_classical,
-    bin_aero,
-    classical_system,
-    first_order,
-    section_jacobian,
-    section_matrices,
-    u_eta_components,
-)
+from jaxblade.systems.classical import (PulsatingStream, assemble_classical, first_order, section_jacobian,
+                                       section_matrices, u_eta_components)
+from jaxblade.systems.build import bin_aero, classical_system
 from jaxblade.systems.strip import typical_section
 from jaxblade.params import Case, Flow, Gust, Sizes
 from jaxblade.structure.calibrate import default_blade

@@ -22,7 +22,8 @@ import pytest
 import jaxblade as jb
 from jaxblade.aero.classical import pulsation_through_c
 from jaxblade.aero.functions import sears, theodorsen
-from jaxblade.aero.rotor import pitch, rotor_case, rotor_flow
+from jaxblade.aero.rotor import pitch, rotor_flow
+from jaxblade.systems.build import rotor_case
 from jaxblade.api import ROTATIONAL_METHODS, ROTOR_METHODS
 from jaxblade.errors import InputError
 from jaxblade.params import Classical, Rotor
@@ -30,8 +31,8 @@ from jaxblade.periodic.exact import classical_variance_curves
 from jaxblade.periodic.responses import bin_weights, variance_from_responses
 from jaxblade.periodic.steady import periodic_steady_state
 from jaxblade.periodic.stepcount import periodic_grid
-from jaxblade.systems.classical import (ROTOR_SECTION_INPUTS, SECTION_INPUTS, bin_aero, classical_system,
-                                        rotor_section_jacobian, section_jacobian, station_radii)
+from jaxblade.systems.classical import ROTOR_SECTION_INPUTS, SECTION_INPUTS, rotor_section_jacobian, section_jacobian, station_radii
+from jaxblade.systems.build import bin_aero, classical_system
 
 OMEGA_R = 2 * math.pi * 8.0  # rad/s: the paper's 8 Hz pulsation as a rotation
 HUB = 0.25  # m: R_tip = 0.75 m for the paper's 0.5 m blade

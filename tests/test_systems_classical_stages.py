@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxblade.aero.rotor import rotor_case
+from jaxblade.systems.build import rotor_case
 from jaxblade.casefile import load_case, to_case
 from jaxblade.params import Case, Classical, Gust, Sizes
 from jaxblade.periodic.steady import (
@@ -20,7 +20,8 @@ from jaxblade.periodic.steady import (
     stage_times,
 )
 from jaxblade.structure.calibrate import default_blade
-from jaxblade.systems.classical import bin_aero, classical_system, stage_tables
+from jaxblade.systems.classical import stage_tables
+from jaxblade.systems.build import bin_aero, classical_system
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

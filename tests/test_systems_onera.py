@@ -9,7 +9,8 @@ import pytest
 
 from jaxblade.aero.onera import onera_circulation_rate, onera_loads
 from jaxblade.params import Case, Onera, Sizes
-from jaxblade.systems.onera import StateLayout, assemble_onera, load_jacobian, onera_system
+from jaxblade.systems.onera import StateLayout, assemble_onera, load_jacobian
+from jaxblade.systems.build import onera_system
 from jaxblade.systems.strip import blade_strip, element_projections, typical_section
 from jaxblade.structure.calibrate import default_blade
 from jaxblade.structure.galerkin import natural_frequencies

@@ -13,7 +13,7 @@ from jaxblade.errors import InputError
 from jaxblade.mc import driver as montecarlo
 from jaxblade.mc import kernel as mc_kernel
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import onera_system
 from jaxblade.systems.resolvent import MAX_EIGVEC_COND, mass_resolvent, with_mass_resolvent
 from jaxblade.structure.calibrate import default_blade
 

@@ -21,8 +21,10 @@ from jaxblade.casefile import CaseFileError, load_case, to_case
 from jaxblade.params import Flow, Sizes
 from jaxblade.structure import structural_matrices
 from jaxblade.structure.shapes import modal_basis
-from jaxblade.systems.classical import PulsatingStream, assemble_classical, bin_aero, classical_system
-from jaxblade.systems.onera import StateLayout, assemble_onera, onera_system
+from jaxblade.systems.classical import PulsatingStream, assemble_classical
+from jaxblade.systems.build import bin_aero, classical_system
+from jaxblade.systems.onera import StateLayout, assemble_onera
+from jaxblade.systems.build import onera_system
 from jaxblade.systems.strip import blade_strip
 
 from .test_general_blade import EXAMPLES, OWN, _write

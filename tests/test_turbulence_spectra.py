@@ -27,8 +27,8 @@ from jaxblade.mc.kernel import run_grid
 from jaxblade.params import Case, Flow, Gust, Sizes
 from jaxblade.periodic.responses import bin_weights
 from jaxblade.structure.calibrate import default_blade
-from jaxblade.systems.classical import bin_aero, classical_system
-from jaxblade.systems.onera import onera_system
+from jaxblade.systems.build import bin_aero, classical_system
+from jaxblade.systems.build import onera_system
 from jaxblade.turbulence import spectra
 
 SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2)

@@ -1,6 +1,7 @@
 """The stream, pitch and inflow of a rotor blade in forward flight (docs/model.md,
 "Forward flight"), for a :class:`jaxblade.params.Case` with a
-:class:`jaxblade.params.Rotor`.
+:class:`jaxblade.params.Rotor` (every function here takes a rotor case; whether a case
+is one is read in ``systems.build``).
 
 Element l of the ONERA span (midpoint x_l on the blade, radius r_l = hub_radius + x_l)
 meets the stream
@@ -15,7 +16,7 @@ the paper's nonrotating simulation matched at that station), so that
     U_l(t) = c_l + U(t),   c_l = Omega_R (r_l - r_ref),   Udot_l = Udot(t),
 
 with (U, Udot) = ``aero.stream.pulsating_stream(rotor_flow(case), t)``. A rotor case
-is solved on ``rotor_case(case)``: its Flow replaced by ``rotor_flow`` (only the
+is solved on ``on_rotor_flow(case)``: its Flow replaced by ``rotor_flow`` (only the
 given Flow's rho is read), so that the period, the azimuth and the time grids of
 every periodic method are the rotor's.
 
@@ -26,16 +27,16 @@ retreating side) the ONERA element is the reversed-flow section
 element's time constant b / max(Omega_R r_l, mu_R Omega_R R_tip / sqrt 2)
 (``element_time_speeds``), bounded where |U_l| -> 0 and near the axis.
 
-Limits (``check_rotor``, host side, before any compile): Omega_R > 0; mu_R in
+Limits (``rotor_limits``, host side, before any compile): Omega_R > 0; mu_R in
 [0, MAX_ADVANCE_RATIO] = [0, 0.5], the validity range: reversed flow is modelled, but the
 inflow is uniform (no longitudinal gradient, no wake), the aerodynamics linear and attached
 (no retreating-blade stall, no compressibility) and the flap angles small (Johnson,
 Rotorcraft Aeromechanics, ch. 5: the uniform-inflow flap response holds to mu ~ 0.3; at
 0.5 the reversed-flow circle reaches half the span); the classical methods
-(``check_rotor(..., reversed_flow=False)``, the default) refuse reversed flow at an element
+(``rotor_limits(..., reversed_flow=False)``, the default) refuse reversed flow at an element
 midpoint (U_l <= 0 at psi = 270 deg: mu_R R_tip >= r_l), naming the ONERA methods; body-fixed
 turbulence, or for every method (onera-exact, onera-mc, onera-superposed and the
-classical methods) the rotationally sampled field (``check_rotor(..., rotational=True)``:
+classical methods) the rotationally sampled field (``rotor_limits(..., rotational=True)``:
 it enters through the per-element upwash columns of the load Jacobian,
 ``systems.onera.forward_flight_jacobian``; ``periodic.rotational``, ``mc.rotational``,
 ``mc.rotational_superposed``; the classical stations' gusts,
@@ -43,6 +44,8 @@ it enters through the per-element upwash columns of the load Jacobian,
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import jax.numpy as jnp
 import numpy as np
@@ -53,8 +56,8 @@ from ..params import Case, Flow
 from ..structure.shapes import element_midpoints
 
 __all__ = ["R_REF_FRACTION", "MAX_ADVANCE_RATIO", "INFLOW_ITERATIONS", "tip_radius", "element_radii",
-           "element_speeds", "element_time_speeds", "rotor_flow", "rotor_case", "inflow_ratio", "pitch",
-           "check_rotor", "not_for_rotor"]
+           "element_speeds", "element_time_speeds", "rotor_flow", "on_rotor_flow", "inflow_ratio", "pitch",
+           "rotor_limits"]
 
 #: Reference station r_ref / R_tip: the matched nonrotating stream's, and w_G = U_ref alpha_G.
 R_REF_FRACTION = 0.75
@@ -89,7 +92,7 @@ def element_time_speeds(case: Case):
     RMS of the forward-flight sinusoid, so that t_T,l stays bounded near the axis (within
     sqrt 2 of b over the element's RMS speed; docs/model.md "Reversed flow")."""
     a, _ = element_speeds(case)
-    return jnp.maximum(a, case.rotor.advance_ratio * case.rotor.speed * tip_radius(case) / jnp.sqrt(2.0))
+    return jnp.maximum(a, case.rotor.forward_speed(tip_radius(case)) / jnp.sqrt(2.0))
 
 
 def rotor_flow(case: Case) -> Flow:
@@ -107,13 +110,9 @@ def rotor_flow(case: Case) -> Flow:
     return Flow(**vals)
 
 
-def rotor_case(case: Case) -> Case:
-    """``case`` with its Flow replaced by :func:`rotor_flow` (the rotor's period and
-    reference stream); ``case`` itself when it has no rotor."""
-    if case.rotor is None:
-        return case
-    import dataclasses
-
+def on_rotor_flow(case: Case) -> Case:
+    """The rotor case ``case`` with its Flow replaced by :func:`rotor_flow` (the rotor's
+    period and reference stream; idempotent). For any case: ``systems.build.rotor_case``."""
     if traced(case):
         new = object.__new__(Case)
         for f in dataclasses.fields(Case):
@@ -154,17 +153,10 @@ def pitch(rotor, t):
     return th, thd
 
 
-def not_for_rotor(case: Case, what: str) -> None:
-    """InputError naming Case.rotor if ``case`` has a rotor: ``what`` (a method or
-    analysis) has no forward flight."""
-    if case.rotor is not None:
-        raise InputError("Case.rotor", "a Rotor", f"None for {what} (its forward flight is not built; see "
-                         "api.ROTOR_METHODS for the rotor methods)")
-
-
-def check_rotor(case: Case, *, rotational: bool = False, reversed_flow: bool = False) -> None:
-    """The limits of the forward-flight model (module docstring), host side, on
-    concrete values (traced leaves pass). InputError naming the parameter.
+def rotor_limits(case: Case, *, rotational: bool = False, reversed_flow: bool = False) -> None:
+    """The limits of the forward-flight model of the rotor case ``case`` (module
+    docstring), host side, on concrete values (traced leaves pass). InputError naming
+    the parameter. For any case: ``systems.build.check_rotor``.
     rotational: whether the caller takes Rotor.turbulence = "rotational" (onera-exact,
     ``periodic.rotational``; onera-mc, ``mc.rotational``; onera-superposed,
     ``mc.rotational_superposed``); the others take "body-fixed" only.
@@ -172,8 +164,6 @@ def check_rotor(case: Case, *, rotational: bool = False, reversed_flow: bool = F
     system is ``systems.onera.forward_flight_system``); False (the classical methods):
     reversed flow at the innermost element midpoint is refused."""
     rot = case.rotor
-    if rot is None:
-        return
     if rot.turbulence != "body-fixed" and not (rotational and rot.turbulence == "rotational"):
         raise InputError("Rotor.turbulence", rot.turbulence, "'body-fixed' for this method (the rotationally "
                          "sampled field is taken by onera-exact, onera-mc, onera-superposed, classical-exact and "

@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import check_rotor, rotor_case
+from ..systems.build import check_rotor, require_rotor, rotor_case
 from ..checks import integer, number
 from ..errors import InputError
 from ..integrate.timegrid import highest_frequency_hz
@@ -120,11 +120,10 @@ def rotor_stability(case, speed_min: float, speed_max: float, *, n_grid: int = 4
     """The stability sweep of a rotor case over Omega_R in [speed_min, speed_max]
     (rad/s, 0 < min < max) on ``n_grid`` speeds, the boundary refined to a relative
     ``xtol`` (module docstring). The case's own Rotor.speed is not used; its limits
-    (``aero.rotor.check_rotor``) are checked at both ends first. progress: None or
+    (``systems.build.check_rotor``) are checked at both ends first. progress: None or
     progress(done, total), called after each grid speed (total: the grid), then after
     each boundary refined (the total grows by one per boundary found)."""
-    if case.rotor is None:
-        raise InputError("Case.rotor", None, "a Rotor (the rotor stability sweep; a nonrotating blade: flutter)")
+    require_rotor(case, "the rotor stability sweep", "flutter")
     lo = number("speed_min", speed_min, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
     hi = number("speed_max", speed_max, lo=0.0, lo_open=True, allowed="a rotation speed > 0 (rad/s)")
     if not hi > lo:

@@ -35,7 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import rotor_case
+from ..systems.build import rotor_case
 from ..checks import choice
 from ..errors import InputError
 from ..periodic.stepcount import periodic_grid

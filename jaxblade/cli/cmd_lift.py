@@ -46,7 +46,7 @@ def run(args) -> int:
     if args.case:  # the file's flow, ONERA coefficients, semichord and air, the options given over them
         c = case_from_args(args)
         if c.rotor is not None:  # a rotor: its reference station's stream (aero.rotor.rotor_flow)
-            from ..aero.rotor import rotor_case
+            from ..systems.build import rotor_case
 
             for dest in ("u0", "mu", "omega_hz", "k_omega"):
                 if given(args, dest) and getattr(args, "_given", None) is not None:

@@ -27,7 +27,7 @@ from .options import check_case
 from .progress import Progress
 
 # imported on first use: the parser (--help, argument errors) needs no JAX
-aero_rotor = deferred("jaxblade.aero.rotor")
+build = deferred("jaxblade.systems.build")
 api = deferred("jaxblade.api")
 casefile = deferred("jaxblade.casefile")
 checks = deferred("jaxblade.cli.checks")
@@ -190,7 +190,7 @@ def variance_opts(args, case) -> dict:
     _, opts = casefile.variance_options(args.method, run, u_eta=float(case.gust.u_eta_rms_ratio) > 0)
     if args.method == "onera-exact" and args.discrete:
         opts = dict(discrete_dt=float(args.dt), n_azimuth=opts["n_azimuth"])
-        P = discretize.steps_per_cycle(aero_rotor.rotor_case(case).flow, float(args.dt))  # a rotor's cycle: its turn
+        P = discretize.steps_per_cycle(build.rotor_case(case).flow, float(args.dt))  # a rotor's cycle: its turn
         if opts["n_azimuth"] == DEFAULT_AZIMUTH_BINS and P % DEFAULT_AZIMUTH_BINS:
             # the default is not a divisor of this cycle's steps: every step, said (a typed one is checked)
             print(f"jaxblade: onera-exact --discrete: {P} steps a cycle, not a multiple of the default "

@@ -20,7 +20,7 @@ import os
 import numpy as np
 
 from .. import limits
-from ..aero.rotor import check_rotor, rotor_case
+from ..systems.build import check_rotor, rotor_case
 from ..checks import checkpoint_file, flag, integer, number, optional_integer
 from ..checks import seed as check_seed
 from ..errors import InputError, UnstableSystemError

@@ -51,7 +51,8 @@ from ..integrate.timegrid import case_time_grid
 from ..params import Case, Flow, pytree_dataclass, static_field
 from ..results import VarianceResult
 from ..periodic.floquet import check_stable, growth_rate, multipliers_of_maps
-from ..systems.onera import OneraSystem, onera_system
+from ..systems.onera import OneraSystem
+from ..systems.build import lifted_theta0, onera_system
 from ..systems.onera_stall import stall_system
 from ..systems.resolvent import with_mass_resolvent
 from ..turbulence.spectra import PsdBins, bins_from_gust
@@ -249,8 +250,7 @@ def make_plan(case: Case, grid: RunGrid, *, seed: int, settle_time: float | None
     cs = jnp.asarray(c_settle, jnp.int32)
     if grid.u_eta is None and stall is None:
         K = block_length(P)
-        # a rotor case: the gust part alone (its pitch and inflow are not one input times B)
-        theta0 = jnp.asarray(flow.theta0 if case.rotor is None else 0.0, jnp.float64)
+        theta0 = jnp.asarray(lifted_theta0(case), jnp.float64)
         plan = LiftedPlan(G=_lift_j(pm, system.outputs, K), amps=amps, theta0=theta0,
                           key=key, c_settle=cs, k_idx=grid.k_idx, n_table=grid.n_table, P=P, K=K,
                           n=system.layout.n, n_cycles=grid.n_cycles, dt=float(dt))

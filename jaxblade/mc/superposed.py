@@ -34,7 +34,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import limits
-from ..aero.rotor import check_rotor, rotor_case
+from ..systems.build import check_rotor, rotor_case
 from ..checks import integer
 from ..checks import seed as check_seed
 from ..errors import InputError

@@ -83,13 +83,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import rotor_case, tip_radius
+from ..aero.rotor import tip_radius
+from ..systems.build import rotor_case
 from ..checks import choice, integer, number
 from ..errors import InputError
 from ..integrate.maps import METHODS
 from ..integrate.timegrid import highest_frequency_hz
 from ..limits import blame, check_resources, classical_rotational_estimate
-from ..systems.classical import check_classical_rotor, classical_system, first_order, frequency_aero, station_radii
+from ..systems.classical import first_order, frequency_aero, station_radii
+from ..systems.build import check_classical_rotor, classical_system
 from ..turbulence.rotational import field_grid
 from .exact import check_periodic, classical_mean_response, classical_multipliers
 from .floquet import confirmed_stable, floquet_multipliers, growth_rate, monodromy_stages

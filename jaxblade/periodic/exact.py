@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import check_rotor, inflow_ratio, pitch, rotor_case, tip_radius
+from ..systems.build import check_rotor, rotor_case
 from ..aero.stream import pulsating_stream
 from ..checks import choice
 from ..errors import InputError
@@ -38,8 +38,8 @@ from ..integrate.discretize import (MAGNUS_SUBSTEPS, check_finite_map, discretiz
 from ..integrate.timegrid import highest_frequency_hz
 from ..limits import check_resources, step_map_estimate
 from ..integrate.maps import METHODS
-from ..systems.classical import bin_aero, bin_table, check_classical_rotor, classical_system, mean_system
-from ..systems.onera import onera_system
+from ..systems.classical import bin_table, mean_system
+from ..systems.build import bin_aero, check_classical_rotor, classical_system, onera_mean_input, onera_system
 from .floquet import (check_stable, confirmed_stable, floquet_multipliers, growth_rate, maps_monodromy, monodromy,
                       monodromy_stages)
 from .responses import (
@@ -209,23 +209,6 @@ def _onera_AB_fn(case):
     return system, AB
 
 
-def _rotor_mean_input(case, system):
-    """t -> (A(t), b(t)) (b complex, n): the ONERA system and the rate of the
-    forward-flight deterministic inputs: the pitch theta(psi) and its rate, and the
-    uniform inflow -lambda Omega_R R_tip on every element (docs/model.md "Forward flight")."""
-    v_i = inflow_ratio(case.rotor) * case.rotor.speed * tip_radius(case)
-    ones = jnp.ones(case.sizes.n_elements)
-
-    def Ab(t):  # A(t) and b(t), by one linear solve (systems.onera.OneraSystem.AB_inputs)
-        U, Ud = pulsating_stream(case.flow, t)
-        th, thd = pitch(case.rotor, t)
-        d = jnp.concatenate([jnp.stack([th, thd]), -v_i * ones])
-        A, _, E = system.AB_inputs(U, Ud)
-        return A, (E @ d).astype(complex)
-
-    return Ab
-
-
 def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
                           method: str = DEFAULT_METHOD, f_hz=None):
     """Continuous-time periodic steady state of the ONERA system for alpha_G =
@@ -277,14 +260,9 @@ def onera_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int | 
     (n_azimuth,) at t_k = k T / n_azimuth. Pure."""
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    system, AB = _onera_AB_fn(case)
+    system = onera_system(case)
     T = 2.0 * jnp.pi / case.flow.omega
-    if case.rotor is None:
-        def Ab(t):
-            A, B = AB(t)
-            return A, (case.flow.theta0 * B).astype(complex)
-    else:
-        Ab = _rotor_mean_input(case, system)
+    Ab = onera_mean_input(case, system)  # theta0, or a rotor's pitch and inflow
     A_tab, b_tab = jax.vmap(Ab)(stage_times(0.0, T, n_azimuth * steps_per_azimuth, method))
     ss = periodic_steady_state_stages(A_tab, b_tab, 0.0, T, n_out=n_azimuth, method=method, multipliers=False)
     y = jnp.real(ss.p @ system.outputs.T)

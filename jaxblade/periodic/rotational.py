@@ -65,11 +65,13 @@ import numpy as np
 
 from .. import limits
 from .._jit import jitted
-from ..aero.rotor import check_rotor, element_radii, rotor_case, tip_radius
+from ..aero.rotor import element_radii, tip_radius
+from ..systems.build import check_rotor, rotor_case
 from ..aero.stream import pulsating_stream
 from ..checks import integer, number
 from ..errors import InputError
-from ..systems.onera import FF_UPWASH, onera_system
+from ..systems.onera import FF_UPWASH
+from ..systems.build import onera_system
 from ..turbulence.rotational import (element_harmonics, field_grid, grid_correlation, harmonic_order, radial_cdf,
                                      transverse_correlation, wavenumber_shells)
 from .exact import check_periodic, onera_mean_response, onera_multipliers

@@ -31,11 +31,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._jit import jitted
-from ..aero.rotor import rotor_case
+from ..systems.build import rotor_case
 from ..checks import integer, number, optional_integer, seed as check_seed
 from ..errors import UnstableSystemError
 from ..integrate.rk4 import harmonic_rk4_cycle
-from ..systems.classical import bin_aero, bin_table, check_classical_rotor, classical_system, u_eta_components
+from ..systems.classical import bin_table, u_eta_components
+from ..systems.build import bin_aero, check_classical_rotor, classical_system
 from .exact import (BIN_BATCH, CLASSICAL_CAUSE, bin_centres_hz, classical_floquet, classical_mean_response,
                     classical_multipliers)
 from .floquet import confirmed_stable, growth_rate

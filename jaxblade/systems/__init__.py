@@ -9,11 +9,15 @@ matrices / state space.
   ``aero.classical.classical_loads``, the first-order form;
 - :mod:`.onera`: the 4N + NN ONERA state space of Eq. 17 (``OneraSystem``);
 - :mod:`.resolvent`: the closed-form inverse of the ONERA dof mass (the u_eta Monte
-  Carlo's right-hand side without a solve).
+  Carlo's right-hand side without a solve);
+- :mod:`.build`: the builder, a case read once (the one place where a rotor case is
+  told from the nonrotating blade): its stream, its classical and ONERA systems, its
+  deterministic inputs and limits.
 """
 
-from .classical import ClassicalSystem, assemble_classical, classical_system, first_order
-from .onera import OneraSystem, StateLayout, assemble_onera, onera_system
+from .build import classical_system, onera_system
+from .classical import ClassicalSystem, assemble_classical, first_order
+from .onera import OneraSystem, StateLayout, assemble_onera
 from .resolvent import MassResolvent, mass_resolvent, with_mass_resolvent
 from .strip import Strip, blade_strip, span_gram, typical_section
 

@@ -41,7 +41,8 @@ Phi (rad)] for the blade, [h (m), alpha (rad)] for a typical section; forces in 
 
 The blade and a typical section (the flutter checks) are both assembled from a
 :class:`jaxblade.systems.strip.Strip` by :func:`assemble_classical`; a case's stream is
-read in one place, :func:`classical_stream` (``classical_system(case)`` = the two).
+read in one place, ``systems.build.classical_stream`` (``systems.build.classical_system(case)``
+= the two).
 
 A rotor blade in forward flight (a Case with a Rotor; docs/model.md, "Forward flight:
 the classical blade"): the ONERA forward flight
@@ -80,7 +81,7 @@ vertical gust velocities: :meth:`ClassicalSystem.b_field` at one input frequency
 (C and S there, :func:`frequency_aero`), its lift a_c rho b U_s S w_s, the
 body-fixed gust's with w_G = U_ref alpha_G replaced by the station's w_s.
 
-Refused for a rotor case (:func:`check_classical_rotor`, InputError naming the
+Refused for a rotor case (``systems.build.check_classical_rotor``, InputError naming the
 parameter): a rotationally sampled field where the caller does not take it
 (Rotor.turbulence), u_eta, and Classical.gust_force = "u2" (the paper's U^2 scaling of a
 gust angle; a gust here is a velocity).
@@ -97,14 +98,14 @@ import numpy as np
 from ..aero.classical import (apparent_mass_loads, circulatory_loads, circulatory_velocity, classical_loads,
                               pulsation_through_c)
 from ..aero.functions import sears, theodorsen
-from ..aero.rotor import check_rotor, inflow_ratio, pitch, rotor_case, tip_radius
+from ..aero.rotor import inflow_ratio, pitch, tip_radius
 from ..aero.stream import pulsating_stream
 from ..errors import InputError
 from ..params import Case, Flow, Rotor, pytree_dataclass, static_field
 from ..structure.shapes import gauss_legendre, modal_basis
 from ..turbulence.spectra import bins_from_gust
 from ..turbulence.synthesis import STREAM_U_ETA, realization_phases
-from .strip import Strip, blade_strip, section_stations, span_gram
+from .strip import Strip, section_stations, span_gram
 from .linsolve import batched_solve
 
 __all__ = [
@@ -114,9 +115,8 @@ __all__ = [
     "BinAero",
     "UEta",
     "assemble_classical",
-    "classical_stream",
-    "classical_system",
-    "bin_aero",
+    "classical_rotor_limits",
+    "quadrature_semichord",
     "frequency_aero",
     "u_eta_components",
     "section_jacobian",
@@ -131,7 +131,6 @@ __all__ = [
     "ROTOR_SECTION_INPUTS",
     "OUTPUT_NAMES",
     "station_radii",
-    "check_classical_rotor",
 ]
 
 #: Rows of ``ClassicalSystem.outputs``: tip flap (m), tip twist (rad) and their rates.
@@ -376,7 +375,7 @@ class RotorStream:
 
     @staticmethod
     def of(case: Case, b, a, *, radial: bool = True) -> "RotorStream":
-        """The stream of a rotor case (``aero.rotor.rotor_case``'s: its flow the rotor's)
+        """The stream of a rotor case (``systems.build.rotor_case``'s: its flow the rotor's)
         met by the section b (m), a (-) (scalars or (nq,)) at the classical stations."""
         rot = case.rotor
         xq = jnp.asarray(gauss_legendre(case.sizes.n_quad)[0])
@@ -397,7 +396,7 @@ class RotorStream:
         """(U (m/s), Udot (m/s^2), u_r2 (m/s, nq), VrC (m/s, nq)) at t (s): the reference
         stream, u_s sin psi and the radial flow through C_Om (:func:`rotor_section_jacobian`)."""
         if u_eta is not None:
-            raise InputError("u_eta", "a UEta", "None for a rotor stream (check_rotor refuses u_eta_rms_ratio)")
+            raise InputError("u_eta", "a UEta", "None for a rotor stream (systems.build.check_rotor refuses u_eta_rms_ratio)")
         U, Ud = pulsating_stream(self.flow, t)
         Om = self.flow.omega
         psi = Om * t
@@ -604,32 +603,18 @@ def station_radii(case: Case):
     return case.rotor.hub_radius + case.blade.R * xq
 
 
-def check_classical_rotor(case: Case, *, rotational: bool = False) -> None:
-    """The limits of the classical forward flight, host side, before any compile
-    (``aero.rotor.check_rotor``'s and this model's own); nothing for a case without a
-    rotor. rotational: whether the caller takes Rotor.turbulence = "rotational"
-    (``periodic.classical_rotational``). InputError naming the parameter."""
-    if case.rotor is None:
-        return
+def classical_rotor_limits(case: Case, *, rotational: bool = False) -> None:
+    """This model's own limits of the classical forward flight of the rotor case ``case``,
+    host side, before any compile (for any case, with ``aero.rotor.rotor_limits``:
+    ``systems.build.check_classical_rotor``). rotational: whether the caller takes
+    Rotor.turbulence = "rotational" (``periodic.classical_rotational``). InputError
+    naming the parameter."""
     if case.rotor.turbulence != "body-fixed" and not rotational:
         raise InputError("Rotor.turbulence", case.rotor.turbulence, "'body-fixed' for the body-fixed classical "
                          "route (the rotationally sampled field is periodic.classical_rotational's)")
     if case.classical.gust_force != "u-u0":
         raise InputError("Classical.gust_force", case.classical.gust_force, "'u-u0' for a rotor case (the "
                          "gust is a velocity, w_G = U_ref alpha_G or the field's w_s: lift a_c rho b U_s w)")
-    check_rotor(case, rotational=rotational)
-
-
-def classical_stream(case: Case, *, radial: bool = True) -> PulsatingStream | RotorStream:
-    """The stream of ``case`` met by its classical section: the pulsating stream of
-    case.flow (with case.classical's gust force), or with a rotor (``case.rotor`` set)
-    the rotor's (on ``aero.rotor.rotor_case(case)``). radial=False drops a rotor's radial
-    flow (the limit checks only). Differentiable in every leaf."""
-    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream (idempotent)
-    b, a = section_stations(case.blade, case.sizes)[:2]
-    if case.rotor is None:
-        return PulsatingStream.of(b, case.flow, case.classical.gust_force)
-    return RotorStream.of(case, b, a, radial=radial)
 
 
 def assemble_classical(strip: Strip, stream: PulsatingStream | RotorStream) -> ClassicalSystem:
@@ -642,26 +627,6 @@ def assemble_classical(strip: Strip, stream: PulsatingStream | RotorStream) -> C
     return ClassicalSystem(Ms=strip.M, Cs=strip.C, Ks=strip.K, S=S, s=s, outputs=outputs, rho=jnp.asarray(strip.rho),
                            b=jnp.asarray(strip.b), a=jnp.asarray(strip.a), lift_slope=jnp.asarray(strip.lift_slope),
                            P=strip.P, wR=strip.R * strip.wq, stream=stream, n_dof=strip.n_dof)
-
-
-def classical_system(case: Case, *, radial: bool = True) -> ClassicalSystem:
-    """The classical system of ``case`` (differentiable in every physical leaf of blade,
-    flow and rotor): the blade's strip in :func:`classical_stream`. radial as there."""
-    return assemble_classical(blade_strip(rotor_case(case)), classical_stream(case, radial=radial))
-
-
-def bin_aero(case: Case, f_hz=None) -> BinAero:
-    """C(k_i) and S(k_i) at the gust bins f_i (Hz; default case.gust's bin centres),
-    k_i = 2 pi f_i b / U with U the mean speed the section meets (u0, or a rotor
-    station's own Omega_R r_s). Fields have shape (n_bins,); C and S (n_bins, nq) where
-    the section or the speed varies along the span (b at the quadrature stations,
-    ``systems.strip.section_stations``)."""
-    f_hz = case.gust.bin_centres_hz() if f_hz is None else f_hz
-    omega = 2.0 * jnp.pi * jnp.asarray(f_hz)
-    b = _quadrature_semichord(case)
-    speed = classical_stream(case).speed
-    k = (omega if jnp.ndim(b) == 0 and jnp.ndim(speed) == 0 else omega[:, None]) * b / speed
-    return BinAero(omega=omega, C=theodorsen(k), S=sears(k))
 
 
 def frequency_aero(system: ClassicalSystem, omega) -> BinAero:
@@ -679,7 +644,7 @@ def frequency_aero(system: ClassicalSystem, omega) -> BinAero:
     return BinAero(omega=omega, C=jnp.where(neg, jnp.conj(C), C), S=jnp.where(neg, jnp.conj(S), S))
 
 
-def _quadrature_semichord(case: Case):
+def quadrature_semichord(case: Case):
     """b (m) as the classical model takes it: the scalar of one section, or (nq,) at
     the quadrature stations (``systems.strip.section_stations``)."""
     return section_stations(case.blade, case.sizes)[0]
@@ -693,7 +658,7 @@ def u_eta_components(case: Case, key, r) -> UEta:
     amplitudes sqrt(2 G df); phases from
     ``turbulence.synthesis.realization_phases(key, r, n, STREAM_U_ETA)``.
     """
-    g, flow, b = case.gust, case.flow, _quadrature_semichord(case)
+    g, flow, b = case.gust, case.flow, quadrature_semichord(case)
     _, bins = bins_from_gust(g, flow.u0)
     # only the bins with a part in the band [0, u_eta_f_hi_hz] (the rest carry nothing);
     # their lower edges as ``flat_band`` computes them

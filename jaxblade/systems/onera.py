@@ -11,7 +11,7 @@ circulation state: circulatory lift rho b U Gamma), rates per second. Size
 2 (nf + nt) + NN (14 for the default blade).
 
 Assembled once, from a :class:`jaxblade.systems.strip.Strip` (``assemble_onera``): the
-blade (``onera_system(case)``) and the typical section of the flutter checks (one
+blade (``systems.build.onera_system(case)``) and the typical section of the flutter checks (one
 element, unit shapes) are the same assembly. The span is cut into NN elements; each
 carries one ONERA element (``jaxblade.aero.onera``) evaluated with the flap
 rate/acceleration and the twist at the element midpoint, and with the section there
@@ -42,13 +42,13 @@ from dataclasses import dataclass, field
 import jax
 import jax.numpy as jnp
 
-from ..aero.rotor import element_speeds, element_time_speeds, rotor_case
+from ..aero.rotor import element_speeds, element_time_speeds, on_rotor_flow
 from ..aero.onera import onera_circulation_rate, onera_circulation_rate_normal, onera_loads, onera_loads_normal
 from ..params import Case, Sizes, pytree_dataclass, static_field
 from ..structure.shapes import modal_basis
 from .strip import Strip, blade_strip, element_midpoints
 
-__all__ = ["StateLayout", "OneraSystem", "onera_system", "assemble_onera", "load_jacobian",
+__all__ = ["StateLayout", "OneraSystem", "assemble_onera", "load_jacobian",
            "forward_flight_jacobian", "assemble_forward_flight", "forward_flight_system", "FF_THETA",
            "FF_THETADOT", "FF_UPWASH", "ReversedFlow"]
 
@@ -315,19 +315,6 @@ def assemble_onera(strip: Strip, onera, u0) -> OneraSystem:
     return OneraSystem(J0=f0, J1=J1, J2=J2, J3=J3, M=strip.M, C=strip.C, K=strip.K, outputs=out, layout=lay)
 
 
-def onera_system(case: Case) -> OneraSystem:
-    """Assemble the ONERA blade system of ``case`` (blade, flow, onera, sizes).
-
-    Pure and differentiable in every physical parameter; the flow's u0 (t_T = b/u0)
-    and rho enter, its mu/omega/theta0 do not (they define U(t) and the input).
-    With a rotor (``case.rotor``): :func:`forward_flight_system` (the case's flow
-    must then be ``aero.rotor.rotor_flow``'s: pass ``aero.rotor.rotor_case(case)``).
-    """
-    if case.rotor is not None:
-        return forward_flight_system(case)
-    return assemble_onera(blade_strip(case), case.onera, case.flow.u0)
-
-
 # ---------------------------------------------------------------- forward flight
 #
 # Input columns of the forward-flight load Jacobian, after [x (n), Wddot (nf)]:
@@ -458,12 +445,12 @@ def assemble_forward_flight(strip: Strip, onera, flap_slope_mid, c, t_T, u_ref, 
 
 def forward_flight_system(case: Case) -> OneraSystem:
     """The ONERA system of a rotor case in forward flight (``case.rotor``; the flow
-    ``aero.rotor.rotor_flow``'s, see ``aero.rotor.rotor_case``): the blade's strip,
+    ``aero.rotor.rotor_flow``'s, see ``aero.rotor.on_rotor_flow``): the blade's strip,
     the element streams c_l + U(t) (``aero.rotor.element_speeds``) and time constants
     t_T,l = b / max(Omega_R r_l, mu_R Omega_R R_tip / sqrt 2)
     (``aero.rotor.element_time_speeds``), the flap slopes at the element midpoints.
     Pure and differentiable in every leaf, the rotor's included."""
-    case = rotor_case(case)  # the reference stream u0 = Omega_R r_ref (idempotent)
+    case = on_rotor_flow(case)  # the reference stream u0 = Omega_R r_ref (idempotent)
     strip = blade_strip(case)
     NN = case.sizes.n_elements
     mid = element_midpoints(NN)

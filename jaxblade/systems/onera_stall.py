@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import checks
-from ..aero.rotor import not_for_rotor
+from .build import not_for_rotor
 from ..aero.stall import H_TAU_LIMIT, stall_element_rates, stall_loads
 from ..errors import InputError
 from ..params import Case, OneraStall, StallBreakPoint, StallLoad, pytree_dataclass
