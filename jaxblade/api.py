@@ -204,39 +204,45 @@ def _curves(case, *, curves, **opts):
     return {k: x for k, x in v.items() if k not in ("multipliers", "settled")}
 
 
-def _field_options(case, method, opts):
-    """(opts without the field's options, those options): InputError for a field option
-    (pair_tol, chunk) where the case has no rotationally sampled field."""
+def _no_field(method, opts):
+    """opts without the field's options: InputError for one given (pair_tol, chunk) to a
+    method's route without a rotationally sampled field (its gust bins)."""
     field = {k: opts[k] for k in _FIELD if opts.get(k) is not None}
-    opts = {k: v for k, v in opts.items() if k not in _FIELD}
-    if field and not case.rotationally_sampled:
+    if field:
         k = next(iter(field))
         raise InputError(k, field[k], f"no value for {method} without a rotationally sampled field "
                          "(Rotor.turbulence = 'rotational')")
-    return opts, field
+    return {k: v for k, v in opts.items() if k not in _FIELD}
+
+
+def _given(opts):
+    """opts without those given as None (the field's defaults)."""
+    return {k: v for k, v in opts.items() if not (k in _FIELD and v is None)}
 
 
 def _classical_exact(case, *, integrator="rk4", **opts):
-    opts, field = _field_options(case, "classical-exact", opts)
-    if case.rotationally_sampled:
-        return classical_rotational.classical_rotational_variance(case, "classical-exact", integrator=integrator,
-                                                                  **opts, **field)
-    return exact.classical_exact_variance(case, method=integrator, **opts)
+    return exact.classical_exact_variance(case, method=integrator, **_no_field("classical-exact", opts))
+
+
+def _classical_exact_field(case, *, integrator="rk4", **opts):
+    return classical_rotational.classical_rotational_variance(case, "classical-exact", integrator=integrator,
+                                                              **_given(opts))
 
 
 def _classical_tf(case, **opts):
-    opts, field = _field_options(case, "classical-tf", opts)
-    if case.rotationally_sampled:
-        for k in ("n_realizations", "seed"):
-            if opts.get(k) is not None:
-                raise InputError(k, opts[k], "no value for the rotationally sampled field (the u_eta "
-                                 "realizations are not taken there)")
-        return classical_rotational.classical_rotational_variance(case, "classical-tf", **opts, **field)
-    return timefreq.classical_tf_variance(case, **opts)
+    return timefreq.classical_tf_variance(case, **_no_field("classical-tf", opts))
+
+
+def _classical_tf_field(case, **opts):
+    for k in ("n_realizations", "seed"):
+        if opts.get(k) is not None:
+            raise InputError(k, opts[k], "no value for the rotationally sampled field (the u_eta "
+                             "realizations are not taken there)")
+    return classical_rotational.classical_rotational_variance(case, "classical-tf", **_given(opts))
 
 
 def _classical_exact_traced(case, *, integrator="rk4", **opts):
-    opts, _ = _field_options(case, "classical-exact", opts)  # (a traced case has no field: refused)
+    opts = _no_field("classical-exact", opts)  # (a traced case has no field: refused)
     _periodic(case, "classical-exact")
     n = opts.get("n_azimuth", _default(exact.classical_variance_curves, "n_azimuth"))
     v = jitted(_curves, curves=exact.classical_variance_curves, method=integrator, **opts)(case)
@@ -257,9 +263,12 @@ def _discrete_unused(opts, integrator):
 
 def _onera_exact(case, *, integrator=None, **opts):
     _discrete_unused(opts, integrator)
-    if case.rotationally_sampled:
-        return rotational.onera_rotational_variance(case, method=integrator or "rk4", **opts)
     return exact.onera_exact_variance(case, method=integrator or "rk4", **opts)
+
+
+def _onera_exact_field(case, *, integrator=None, **opts):
+    _discrete_unused(opts, integrator)
+    return rotational.onera_rotational_variance(case, method=integrator or "rk4", **opts)
 
 
 def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
@@ -284,7 +293,7 @@ def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
 
 
 def _classical_tf_traced(case, *, n_realizations=None, seed=None, **opts):
-    opts, _ = _field_options(case, "classical-tf", opts)  # (a traced case has no field: refused)
+    opts = _no_field("classical-tf", opts)  # (a traced case has no field: refused)
     if n_realizations is not None or seed is not None:
         raise InputError("n_realizations" if n_realizations is not None else "seed",
                          n_realizations if n_realizations is not None else seed,
@@ -329,12 +338,14 @@ def _onera_superposed(case, **opts):
 
 class Method(NamedTuple):
     """One variance method: ``run(case, **opts)`` (host side, checked), its options
-    (name -> check), and ``traced(case, **opts)`` for traced cases (None: not
-    differentiable)."""
+    (name -> check), ``traced(case, **opts)`` for traced cases (None: not
+    differentiable), and ``field(case, **opts)``, its run in a rotor's rotationally
+    sampled field (None: ``run`` takes it too)."""
 
     run: Callable
     options: dict
     traced: Callable | None = None
+    field: Callable | None = None
 
 
 #: The variance methods, by name (:func:`variance`).
@@ -342,10 +353,11 @@ METHODS: dict[str, Method] = {
     "classical-tf": Method(_classical_tf,
                            dict(_GRID, **_FIELD, tol=_tolerance, max_cycles=_integer(1, 1_000_000),
                                 n_realizations=_integer(2, timefreq.MAX_REALIZATIONS), seed=_seed),
-                           _classical_tf_traced),
-    "classical-exact": Method(_classical_exact, dict(_GRID, **_FIELD, integrator=_integrator), _classical_exact_traced),
+                           _classical_tf_traced, _classical_tf_field),
+    "classical-exact": Method(_classical_exact, dict(_GRID, **_FIELD, integrator=_integrator), _classical_exact_traced,
+                              _classical_exact_field),
     "onera-exact": Method(_onera_exact, dict(_GRID, integrator=_integrator, discrete_dt=_optional_positive),
-                          _onera_exact_traced),
+                          _onera_exact_traced, _onera_exact_field),
     "onera-mc": Method(_onera_mc, dict(_TIME_DOMAIN, chunk=_optional_integer(1), single_record=checks.flag,
                                        checkpoint=_optional_path, resume=checks.flag,
                                        progress=_optional_callable, stop_after_chunks=_optional_integer(1),
@@ -454,7 +466,7 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     if traced:
         result = spec.traced(rc, **opts)
     else:
-        result = spec.run(rc, **opts)
+        result = ((spec.field or spec.run) if rotational else spec.run)(rc, **opts)
     rot = case.rotor
     info = dict(inflow="given (Rotor.inflow_ratio)" if rot.thrust_coefficient is None else
                 "momentum theory from Rotor.thrust_coefficient (disk at zero incidence)",
