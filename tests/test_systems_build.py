@@ -56,8 +56,8 @@ def test_the_no_rotor_spin_is_the_nonrotating_structure():
     s = build.spin(c)
     assert float(s.speed) == 0.0 and float(s.hub_radius) == 0.0
     a, b = structural_matrices(c.blade, c.sizes), structural_matrices(c.blade, c.sizes, s)
-    for x, y in zip(a, b):
-        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    for name in ("M", "C", "K"):
+        np.testing.assert_array_equal(np.asarray(getattr(a, name)), np.asarray(getattr(b, name)))
     rc = _rotor_case()
     assert build.spin(rc) is rc.rotor
 
