@@ -56,10 +56,11 @@ from .integrate.timegrid import standing_frequencies
 from .mc.driver import onera_mc_variance
 from .mc.kernel import LANES
 from .mc.superposed import superposed_variance
-from .params import Case, Classical, Flow, Gust, Onera, Rotor, Sizes
+from .params import Case, Classical, Flow, Gust, Onera, Sizes
 from .periodic import classical_rotational, exact, rotational, timefreq
 from .periodic.responses import sample_grid_over_pi, variance_result
 from .results import Fan, LiftCycle, Modes, VarianceResult
+from .systems import build
 from .structure import default_blade, flap_energy_fraction, labels_from_flap_fraction, structural_matrices
 from .turbulence.spectra import alpha_resolution
 from .units import RHO_AIR
@@ -204,39 +205,45 @@ def _curves(case, *, curves, **opts):
     return {k: x for k, x in v.items() if k not in ("multipliers", "settled")}
 
 
-def _field_options(case, method, opts):
-    """(opts without the field's options, those options): InputError for a field option
-    (pair_tol, chunk) where the case has no rotationally sampled field."""
+def _no_field(method, opts):
+    """opts without the field's options: InputError for one given (pair_tol, chunk) to a
+    method's route without a rotationally sampled field (its gust bins)."""
     field = {k: opts[k] for k in _FIELD if opts.get(k) is not None}
-    opts = {k: v for k, v in opts.items() if k not in _FIELD}
-    if field and not case.rotationally_sampled:
+    if field:
         k = next(iter(field))
         raise InputError(k, field[k], f"no value for {method} without a rotationally sampled field "
                          "(Rotor.turbulence = 'rotational')")
-    return opts, field
+    return {k: v for k, v in opts.items() if k not in _FIELD}
+
+
+def _given(opts):
+    """opts without those given as None (the field's defaults)."""
+    return {k: v for k, v in opts.items() if not (k in _FIELD and v is None)}
 
 
 def _classical_exact(case, *, integrator="rk4", **opts):
-    opts, field = _field_options(case, "classical-exact", opts)
-    if case.rotationally_sampled:
-        return classical_rotational.classical_rotational_variance(case, "classical-exact", integrator=integrator,
-                                                                  **opts, **field)
-    return exact.classical_exact_variance(case, method=integrator, **opts)
+    return exact.classical_exact_variance(case, method=integrator, **_no_field("classical-exact", opts))
+
+
+def _classical_exact_field(case, *, integrator="rk4", **opts):
+    return classical_rotational.classical_rotational_variance(case, "classical-exact", integrator=integrator,
+                                                              **_given(opts))
 
 
 def _classical_tf(case, **opts):
-    opts, field = _field_options(case, "classical-tf", opts)
-    if case.rotationally_sampled:
-        for k in ("n_realizations", "seed"):
-            if opts.get(k) is not None:
-                raise InputError(k, opts[k], "no value for the rotationally sampled field (the u_eta "
-                                 "realizations are not taken there)")
-        return classical_rotational.classical_rotational_variance(case, "classical-tf", **opts, **field)
-    return timefreq.classical_tf_variance(case, **opts)
+    return timefreq.classical_tf_variance(case, **_no_field("classical-tf", opts))
+
+
+def _classical_tf_field(case, **opts):
+    for k in ("n_realizations", "seed"):
+        if opts.get(k) is not None:
+            raise InputError(k, opts[k], "no value for the rotationally sampled field (the u_eta "
+                             "realizations are not taken there)")
+    return classical_rotational.classical_rotational_variance(case, "classical-tf", **_given(opts))
 
 
 def _classical_exact_traced(case, *, integrator="rk4", **opts):
-    opts, _ = _field_options(case, "classical-exact", opts)  # (a traced case has no field: refused)
+    opts = _no_field("classical-exact", opts)  # (a traced case has no field: refused)
     _periodic(case, "classical-exact")
     n = opts.get("n_azimuth", _default(exact.classical_variance_curves, "n_azimuth"))
     v = jitted(_curves, curves=exact.classical_variance_curves, method=integrator, **opts)(case)
@@ -257,9 +264,12 @@ def _discrete_unused(opts, integrator):
 
 def _onera_exact(case, *, integrator=None, **opts):
     _discrete_unused(opts, integrator)
-    if case.rotationally_sampled:
-        return rotational.onera_rotational_variance(case, method=integrator or "rk4", **opts)
     return exact.onera_exact_variance(case, method=integrator or "rk4", **opts)
+
+
+def _onera_exact_field(case, *, integrator=None, **opts):
+    _discrete_unused(opts, integrator)
+    return rotational.onera_rotational_variance(case, method=integrator or "rk4", **opts)
 
 
 def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
@@ -286,7 +296,7 @@ def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
 
 
 def _classical_tf_traced(case, *, n_realizations=None, seed=None, **opts):
-    opts, _ = _field_options(case, "classical-tf", opts)  # (a traced case has no field: refused)
+    opts = _no_field("classical-tf", opts)  # (a traced case has no field: refused)
     if n_realizations is not None or seed is not None:
         raise InputError("n_realizations" if n_realizations is not None else "seed",
                          n_realizations if n_realizations is not None else seed,
@@ -331,12 +341,14 @@ def _onera_superposed(case, **opts):
 
 class Method(NamedTuple):
     """One variance method: ``run(case, **opts)`` (host side, checked), its options
-    (name -> check), and ``traced(case, **opts)`` for traced cases (None: not
-    differentiable)."""
+    (name -> check), ``traced(case, **opts)`` for traced cases (None: not
+    differentiable), and ``field(case, **opts)``, its run in a rotor's rotationally
+    sampled field (None: ``run`` takes it too)."""
 
     run: Callable
     options: dict
     traced: Callable | None = None
+    field: Callable | None = None
 
 
 #: The variance methods, by name (:func:`variance`).
@@ -344,10 +356,11 @@ METHODS: dict[str, Method] = {
     "classical-tf": Method(_classical_tf,
                            dict(_GRID, **_FIELD, tol=_tolerance, max_cycles=_integer(1, 1_000_000),
                                 n_realizations=_integer(2, timefreq.MAX_REALIZATIONS), seed=_seed),
-                           _classical_tf_traced),
-    "classical-exact": Method(_classical_exact, dict(_GRID, **_FIELD, integrator=_integrator), _classical_exact_traced),
+                           _classical_tf_traced, _classical_tf_field),
+    "classical-exact": Method(_classical_exact, dict(_GRID, **_FIELD, integrator=_integrator), _classical_exact_traced,
+                              _classical_exact_field),
     "onera-exact": Method(_onera_exact, dict(_GRID, integrator=_integrator, discrete_dt=_optional_positive),
-                          _onera_exact_traced),
+                          _onera_exact_traced, _onera_exact_field),
     "onera-mc": Method(_onera_mc, dict(_TIME_DOMAIN, chunk=_optional_integer(1), single_record=checks.flag,
                                        checkpoint=_optional_path, resume=checks.flag,
                                        progress=_optional_callable, stop_after_chunks=_optional_integer(1),
@@ -417,14 +430,18 @@ def variance(case: Case, method: str = "onera-exact", **opts) -> VarianceResult:
     checks.choice("method", method, tuple(METHODS))
     spec = METHODS[method]
     opts = _check_options(method, opts)
-    if isinstance(case, Case) and case.rotor is not None:
-        return _rotor_variance(case, method, spec, opts)
+    case = _case(case)
+    return _VARIANCE_OF_FLIGHT[build.flight(case)](case, method, spec, opts)
+
+
+def _nonrotating_variance(case: Case, method: str, spec, opts) -> VarianceResult:
+    """:func:`variance` of a case without a rotor (the paper's blade)."""
     if checks.traced(case):
         if spec.traced is None:
             raise InputError("case", "traced leaves", f"concrete values for {method} (a host-side Monte Carlo); "
                              "differentiate classical-exact, onera-exact or classical-tf")
         return _echo(spec.traced(case, **opts), case, method)
-    return _with_mode_truncation(_with_gust_resolution(_echo(spec.run(_case(case), **opts), case, method), case), case)
+    return _with_mode_truncation(_with_gust_resolution(_echo(spec.run(case, **opts), case, method), case), case)
 
 
 #: The variance methods that take a rotor case (docs/model.md "Forward flight").
@@ -436,14 +453,14 @@ REVERSED_FLOW_METHODS = ("onera-exact", "onera-mc", "onera-superposed")
 
 
 def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
-    """:func:`variance` of a rotor case: its limits checked (``aero.rotor.check_rotor``),
-    then the method on ``aero.rotor.rotor_case(case)`` (the rotor's period and
+    """:func:`variance` of a rotor case: its limits checked (``systems.build.check_rotor``),
+    then the method on ``systems.build.rotor_case(case)`` (the rotor's period and
     reference stream), with the rotor's readings in info["rotor"]."""
     if method not in ROTOR_METHODS:
         raise InputError("method", method, f"one of {', '.join(ROTOR_METHODS)} for a rotor case (Case.rotor set)")
     rotational = case.rotor.turbulence == "rotational"
-    rotor.check_rotor(case, rotational=method in ROTATIONAL_METHODS, reversed_flow=method in REVERSED_FLOW_METHODS)
-    rc = rotor.rotor_case(case)
+    build.check_rotor(case, rotational=method in ROTATIONAL_METHODS, reversed_flow=method in REVERSED_FLOW_METHODS)
+    rc = build.rotor_case(case)
     traced = checks.traced(case)
     if traced and rotational:
         raise InputError("case", "traced leaves", "concrete values for the rotationally sampled field (its grid "
@@ -454,7 +471,7 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
     if traced:
         result = spec.traced(rc, **opts)
     else:
-        result = spec.run(rc, **opts)
+        result = ((spec.field or spec.run) if rotational else spec.run)(rc, **opts)
     rot = case.rotor
     info = dict(inflow="given (Rotor.inflow_ratio)" if rot.thrust_coefficient is None else
                 "momentum theory from Rotor.thrust_coefficient (disk at zero incidence)",
@@ -477,6 +494,10 @@ def _rotor_variance(case: Case, method: str, spec, opts) -> VarianceResult:
         return result
     # (the rotational field is not the case's Gust spectrum: no alpha_G resolution to report)
     return _with_mode_truncation(result if rotational else _with_gust_resolution(result, case), case)
+
+
+#: variance's path for each flight of ``systems.build.flight``.
+_VARIANCE_OF_FLIGHT = {build.NONROTATING: _nonrotating_variance, build.FORWARD_FLIGHT: _rotor_variance}
 
 
 def _echo(result: VarianceResult, case: Case, method: str) -> VarianceResult:
@@ -568,7 +589,7 @@ def fan(case: Case, speeds_rad_s, *, progress=None) -> Fan:
                                           allowed="rotation speeds >= 0 (rad/s)"))
     if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_FAN_SPEEDS:
         raise InputError("speeds_rad_s", f"shape {speeds.shape}", f"a list of 1 to {MAX_FAN_SPEEDS} speeds (rad/s)")
-    rotor = case.rotor if case.rotor is not None else Rotor()
+    rotor = build.spin(case)  # (a Rotor at zero speed, hub at the axis, for the nonrotating blade)
     reach = float(case.blade.R) + float(rotor.hub_radius)  # m, the tip's radius
     if float(np.max(speeds)) * reach > MAX_TIP_SPEED_M_S:
         raise InputError("speeds_rad_s", float(np.max(speeds)), f"rotation speeds <= {MAX_TIP_SPEED_M_S / reach:.6g} "
@@ -612,9 +633,8 @@ def flutter(case: Case, model: str = "onera", *, u_min: float = 0.5, u_max: floa
     ignored. See :mod:`jaxblade.analysis.flutter`. A rotor case: :func:`rotor_stability`.
     progress: None or progress(done, total), called after each stage of the search
     (each eigenvalue grid, the refinement)."""
-    if _case(case).rotor is not None:
-        raise InputError("Case.rotor", "a Rotor", "None for flutter (the u0 sweep of the nonrotating blade); a "
-                         "rotor's stability against its rotation speed is jaxblade.rotor_stability")
+    build.not_for_rotor(_case(case), "flutter", "the u0 sweep of the nonrotating blade; a rotor's stability against "
+                        "its rotation speed is jaxblade.rotor_stability")
     return flutter_speed(_case(case), model, u_min=u_min, u_max=u_max, n_grid=n_grid, xtol=xtol,
                          progress=_optional_callable("progress", progress))
 

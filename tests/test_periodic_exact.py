@@ -194,7 +194,7 @@ def _frequency_domain_variance(case):
     (M, C, K with Theodorsen's C at the bin, f the gust force per rad of alpha_G), the
     tip rows y = [c_w q, c_phi q, i omega c_w q, i omega c_phi q], and the variance
     sum |y|^2 G df (Eq. 27). Returns (var_w, var_phi, the bins' largest Re lambda of A(omega))."""
-    from jaxblade.systems.classical import bin_aero, classical_system
+    from jaxblade.systems.build import bin_aero, classical_system
 
     sys = classical_system(case)
     bins = bin_aero(case)

@@ -18,7 +18,7 @@ from jaxblade.periodic.single_record import single_record_variances
 from jaxblade.report.apparent_mass import model_sizes
 from jaxblade.report.figures import count_periodic_peaks
 from jaxblade.report.readings import MODELS, MUS, READINGS, render_readings
-from jaxblade.systems.classical import bin_aero, classical_system
+from jaxblade.systems.build import bin_aero, classical_system
 from jaxblade.turbulence import spectra
 
 

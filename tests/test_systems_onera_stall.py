@@ -129,7 +129,7 @@ def test_grad_of_a_monte_carlo_statistic_through_stall_is_the_central_difference
     the reverse pass of a 2000-step scan of the stall system is compiled."""
     from jaxblade.aero.stall import stall_model
     from jaxblade.mc.kernel import make_plan
-    from jaxblade.systems.onera import onera_system
+    from jaxblade.systems.build import onera_system
     from jaxblade.systems.onera_stall import stall_system
 
     c = replace(case, flow=replace(case.flow, theta0=10.0 * DEG), gust=Gust(alpha_psd=400 * case.gust.alpha_psd))

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import jaxblade as jb
-from jaxblade.aero.rotor import rotor_case
 from jaxblade.errors import InputError
 from jaxblade.mc import driver as montecarlo
 from jaxblade.mc import kernel as mc_kernel
 from jaxblade.params import Case, Gust, Rotor, Sizes
-from jaxblade.systems.onera import forward_flight_system, onera_system
+from jaxblade.systems.build import onera_system, rotor_case
+from jaxblade.systems.onera import forward_flight_system
 from jaxblade.systems.resolvent import MAX_EIGVEC_COND, mass_resolvent, with_mass_resolvent
 from jaxblade.structure.calibrate import default_blade
 

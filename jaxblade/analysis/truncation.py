@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..integrate.timegrid import standing_frequencies
 from ..params import MAX_MODES
+from ..systems.build import rotor_case
 
 __all__ = ["CHECK_MODES", "TRUNCATION_TOL", "finer_case", "truncation_rel", "band_top", "band_top_hz",
            "band_truncation"]
@@ -62,9 +63,7 @@ def band_top(case, info: dict) -> tuple[float, str]:
     rot = info.get("rotational") or {}
     if "max_input_frequency_rad_s" in rot:
         f_in, src = float(rot["max_input_frequency_rad_s"]) / (2 * math.pi), "the field's highest input frequency"
-    elif case.rotor is not None and case.rotor.turbulence == "rotational":
-        src = "the gust band's top (the result gives no field's highest input frequency)"
-    omega = float(case.flow.omega) if case.rotor is None else float(case.rotor.speed)
+    omega = float(rotor_case(case).flow.omega)  # the stream's period: the pulsation's, or the rotor's speed
     return f_in + omega / (2 * math.pi), src + " plus one sideband of the period"
 
 
