@@ -11,6 +11,7 @@ from .._jit import jitted
 from ..checks import duration, number, time_step
 from ..errors import InputError
 from ..structure.galerkin import natural_frequencies
+from ..systems.build import onera_lag_rate
 
 
 def standing_frequencies(case, v=False):
@@ -38,14 +39,7 @@ def highest_frequency_hz(case):
     InputError if the blade buckles under its own weight (an imaginary frequency).
     """
     f = standing_frequencies(case)
-    if getattr(case, "rotor", None) is None:
-        fl = float(case.onera.lam) * float(case.flow.u0) * (1.0 + float(case.flow.mu)) / case.blade.b_min
-        lag = "the ONERA lag rate lambda u0 (1 + mu) / b"
-    else:  # the tip's stream bounds every element's (docs/model.md "Forward flight")
-        rot = case.rotor
-        u_max = float(rot.speed) * (float(rot.hub_radius) + float(case.blade.R)) * (1.0 + float(rot.advance_ratio))
-        fl = float(case.onera.lam) * u_max / case.blade.b_min
-        lag = "the ONERA lag rate lambda Omega_R R_tip (1 + mu_R) / b"
+    fl, lag = onera_lag_rate(case)
     fl /= 2.0 * math.pi
     fs = float(np.max(f))
     if fl > fs:

@@ -43,7 +43,7 @@ from .strip import blade_strip, section_stations
 
 __all__ = ["NONROTATING", "FORWARD_FLIGHT", "flight", "rotor_case", "spin", "classical_stream", "classical_system",
            "bin_aero", "onera_system", "onera_mean_input", "lifted_theta0", "check_rotor", "check_classical_rotor",
-           "not_for_rotor", "require_rotor", "frozen_stream_verdict"]
+           "not_for_rotor", "require_rotor", "frozen_stream_verdict", "onera_lag_rate"]
 
 
 class NonrotatingFlight:
@@ -86,6 +86,10 @@ class NonrotatingFlight:
 
     def frozen_stream_verdict(self, case: Case, verdict):
         return verdict(case)
+
+    def onera_lag_rate(self, case: Case) -> tuple[float, str]:
+        fl = float(case.onera.lam) * float(case.flow.u0) * (1.0 + float(case.flow.mu)) / case.blade.b_min
+        return fl, "the ONERA lag rate lambda u0 (1 + mu) / b"
 
 
 class RotorFlight:
@@ -136,6 +140,11 @@ class RotorFlight:
 
     def frozen_stream_verdict(self, case: Case, verdict):
         return None  # no constant-speed (p-k) model of the rotating blade
+
+    def onera_lag_rate(self, case: Case) -> tuple[float, str]:
+        rot = case.rotor  # the tip's stream bounds every element's (docs/model.md "Forward flight")
+        u_max = float(rot.speed) * (float(rot.hub_radius) + float(case.blade.R)) * (1.0 + float(rot.advance_ratio))
+        return float(case.onera.lam) * u_max / case.blade.b_min, "the ONERA lag rate lambda Omega_R R_tip (1 + mu_R) / b"
 
 
 #: not_for_rotor's default reason.
@@ -244,6 +253,13 @@ def frozen_stream_verdict(case: Case, verdict):
     ``analysis.flutter.pk_stability``) for the nonrotating blade in its stream; None for a
     rotor, whose blade has no such model (its methods keep their own Floquet checks)."""
     return flight(case).frozen_stream_verdict(case, verdict)
+
+
+def onera_lag_rate(case: Case) -> tuple[float, str]:
+    """(rate in rad/s, what it is): the fastest ONERA circulation lag lambda U_max / b of
+    ``case`` (U_max the highest speed its stream reaches, b the smallest semichord). Host
+    side, concrete."""
+    return flight(case).onera_lag_rate(case)
 
 
 def not_for_rotor(case: Case, what: str, why: str = NO_FORWARD_FLIGHT) -> None:

@@ -1,0 +1,156 @@
+"""Not slower: two checkouts of jaxblade timed side by side in one run (issue 28).
+
+A restructuring must not make anything slower. This times the same work on two trees
+(the commit before and the commit after, e.g. ``git worktree add /tmp/before <commit>``),
+alternating between them so that both see the same machine load, and prints the ratio
+after / before for each job:
+
+- **warm exact methods**: ``jaxblade.variance`` on the paper's case by classical-tf,
+  classical-exact and onera-exact (the second call in one process: the compiled
+  program reused);
+- **Monte Carlo per realization-step**: onera-mc, warm, divided by realizations x steps;
+- **rotor examples**: onera-exact on examples/rotor_blade.toml (body-fixed gust, forward
+  flight) and examples/rotor_rotational.toml (rotationally sampled field), each with 2 flap
+  + 1 torsion modes and 2 ONERA elements, 12 azimuths, warm;
+- **every command's second call**: ``python -m jaxblade <command>`` as a subprocess, the
+  second of two calls with one cache directory per tree (what a user waits for the second
+  time).
+
+Each number is the minimum over ``--repeat`` alternations (the least disturbed run).
+Results go to benchmarks/results/compare_trees.json (both trees' commits, the load
+average before and after, every time and ratio).
+
+    python benchmarks/compare_trees.py BEFORE_TREE AFTER_TREE [--repeat 3] [--only exact,cli]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+OUT = Path(__file__).resolve().parent / "results" / "compare_trees.json"
+
+#: in-process jobs: name -> Python source that prints the warm seconds (and the work size)
+_CHILD = r"""
+import dataclasses, json, sys, time
+import jaxblade as jb
+job = sys.argv[1]
+def warm(fn):
+    fn()
+    best = float("inf")
+    for _ in range(3):
+        t = time.perf_counter(); fn(); best = min(best, time.perf_counter() - t)
+    return best
+if job.startswith("exact:"):
+    method = job.split(":", 1)[1]
+    case = jb.default_case()
+    print(json.dumps({"s": warm(lambda: jb.variance(case, method))}))
+elif job == "mc":
+    case = jb.default_case(n_flap=2, n_torsion=1, n_elements=2, n_bins=8)
+    opts = dict(realizations=64, duration=5.0, dt=1 / 800, azimuth_bins=20, seed=1)
+    s = warm(lambda: jb.variance(case, "onera-mc", **opts))
+    steps = round(opts["duration"] / opts["dt"])
+    print(json.dumps({"s": s, "ns_per_realization_step": s / (opts["realizations"] * steps) * 1e9}))
+elif job.startswith("rotor:"):
+    path = job.split(":", 1)[1]
+    case = jb.load_case(path)
+    case = dataclasses.replace(case, sizes=dataclasses.replace(case.sizes, n_flap=2, n_torsion=1, n_elements=2))
+    print(json.dumps({"s": warm(lambda: jb.variance(case, "onera-exact", n_azimuth=12))}))
+"""
+
+IN_PROCESS = {
+    "warm classical-tf (paper)": "exact:classical-tf",
+    "warm classical-exact (paper)": "exact:classical-exact",
+    "warm onera-exact (paper)": "exact:onera-exact",
+    "onera-mc per realization-step": "mc",
+    "warm onera-exact (rotor_blade.toml)": "rotor:examples/rotor_blade.toml",
+    "warm onera-exact (rotor_rotational.toml)": "rotor:examples/rotor_rotational.toml",
+}
+CLI = {
+    "modes": ["modes"],
+    "lift": ["lift"],
+    "flutter": ["flutter"],
+    "fan": ["fan", "--speeds", "0", "20"],
+    "gust": ["gust"],
+    "variance classical-tf": ["variance", "--method", "classical-tf"],
+    "variance classical-exact": ["variance", "--method", "classical-exact"],
+    "variance onera-exact": ["variance", "--method", "onera-exact"],
+    "stall": ["stall", "--alpha-stall-deg", "12", "--post-stall-slope", "-1"],
+}
+
+
+def _env(tree: Path, cache: Path) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(tree), XDG_CACHE_HOME=str(cache))
+    for k in ("JAXBLADE_NO_CACHE", "JAX_COMPILATION_CACHE_DIR", "JAXBLADE_NO_PROGRAM_CACHE"):
+        env.pop(k, None)
+    return env
+
+
+def _run(cmd, tree: Path, cache: Path) -> tuple[float, str]:
+    t = time.perf_counter()
+    r = subprocess.run(cmd, cwd=tree, env=_env(tree, cache), capture_output=True, text=True, timeout=900)
+    dt = time.perf_counter() - t
+    if r.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} in {tree} exited {r.returncode}:\n{r.stderr[-2000:]}")
+    return dt, r.stdout
+
+
+def _commit(tree: Path) -> str:
+    return subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("before", type=Path)
+    p.add_argument("after", type=Path)
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--only", default="exact,cli", help="comma list of job groups: exact (in-process), cli")
+    a = p.parse_args(argv)
+    trees = {"before": a.before.resolve(), "after": a.after.resolve()}
+    groups = set(a.only.split(","))
+    caches = {k: Path(tempfile.mkdtemp(prefix=f"cmp_{k}_")) for k in trees}
+    rows: dict[str, dict[str, list[float]]] = {}
+    extra: dict[str, dict] = {}
+    load0 = os.getloadavg()
+    for _ in range(a.repeat):
+        if "exact" in groups:
+            for name, job in IN_PROCESS.items():
+                for k, tree in trees.items():
+                    _, out = _run([sys.executable, "-c", _CHILD, job], tree, caches[k])
+                    d = json.loads(out.strip().splitlines()[-1])
+                    rows.setdefault(name, {}).setdefault(k, []).append(d["s"])
+                    if "ns_per_realization_step" in d:
+                        extra.setdefault(name, {}).setdefault(k, []).append(d["ns_per_realization_step"])
+        if "cli" in groups:
+            for name, args in CLI.items():
+                for k, tree in trees.items():
+                    cmd = [sys.executable, "-m", "jaxblade", *args]
+                    _run(cmd, tree, caches[k])  # the first call fills this tree's caches
+                    rows.setdefault(f"second call: jaxblade {name}", {}).setdefault(k, []).append(
+                        _run(cmd, tree, caches[k])[0])
+    result = {"trees": {k: {"path": str(t), "commit": _commit(t)} for k, t in trees.items()},
+              "load_average_before": load0, "load_average_after": os.getloadavg(), "repeat": a.repeat,
+              "jobs": {n: {"before_s": min(r["before"]), "after_s": min(r["after"]),
+                           "ratio_after_to_before": min(r["after"]) / min(r["before"]),
+                           **({"ns_per_realization_step": {k: min(v) for k, v in extra[n].items()}}
+                              if n in extra else {})} for n, r in rows.items()}}
+    OUT.parent.mkdir(exist_ok=True)
+    OUT.write_text(json.dumps(result, indent=1) + "\n")
+    print(f"before {result['trees']['before']['commit']}, after {result['trees']['after']['commit']}; "
+          f"load {load0[0]:.2f} -> {result['load_average_after'][0]:.2f}; minimum of {a.repeat}")
+    print("| job | before (s) | after (s) | after / before |")
+    print("|---|---|---|---|")
+    for n, r in result["jobs"].items():
+        print(f"| {n} | {r['before_s']:.4f} | {r['after_s']:.4f} | {r['ratio_after_to_before']:.3f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
