@@ -161,9 +161,9 @@ def test_an_unstable_bin_is_named_with_what_changes_it():
 
 @pytest.mark.slow
 def test_aft_blade_at_19_m_s_is_refused_by_the_p_k_verdict(capsys):
-    """Issue 29 (5): the aft-centroid blade at u0 = 19 m/s, mu = 0.2 (the CLI's), is
+    """Issue 29 (5): the aft-centroid blade at u0 = 19 m/s, mu = 0.1 (the CLI's default), is
     refused (exit 3) by the p-k verdict, not by its bins: the stream reaches u0 (1 + mu)
-    = 22.8 m/s, past the p-k flutter speed 20.07 m/s (tests/test_analysis_flutter.py);
+    = 20.9 m/s, past the p-k flutter speed 20.07 m/s (tests/test_analysis_flutter.py);
     the message names the branch and the speed range. Slow: the blade's p-k sweep
     compiles (about 25 s of CPU)."""
     from jaxblade.cli.main import main
@@ -172,7 +172,7 @@ def test_aft_blade_at_19_m_s_is_refused_by_the_p_k_verdict(capsys):
                "--n-torsion", "1", "--azimuth-bins", "4"])
     err = capsys.readouterr().err
     assert rc == 3
-    assert "the p-k branch" in err and "u0 (1 +- mu) = 15.2-22.8 m/s" in err and "growth rate" in err
+    assert "the p-k branch" in err and "u0 (1 +- mu) = 17.1-20.9 m/s" in err and "growth rate" in err
 
 
 def uav_case(f_hi_hz=1.0, n_bins=2, **flow):
