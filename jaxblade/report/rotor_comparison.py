@@ -43,6 +43,7 @@ from ..aero.rotor import MAX_ADVANCE_RATIO, R_REF_FRACTION, rotor_flow, tip_radi
 from ..casefile import load_case, to_case
 from ..errors import UnstableSystemError
 from ..params import Case
+from ..plots.canvas import subplots
 
 __all__ = ["EXAMPLES", "BLADES", "ADVANCE_RATIOS", "CRUISE", "QUICK", "FULL", "blade_case", "matched_simulation",
            "nonrotating_structure", "sigma_rows", "comparison", "render_table", "draw", "main"]
@@ -203,13 +204,8 @@ def render_matching(comp: dict) -> list[str]:
 def draw(comp: dict, path) -> None:
     """The figure: sigma_w_tip (mm) and sigma_phi_tip (deg) against azimuth, one row per
     blade, the three runs per advance ratio."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     keys = list(dict.fromkeys(b["key"] for b in comp["blades"]))
-    fig, axes = plt.subplots(len(keys), 2, figsize=(10, 3.4 * len(keys)), squeeze=False)
+    fig, axes = subplots(len(keys), 2, figsize=(10, 3.4 * len(keys)), squeeze=False)
     styles = {"rotor": "-", "rotor, nonrotating structure": ":", "simulation": "--"}
     colors = ["C0", "C3", "C2", "C1"]
     for b in comp["blades"]:
@@ -238,7 +234,6 @@ def draw(comp: dict, path) -> None:
                  f"(onera-exact; reference station {comp['reference_fraction']:g} R_tip)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def main(argv=None) -> int:
