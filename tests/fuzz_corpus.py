@@ -1,5 +1,5 @@
 """A fixed corpus of hostile inputs for the CLI and the case reader (issue 21):
-argv lists for ``jaxblade`` and case-file texts. tests/test_cli_fuzz.py runs them and
+argv lists for ``jaxblade`` and case-file texts. tests/cli/test_fuzz.py runs them and
 checks the contract: exit 0 with finite results, 2 with one named line on stderr, or
 3 with the Floquet multiplier -- never a traceback."""
 
@@ -111,7 +111,7 @@ FILES = {"psd308.txt": "# f_hz G\n0 1e-3\n100 1e308\n", "psdnan.txt": "0 1\n100 
 FIFOS = ["pipe"]
 
 #: argv lists run as real subprocesses (the entry point, its imports, its exit code);
-#: a refused mode count as a real process: tests/test_cli_cmd_modes.py
+#: a refused mode count as a real process: tests/cli/test_cmd_modes.py
 SUBPROCESS = [
     (["--version"], 0),
     (["gust", "--realizations", "1000000000"], 2),

@@ -81,7 +81,7 @@ HALE_FLUTTER_M_S, HALE_FLUTTER_RAD_S = HALE_FLUTTER
 # 1-D finite-element code's rotating-beam example and a rotor code's validation campaign,
 # digit for digit the same). Modes 2 and 3 were not found in this project's reference
 # index: they are typed from the table as it is reproduced in the rotating-beam
-# literature, and tests/test_structure_rotation.py checks every entry against our own
+# literature, and tests/structure/test_rotation.py checks every entry against our own
 # series (tests/beam_series.py) to the table's last digit.
 ROTATING_CANTILEVER_FLAP1 = {0: 3.5160, 1: 3.6816, 2: 4.1373, 3: 4.7973, 4: 5.5850, 5: 6.4495, 6: 7.3604,
                              7: 8.2996, 8: 9.2568, 9: 10.2257, 10: 11.2023, 11: 12.1843, 12: 13.1702}

@@ -360,7 +360,7 @@ def test_fit_onera_refuses_an_option_of_no_target():
     assert e.value.name == "k_points"
 
 
-# sensitivity: tests/test_analysis_sensitivity.py (a second case of the same sizes compiles nothing)
+# sensitivity: tests/analysis/test_sensitivity.py (a second case of the same sizes compiles nothing)
 
 
 def test_default_case_compiles_nothing_the_second_time():

@@ -31,7 +31,7 @@ from jaxblade.periodic.floquet import check_stable, confirmed_stable
 from jaxblade.periodic.stepcount import H_LAMBDA, fastest_rate, steps_per_period
 from jaxblade.turbulence import TimeGrid, paper_alpha_g, spectra, synthesize_records
 
-from .test_mc_checkpoint import ARGV, CHUNK, signal_at_first_checkpoint
+from .mc.test_checkpoint import ARGV, CHUNK, signal_at_first_checkpoint
 
 #: the realizations of the Ctrl-C run: long after its first checkpoint (a chunk of CHUNK).
 #: 20000 ran out in 4.7 s after the first checkpoint (measured, warm) and a loaded CI
@@ -55,7 +55,7 @@ def test_default_step_count_unchanged_and_long_period_raised():
 
 def test_nonfinite_multipliers_carry_multiplier_and_rate():
     # an infinite multiplier (the monodromy overflows) is unstable; a NaN is not a number,
-    # neither an overflow nor an instability (tests/test_integrate.py: the step maps)
+    # neither an overflow nor an instability (tests/integrate/test_integrate.py: the step maps)
     with pytest.raises(UnstableSystemError) as e:
         check_stable(np.array([np.inf, 0.5]), 0.125)
     assert e.value.multiplier is not None and math.isinf(abs(e.value.multiplier))
@@ -419,7 +419,7 @@ def test_sigint_mid_run_exits_130_and_leaves_a_whole_checkpoint(tmp_path):
     # (Ctrl-C) as soon as its first checkpoint is on disk: exit 130, one line on
     # stderr, no traceback, and a whole checkpoint left (an interrupt writes none of its
     # own: it is the one a chunk wrote, whose resume to the uninterrupted result
-    # tests/test_mc_checkpoint.py checks after a SIGKILL)
+    # tests/mc/test_checkpoint.py checks after a SIGKILL)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ck = tmp_path / "run.ckpt.npz"
     # many chunks after the first: on a loaded machine the poller can lag the run by a

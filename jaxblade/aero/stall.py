@@ -33,7 +33,7 @@ __all__ = ["H_TAU_LIMIT", "COEFFICIENT_SETS", "COEFFICIENT_NAMES", "DEFAULT_SET"
 
 #: The coarsest reduced time step h_tau = dt U / b an RK4 run of the stall states may take
 #: (the section's loop: C_L within 3.1e-6 of DOP853 there, 7.3e-7 at h_tau = 0.05, for
-#: 10 +- 8 deg at k = 0.1 through a break point; tests/test_aero_stall.py). The blade's
+#: 10 +- 8 deg at k = 0.1 through a break point; tests/aero/test_stall.py). The blade's
 #: Monte Carlo takes the same bound (at 1/800 s the paper's blade has h_tau = 0.79 and
 #: its stall states were seen to diverge).
 H_TAU_LIMIT = 0.25
@@ -115,7 +115,7 @@ def stall_state_rate(coefficients, t_T, U, dc, dc_dot, g2, g2_dot):
     dC (-), dC_dot (1/s), G2 (m/s), G2_dot (m/s^2)."""
     r, a, e = stall_coefficients(coefficients, dc)
     inv_t2 = 1.0 / (t_T * t_T)  # a reciprocal, multiplied: XLA left x / y as is in one compile and made it
-    # x * (1 / y) in another (a 4-device shard_map), which moved the last bits (tests/test_mc_sharding.py)
+    # x * (1 / y) in another (a 4-device shard_map), which moved the last bits (tests/mc/test_sharding.py)
     g2_ddot = (-(r * (g2 + U * dc) + e * t_T * U * dc_dot) - a * t_T * g2_dot) * inv_t2
     return g2_dot, g2_ddot
 

@@ -13,7 +13,7 @@ Every JSON result carries, beside the command's own keys:
 
 The quantities are SI; where the paper reports in its own units (in, deg, lb) those
 keys come alongside (``sigma_w_tip_m`` and ``sigma_w_tip_in``). :data:`KEYS` is the one
-list of result keys and their units; tests/test_cli_output.py holds every subcommand to it.
+list of result keys and their units; tests/cli/test_output.py holds every subcommand to it.
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def options_echo(args, case=None) -> dict:
 #
 # key -> unit ("-": dimensionless; "": not a quantity: a name, a flag, a count, a
 # table). "info.<key>": the method's details under "info". A key whose name ends in a
-# unit suffix must carry that unit (tests/test_cli_output.py checks both).
+# unit suffix must carry that unit (tests/cli/test_output.py checks both).
 
 _VARIANCE = {
     "method": "", "psi_over_pi": "pi",

@@ -758,7 +758,7 @@ def bin_table(sys, bins: BinAero, ts):
     "u2" gust force). So the section Jacobian is J(t) = J_0(t) + sum_p U(t)^p X_p(bin):
     J_0 (no C, no S) is projected on the modes once per time, each bin's X_p (by exact
     forward-mode derivatives) once per bin, and only the sums and one linear solve
-    (M^-1 [K, C, force]) are taken per bin and time (tests/test_systems_classical_stages.py
+    (M^-1 [K, C, force]) are taken per bin and time (tests/systems/test_classical_stages.py
     checks them against ``sys.A``, ``sys.b_gust``).
 
     A rotor stream's stations in reversed flow (sign s_q(t) = sgn U_s = -1) change the

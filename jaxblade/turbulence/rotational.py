@@ -37,7 +37,7 @@ variance inside |k| < kappa has the closed forms (u = 1 + (l kappa)^2, l = L for
 
 (:func:`radial_cdf`). Integrated over k2 the 2-D spectrum is the transverse 1-D (line)
 spectrum of MIL-F-8785C (:func:`jaxblade.turbulence.spectra.von_karman`, component
-"lateral"), which tests/test_turbulence_rotational.py checks. The correlation of w at
+"lateral"), which tests/turbulence/test_rotational.py checks. The correlation of w at
 two points of the plane a distance s apart is the transverse correlation
 (von Karman 1948; Hoblit 1988, Gust Loads on Aircraft, eqs. 2.15-2.16)
 
