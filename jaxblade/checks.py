@@ -300,16 +300,16 @@ def count(name, value, lo, hi) -> int:
     return integer(name, value, lo=lo, hi=hi, allowed=f"an integer in [{lo}, {hi}]")
 
 
-def seed(value, name="--seed") -> int:
+def seed(value, name: str) -> int:
     """A PRNG seed: an integer in [0, 2^31 - 1]."""
     return integer(name, value, lo=0, hi=SEED_MAX)
 
 
-def mode_counts(n_flap, n_torsion, n_elements=None, *, prefix="--"):
+def mode_counts(n_flap, n_torsion, n_elements=None, *, prefix: str):
     """Galerkin flap and torsion mode counts in [1, 20], ONERA elements in [1, 200].
 
-    Names are ``{prefix}n-flap`` etc. (the CLI's); pass prefix="" for the API names
-    n_flap, n_torsion, n_elements.
+    Names are ``{prefix}n-flap`` etc. with prefix="--" (the CLI's), ``n_flap``,
+    ``n_torsion``, ``n_elements`` with prefix="" (the API's).
     """
     sep = "-" if prefix else "_"
     integer(f"{prefix}n{sep}flap", n_flap, lo=1, hi=20)
@@ -333,12 +333,12 @@ def psd(values, name="psd") -> np.ndarray:
     bad = ~np.isfinite(a) | (a < 0)
     if np.any(bad):
         i = int(np.flatnonzero(bad.ravel())[0])
-        shown = a.item() if a.ndim == 0 else f"{a.ravel()[i]!r} at index {i}"
+        shown = a.item() if a.ndim == 0 else f"{float(a.ravel()[i])!r} at index {i}"
         raise InputError(name, shown, "a PSD >= 0 and finite everywhere (units^2/Hz)")
     return a
 
 
-def band(f0, f1, name="--band-hz"):
+def band(f0, f1, name: str):
     """A frequency band [f0, f1] (Hz) with 0 <= f0 < f1, both finite."""
     ok = all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
              and math.isfinite(x) for x in (f0, f1))
@@ -347,13 +347,14 @@ def band(f0, f1, name="--band-hz"):
     return float(f0), float(f1)
 
 
-def bins_on_band(f0, f1, bins=None, bin_width_hz=None, *, names=("--bins", "--bin-width-hz"),
-                 default_width_hz=1.0) -> int:
+def bins_on_band(f0, f1, bins=None, bin_width_hz=None, *, names: tuple, default_width_hz=1.0) -> int:
     """The number of Shinozuka bins on [f0, f1]: ``bins`` (an integer in [1, 100000], or
     "auto": returned as it is, the program's non-uniform bins) or the band divided by
     ``bin_width_hz`` (which must divide it), not both; neither gives 1 Hz bins
-    (``default_width_hz``), at least one."""
-    f0, f1 = band(f0, f1)
+    (``default_width_hz``), at least one. ``names``: the names of (the band, bins,
+    bin_width_hz) in the caller's vocabulary."""
+    f0, f1 = band(f0, f1, names[0])
+    names = names[1:]
     if bins is not None and bin_width_hz is not None:
         raise InputError(names[1], bin_width_hz, f"either {names[0]} or {names[1]}, not both")
     if isinstance(bins, str) and bins == "auto":
@@ -370,7 +371,7 @@ def bins_on_band(f0, f1, bins=None, bin_width_hz=None, *, names=("--bins", "--bi
     return max(1, int(round((f1 - f0) / default_width_hz)))
 
 
-def time_step(dt, *, f_model_hz=None, f_band_hi_hz=None, name="--dt", model_what="the highest model frequency",
+def time_step(dt, *, f_model_hz=None, f_band_hi_hz=None, name: str, model_what="the highest model frequency",
               band_name="the gust band"):
     """Check a time step dt (s): finite, > 0, and within both Nyquist limits,
     dt <= 1/(2 f_band_hi_hz) and dt <= 1/(2 f_model_hz) (either may be None).
@@ -386,7 +387,7 @@ def time_step(dt, *, f_model_hz=None, f_band_hi_hz=None, name="--dt", model_what
     return dt
 
 
-def duration(value, *, dt=None, period_s=None, name="--duration") -> float:
+def duration(value, *, dt=None, period_s=None, name: str) -> float:
     """A record length (s): finite, > 0, at least one step ``dt`` and one cycle
     ``period_s`` = 2 pi / Omega (either may be None)."""
     d = number(name, value, lo=0.0, lo_open=True, allowed="a finite duration > 0 (s)")

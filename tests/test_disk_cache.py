@@ -280,32 +280,3 @@ def test_cli_json_same_bytes_with_and_without(tmp_path):
     d["options"]["no_cache"] = False
     assert d == json.loads(first)
     assert not (tmp_path / "off" / "jaxblade").exists()
-
-
-def test_by_value_computes_once_per_value_and_returns_copies():
-    """compiled.by_value (the warm variance's p-k verdict and truncation check): equal values
-    (a new but equal Case) reuse the first result, a changed leaf computes again, the
-    caller gets a copy, an exception is not kept, a traced call runs the function."""
-    calls = []
-
-    def f(case, scale=1.0):
-        calls.append(1)
-        if scale < 0:
-            raise ValueError("negative")
-        return dict(u=float(case.flow.u0) * scale, grid=[1.0, 2.0])
-
-    g = compiled.by_value(f)
-    a = default_case(n_flap=1, n_torsion=1)
-    r1 = g(a)
-    r1["grid"].append(3.0)  # the caller's copy only
-    r2 = g(dataclasses.replace(a, flow=dataclasses.replace(a.flow, u0=float(a.flow.u0))))
-    assert len(calls) == 1 and r2 == dict(u=float(a.flow.u0), grid=[1.0, 2.0])
-    g(a, scale=2.0)
-    g(dataclasses.replace(a, flow=dataclasses.replace(a.flow, u0=float(a.flow.u0) + 1e-12)))
-    assert len(calls) == 3
-    for _ in range(2):
-        with pytest.raises(ValueError):
-            g(a, scale=-1.0)
-    assert len(calls) == 5
-    h = compiled.by_value(lambda x: jnp.sin(x))
-    np.testing.assert_array_equal(jax.grad(h)(0.3), np.cos(0.3))

@@ -14,6 +14,7 @@ from ..limits import MAX_PSD, MAX_SIGMA, blame, check_resources, gust_records_es
 from ..mc.kernel import LANES
 from ..mc.checkpoint import read_state
 from ..params import Gust
+from .common import BIN_FLAGS
 
 #: Methods of ``jaxblade variance`` that integrate in time with --dt and --duration.
 TIME_DOMAIN_METHODS = ("onera-mc", "onera-superposed")
@@ -41,11 +42,11 @@ def variance_args(args) -> None:
         number("--sigma", g("sigma"), lo=0.0, lo_open=True, allowed="a finite gust intensity > 0 (m/s)")
         number("--length-scale", g("length_scale"), lo=0.0, lo_open=True, allowed="a finite length scale > 0 (m)")
     f0, f1 = g("band_hz", (0.0, 40.0))
-    bins_on_band(f0, f1, g("bins"), g("bin_width_hz"))
+    bins_on_band(f0, f1, g("bins"), g("bin_width_hz"), names=BIN_FLAGS)
     number("--u-eta-rms-ratio", g("u_eta_rms_ratio", 0.0), lo=0.0, hi=0.5, allowed="a ratio in [0, 0.5]")
-    mode_counts(g("n_flap", 3), g("n_torsion", 2), g("n_elements", 4))
+    mode_counts(g("n_flap", 3), g("n_torsion", 2), g("n_elements", 4), prefix="--")
     integer("--azimuth-bins", g("azimuth_bins", 100), lo=4, hi=100_000)
-    seed(g("seed", 0))
+    seed(g("seed", 0), "--seed")
     method = g("method")
     integer("--realizations", g("realizations", 1), lo=1, hi=10_000_000)
     if g("chunk") is not None:
@@ -53,11 +54,11 @@ def variance_args(args) -> None:
     number("--dt", g("dt", 1.0 / 800.0), lo=0.0, lo_open=True, allowed="a finite time step > 0 (s)")
     d = number("--duration", g("duration", 15.0), lo=0.0, lo_open=True, allowed="a finite duration > 0 (s)")
     if method in TIME_DOMAIN_METHODS:
-        duration(d, dt=g("dt", 1.0 / 800.0), period_s=1.0 / g("omega_hz"))
+        duration(d, dt=g("dt", 1.0 / 800.0), period_s=1.0 / g("omega_hz"), name="--duration")
         # the band's Nyquist limit now (cheap); the model's in case_args, once the blade is built
         u_eta_on = (g("u_eta_rms_ratio", 0.0) or 0.0) > 0
         f_band = max(f1, Gust.u_eta_band_hz) if u_eta_on else f1
-        time_step(g("dt", 1.0 / 800.0), f_band_hi_hz=f_band,
+        time_step(g("dt", 1.0 / 800.0), f_band_hi_hz=f_band, name="--dt",
                   band_name="the u_eta components" if u_eta_on and f_band > f1 else "the alpha_G band")
     if g("resume", False) and not g("checkpoint"):
         raise InputError("--resume", True, "--resume together with --checkpoint FILE (the run to continue)")

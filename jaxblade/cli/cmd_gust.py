@@ -91,7 +91,7 @@ def _finite_positive(name, v):
 
 def bins_from_args(args):
     """The PsdBins (in the synthesis units), the output scale and the output unit."""
-    f0, f1 = checks.band(*args.band_hz)
+    f0, f1 = checks.band(*args.band_hz, name="--band-hz")
     auto = args.bins == "auto"
     n_bins = max(1, int(round(f1 - f0))) if args.bins is None or auto else checks.integer("--bins", args.bins, lo=1)
     if args.psd_deg2_hz is not None and args.spectrum not in ("flat", "sweep"):
@@ -166,7 +166,7 @@ def run(args) -> int:
     for name, v in (("--duration", args.duration), ("--dt", args.dt)):
         _finite_positive(name, v)
     checks.integer("--realizations", args.realizations, lo=1)
-    checks.seed(args.seed)
+    checks.seed(args.seed, "--seed")
     if args.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
         raise InputError("--out", args.out, "a file in an existing directory")
     grid = synthesis.TimeGrid.from_duration(args.duration, args.dt)

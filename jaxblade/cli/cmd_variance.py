@@ -23,7 +23,7 @@ from ..lazy import deferred
 from ..report.io import atomic_savefig, atomic_write_csv
 from ..units import deg2_per_hz_to_rad2_per_hz
 from .cmd_stall import add_stall_model_options, describe_stall, stall_from_args
-from .common import (add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
+from .common import (BIN_FLAGS, add_blade_options, add_flow_options, add_gust_force_option, add_json_flag,
                      add_psd_convention_option, add_spectrum_options, add_units_option, case_from_args, emit,
                      bins_type, text_quantity, text_units, check_resolved, read_case_file)
 from .options import check_case
@@ -163,7 +163,7 @@ def variance_case(args):
     f0, f1 = args.band_hz
     n_bins = DEFAULT_BINS
     if args.bins is not None or args.bin_width_hz is not None:
-        n_bins = input_checks.bins_on_band(f0, f1, args.bins, args.bin_width_hz)
+        n_bins = input_checks.bins_on_band(f0, f1, args.bins, args.bin_width_hz, names=BIN_FLAGS)
     return case_from_args(args, **gust_fields(args, f0, f1, n_bins), u_eta_rms_ratio=args.u_eta_rms_ratio,
                           n_flap=args.n_flap, n_torsion=args.n_torsion, n_elements=args.n_elements)
 

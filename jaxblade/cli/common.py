@@ -19,6 +19,9 @@ casefile = deferred("jaxblade.casefile")
 checks = deferred("jaxblade.checks")
 np = deferred("numpy")
 
+#: the command line's names of the gust band and its bins (checks.bins_on_band's names)
+BIN_FLAGS = ("--band-hz", "--bins", "--bin-width-hz")
+
 
 def add_json_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object to stdout")
@@ -141,7 +144,8 @@ def read_case_file(args) -> dict:
                 data["flow"].pop("k_omega", None)
     if any(hasattr(args, d) and given(args, d) and getattr(args, d) is not None for d in ("bins", "bin_width_hz")):
         f0, f1 = data["gust"]["band_hz"]
-        data["gust"]["bins"] = checks.bins_on_band(f0, f1, getattr(args, "bins", None), getattr(args, "bin_width_hz", None))
+        data["gust"]["bins"] = checks.bins_on_band(f0, f1, getattr(args, "bins", None), getattr(args, "bin_width_hz", None),
+                                                     names=BIN_FLAGS)
     return data
 
 
