@@ -47,20 +47,13 @@ SLOW_RUNS = [
     ("variance", ["variance", "--method", "onera-mc", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-mc", "--single-record", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-superposed", *SMALL, *MC]),
-    ("variance", ["variance", "--method", "onera-mc", "--stall", "--alpha-stall-deg", "12", "--post-stall-slope", "0",
-                  "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # slow: a stall RK4 (about 50 s)
+    # the stall MC's JSON: the nonrotating blade's on a lift table (below), a break point's echo on the rotor
     ("variance", ["variance", "--method", "onera-mc", "--distribution", *SMALL, *MC]),  # the RK4 records (30 s)
     ("variance", ["variance", "--case", "examples/rotor_blade.toml", "--method", "onera-mc", "--stall",
                   "--alpha-stall-deg", "12", "--post-stall-slope", "0", "--dt", "3.125e-5", *SMALL,
                   "--realizations", "4", "--duration", "0.48"]),  # slow: the rotor through stall (90 s)
     ("variance", ["variance", "--method", "onera-mc", "--stall", "--stall-table", "examples/stall_lift_table.csv",
                   "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # slow: a stall RK4 on a table (70 s)
-]
-#: the subcommands that run packaged cases (run_paper): run on the cheapest case (a lift
-#: sweep); paper's JSON is held to the list in tests/report/test_paper.py, on the whole
-#: quick paper run that file makes anyway
-CASE_RUNS = [
-    ("run", ["run", "CASE", "--quick", "--out", "OUT"]),
 ]
 #: dicts whose keys are labels or parameter paths, not quantities (their inner keys
 #: are not checked against the list)
@@ -163,19 +156,15 @@ def test_every_quick_subcommand_json_follows_the_one_list(capsys):
 
 
 @pytest.mark.slow
-def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys, tmp_path):
+def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys):
     """Over 60 s on 2 cores: each subcommand and variance method's JSON has to be seen once
-    (SLOW_RUNS and CASE_RUNS, in this process), each at its smallest sizes; sensitivity's
-    forward derivatives of the exact variance alone take about 50 s of it."""
-    from jaxblade.casefile import paper_case_paths
-
+    (SLOW_RUNS, in this process; paper's and run's in tests/report/test_paper.py), each at
+    its smallest sizes; sensitivity's forward derivatives of the exact variance alone take
+    about 50 s of it."""
     seen = _run_all(capsys, SLOW_RUNS)
     assert set(seen["flutter"][0]["descriptions"]) == {"unstable_branch", "dominant_mode", "status", "damping_g"}
-    case = str(next(p for p in paper_case_paths() if "fig05" in p.stem))
-    for command, argv in CASE_RUNS:
-        argv = [case if a == "CASE" else str(tmp_path / command) if a == "OUT" else a for a in argv]
-        check_json(command, _json(capsys, argv))
-    commands = {c for c, _ in RUNS + SLOW_RUNS + CASE_RUNS} | {"paper"}  # paper: tests/report/test_paper.py
+    # paper and run (the packaged cases): tests/report/test_paper.py, on its quick paper run's programs
+    commands = {c for c, _ in RUNS + SLOW_RUNS} | {"paper", "run"}
     assert commands == set(KEYS) == set(next(a for a in build_parser()._actions if a.dest == "command").choices)
 
 
