@@ -35,7 +35,9 @@ RUNS = [
 SLOW_RUNS = [
     ("flutter", ["flutter", "--model", "classical", "--grid", "8", "--u-max", "40", "--n-flap", "2",
                  "--n-torsion", "1"]),
-    ("sensitivity", ["sensitivity", "--method", "classical-exact", "--bins", "4", "--azimuth-bins", "8"]),
+    # sensitivity has no --n-flap: the tutorial's wing has 2 flap + 1 torsion modes (the smallest)
+    ("sensitivity", ["sensitivity", "--method", "classical-exact", "--case", "examples/my_wing.toml", "--bins", "2",
+                     "--azimuth-bins", "8"]),
     ("fit-onera", ["fit-onera", "--target", "theodorsen", "--max-iter", "2"]),
     ("variance", ["variance", "--method", "classical-tf", *SMALL]),
     ("variance", ["variance", "--method", "classical-tf", *SMALL, "--u-eta-rms-ratio", "0.02",
