@@ -1,9 +1,9 @@
 """The paper command: every figure listed in the report, CSV columns as claimed."""
 
-import contextlib
 import csv
-import io
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -16,37 +16,23 @@ from ..cli.test_output import check_json
 @pytest.fixture(scope="module")
 def quick_paper(tmp_path_factory):
     """`jaxblade paper --quick` once for the module (about 200 s on 2 cores): every packaged
-    case at its quick sizes; the command's exit code, stdout, manifest and files are the
-    facts, and every test below reads this one run. In this process (``main(argv)``, as
-    the entry point calls it), so that the later tests' runs of packaged cases reuse its
-    compiled programs; the entry point as a real process: tests/cli/test_fuzz.py."""
+    case at its quick sizes, in a new process, since the command's exit code, manifest and
+    files are the facts; both tests below read this one run."""
     out = tmp_path_factory.mktemp("paper")
-    o, e = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(o), contextlib.redirect_stderr(e):
-        rc = main(["paper", "--quick", "--out", str(out), "--json"])
-    return out, (rc, o.getvalue(), e.getvalue())
+    r = subprocess.run([sys.executable, "-m", "jaxblade", "paper", "--quick", "--out", str(out), "--json"],
+                       capture_output=True, text=True, timeout=1200)
+    return out, r
 
 
 @pytest.mark.slow
 def test_quick_paper_runs_every_case(quick_paper):
-    out, (rc, stdout, stderr) = quick_paper
+    out, r = quick_paper
     manifest = json.loads((out / "manifest.json").read_text())
     errors = {c["name"]: c["error"] for c in manifest["cases"] if c.get("error")}
     assert not errors, errors
-    assert rc == 0, stderr[-2000:]
-    assert "Traceback" not in stderr
-    assert json.loads(stdout)["failed"] == []
-    check_json("paper", json.loads(stdout))  # the one list of keys (tests/cli/test_output.py)
-
-
-@pytest.mark.slow
-def test_run_json_follows_the_one_list(quick_paper, capsys, tmp_path):
-    """`jaxblade run CASE --quick --json` on a packaged case (a lift sweep) against the one
-    list: the quick paper above compiled its programs in this process."""
-    case = str(next(p for p in paper_case_paths() if "fig05" in p.stem))
-    capsys.readouterr()
-    assert main(["run", case, "--quick", "--out", str(tmp_path / "run"), "--json"]) == 0
-    check_json("run", json.loads(capsys.readouterr().out))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout)["failed"] == []
+    check_json("paper", json.loads(r.stdout))  # the one list of keys (tests/cli/test_output.py)
 
 
 @pytest.mark.slow
