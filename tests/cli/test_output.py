@@ -57,6 +57,12 @@ SLOW_RUNS = [
     ("variance", ["variance", "--method", "onera-mc", "--stall", "--stall-table", "examples/stall_lift_table.csv",
                   "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # slow: a stall RK4 on a table (70 s)
 ]
+#: the subcommands that run packaged cases (run_paper): run on the cheapest case (a lift
+#: sweep); paper's JSON is held to the list in tests/report/test_paper.py, on the whole
+#: quick paper run that file makes anyway
+CASE_RUNS = [
+    ("run", ["run", "CASE", "--quick", "--out", "OUT"]),
+]
 #: dicts whose keys are labels or parameter paths, not quantities (their inner keys
 #: are not checked against the list)
 MAPS = {"energy_shares", "branches", "derivatives", "elasticities", "comparisons", "start", "descriptions"}
@@ -158,15 +164,19 @@ def test_every_quick_subcommand_json_follows_the_one_list(capsys):
 
 
 @pytest.mark.slow
-def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys):
+def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys, tmp_path):
     """Over 60 s on 2 cores: each subcommand and variance method's JSON has to be seen once
-    (SLOW_RUNS, in this process; paper's and run's in tests/report/test_paper.py), each at
-    its smallest sizes; sensitivity's forward derivatives of the exact variance alone take
-    about 50 s of it."""
+    (SLOW_RUNS and CASE_RUNS, in this process), each at its smallest sizes; sensitivity's
+    forward derivatives of the exact variance alone take about 50 s of it."""
+    from jaxblade.casefile import paper_case_paths
+
     seen = _run_all(capsys, SLOW_RUNS)
     assert set(seen["flutter"][0]["descriptions"]) == {"unstable_branch", "dominant_mode", "status", "damping_g"}
-    # paper and run (the packaged cases): tests/report/test_paper.py, on its quick paper run's programs
-    commands = {c for c, _ in RUNS + SLOW_RUNS} | {"paper", "run"}
+    case = str(next(p for p in paper_case_paths() if "fig05" in p.stem))
+    for command, argv in CASE_RUNS:
+        argv = [case if a == "CASE" else str(tmp_path / command) if a == "OUT" else a for a in argv]
+        check_json(command, _json(capsys, argv))
+    commands = {c for c, _ in RUNS + SLOW_RUNS + CASE_RUNS} | {"paper"}  # paper: tests/report/test_paper.py
     assert commands == set(KEYS) == set(next(a for a in build_parser()._actions if a.dest == "command").choices)
 
 
