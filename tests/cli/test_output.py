@@ -35,7 +35,9 @@ RUNS = [
 SLOW_RUNS = [
     ("flutter", ["flutter", "--model", "classical", "--grid", "8", "--u-max", "40", "--n-flap", "2",
                  "--n-torsion", "1"]),
-    ("sensitivity", ["sensitivity", "--method", "classical-exact", "--bins", "4", "--azimuth-bins", "8"]),
+    # sensitivity has no --n-flap: the tutorial's wing has 2 flap + 1 torsion modes (the smallest)
+    ("sensitivity", ["sensitivity", "--method", "classical-exact", "--case", "examples/my_wing.toml", "--bins", "2",
+                     "--azimuth-bins", "8"]),
     ("fit-onera", ["fit-onera", "--target", "theodorsen", "--max-iter", "2"]),
     ("variance", ["variance", "--method", "classical-tf", *SMALL]),
     ("variance", ["variance", "--method", "classical-tf", *SMALL, "--u-eta-rms-ratio", "0.02",
@@ -47,8 +49,7 @@ SLOW_RUNS = [
     ("variance", ["variance", "--method", "onera-mc", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-mc", "--single-record", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-superposed", *SMALL, *MC]),
-    ("variance", ["variance", "--method", "onera-mc", "--stall", "--alpha-stall-deg", "12", "--post-stall-slope", "0",
-                  "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # slow: a stall RK4 (about 50 s)
+    # the stall MC's JSON: the nonrotating blade's on a lift table (below), a break point's echo on the rotor
     ("variance", ["variance", "--method", "onera-mc", "--distribution", *SMALL, *MC]),  # the RK4 records (30 s)
     ("variance", ["variance", "--case", "examples/rotor_blade.toml", "--method", "onera-mc", "--stall",
                   "--alpha-stall-deg", "12", "--post-stall-slope", "0", "--dt", "3.125e-5", *SMALL,
