@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import jaxblade as jb
+from jaxblade.compiled import jitted
 from jaxblade.errors import InputError
 from jaxblade.mc import driver as montecarlo
 from jaxblade.mc import kernel as mc_kernel
@@ -170,10 +171,11 @@ def test_force_rate_by_the_resolvent_is_the_solve():
 def test_forward_flight_system_refused_by_the_u2_paths():
     """A forward-flight system's rate has a Udot term (J4) and the reversed-flow
     correction, which the U^2-only paths (mass_resolvent, rhs_solve, force_rate) would
-    drop: each refuses it by name, and its own path (AB) still answers."""
+    drop: each refuses it by name, and its own path (AB) still answers. (The assembly
+    and AB compiled once each: op by op they took about 30 s on 2 cores.)"""
     c = jb.default_case(n_flap=1, n_torsion=1, n_elements=2)
     rc = rotor_case(replace(c, rotor=Rotor(speed=30.0, hub_radius=0.1, advance_ratio=0.2)))
-    s = forward_flight_system(rc)
+    s = jitted(forward_flight_system)(rc)
     assert s.J4 is not None
     n = s.layout.n
     args = (jnp.ones((2, n)), jnp.zeros(2), jnp.array([10.0, 23.0]), jnp.array([1.0, -1.0]))
@@ -183,5 +185,5 @@ def test_forward_flight_system_refused_by_the_u2_paths():
         s.rhs_solve(*args)
     with pytest.raises(InputError, match="force_rate"):
         s.force_rate(jnp.ones((2, 2)), args[2])
-    A, _ = s.AB(10.0, 1.0)
+    A = jax.jit(lambda s: s.AB(10.0, 1.0)[0])(s)
     assert np.all(np.isfinite(np.asarray(A)))
