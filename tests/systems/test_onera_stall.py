@@ -310,8 +310,9 @@ def test_the_rotor_stall_systems_angles_are_the_forward_flight_elements():
     ``onera_circulation_rate_normal`` at w_n = U_l alpha, to rounding), and its angle rate
     is the time derivative of that angle along the system's own motion (central
     differences over RK4 steps converge on it at second order: 1.65e-4, 1.65e-6, 1.65e-8
-    of it at h = 1e-5, 1e-6, 1e-7 s seen). Slow (about 40 s on 2 cores): the forward-flight
-    assembly and the RK4 stages, evaluated eagerly op by op."""
+    of it at h = 1e-5, 1e-6, 1e-7 s seen). Slow (about 40 s on 2 cores when evaluated op by
+    op): the forward-flight assembly, then the rate, the angles and the RK4 step, each
+    compiled once."""
     from jaxblade.aero.onera import onera_circulation_rate_normal
     from jaxblade.aero.rotor import inflow_ratio, on_rotor_flow, pitch, tip_radius
     from jaxblade.aero.stall import stall_model
@@ -322,7 +323,7 @@ def test_the_rotor_stall_systems_angles_are_the_forward_flight_elements():
     case = read_case("examples/rotor_blade.toml")
     case = replace(case, sizes=SIZES, rotor=replace(case.rotor, advance_ratio=0.2, cyclic_cos=2 * DEG,
                                                     cyclic_sin=-3 * DEG))
-    sysm = rotor_stall_system(case, stall_model(case.onera, StallBreakPoint(8 * DEG, 0.0)))
+    sysm = jax.jit(rotor_stall_system)(case, stall_model(case.onera, StallBreakPoint(8 * DEG, 0.0)))
     fl, NN, lay = on_rotor_flow(case).flow, SIZES.n_elements, sysm.linear.layout
     v_i = inflow_ratio(case.rotor) * case.rotor.speed * tip_radius(case)
 
@@ -339,11 +340,13 @@ def test_the_rotor_stall_systems_angles_are_the_forward_flight_elements():
     def f(x, t):
         return sysm.rhs(x, (ag, d_of(t)), *stream(t))
 
+    @jax.jit
     def angles(x, q, t):
         return sysm.element_angles(x[:, :lay.n], q[:, :lay.n], ag, d_of(t), *stream(t))
 
+    step = jax.jit(lambda x, t, h: rk4_step(f, x, t, h))
     t0 = 0.013
-    q = f(x0, t0)
+    q = jax.jit(f)(x0, t0)
     a0, adot, U_l = angles(x0, q, t0)
     assert np.min(np.asarray(a0)) < 8 * DEG < np.max(np.asarray(a0))  # both sides of the break point
     g_ref = onera_circulation_rate_normal(case.onera, sysm.strip.b_el / sysm.v_T, U_l, a0 * U_l,
@@ -351,8 +354,8 @@ def test_the_rotor_stall_systems_angles_are_the_forward_flight_elements():
     assert np.max(np.abs(q[:, lay.gamma] - g_ref)) <= 1e-14 * np.max(np.abs(g_ref))
     errs = []
     for h in (1e-5, 1e-6):
-        ap = angles(rk4_step(f, x0, t0, h), q, t0 + h)[0]
-        am = angles(rk4_step(f, x0, t0, -h), q, t0 - h)[0]
+        ap = angles(step(x0, t0, h), q, t0 + h)[0]
+        am = angles(step(x0, t0, -h), q, t0 - h)[0]
         errs.append(float(np.max(np.abs((ap - am) / (2 * h) - adot)) / np.max(np.abs(adot))))
     print(f"angle rate against central differences: {errs}")
     assert errs[0] < 1e-3 and 80 < errs[0] / errs[1] < 120, errs  # second order: x100 for h / 10
