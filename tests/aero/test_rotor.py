@@ -244,14 +244,15 @@ def test_gradients_against_finite_differences():
         r = jb.variance(dataclasses.replace(c, rotor=rot), "onera-exact", n_azimuth=8, steps_per_azimuth=25)
         return jnp.max(r.var_w)
 
-    g = jax.grad(peak, argnums=(0, 1))(OMEGA_R, 0.2)
-    f = jax.jit(peak)
+    # one compiled program: the values of the central differences are its value part
+    vg = jax.jit(jax.value_and_grad(peak, argnums=(0, 1)))
+    _, g = vg(OMEGA_R, 0.2)
     for i, (x0, h) in enumerate(((OMEGA_R, 1e-3), (0.2, 1e-5))):
         args = [OMEGA_R, 0.2]
         args[i] = x0 + h
-        fp = float(f(*args))
+        fp = float(vg(*args)[0])
         args[i] = x0 - h
-        fm = float(f(*args))
+        fm = float(vg(*args)[0])
         fd = (fp - fm) / (2 * h)
         assert abs(float(g[i]) / fd - 1) < 1e-5, (i, float(g[i]), fd)
 
