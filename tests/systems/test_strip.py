@@ -40,6 +40,17 @@ def _hale(n_flap=3, n_torsion=2, **blade):
     return dataclasses.replace(c, blade=b, sizes=Sizes(n_flap=n_flap, n_torsion=n_torsion, n_elements=8))
 
 
+#: the HALE wing's classical flutter search (the grid only brackets, brentq refines): one
+#: grid for every search of the module, so that each blade structure compiles once
+HALE_SEARCH = dict(u_min=5.0, u_max=80.0, n_grid=40)
+
+
+@pytest.fixture(scope="module")
+def hale_flutter():
+    """The uniform HALE wing's classical (p-k) flutter, searched once for the module."""
+    return jaxblade.flutter(_hale(), "classical", **HALE_SEARCH)
+
+
 #: a tapered HALE wing: the chord falling linearly from 1.2 m to 0.8 m (b 0.6 -> 0.4 m,
 #: the same planform area), the elastic axis moving from midchord to 0.2 b ahead of it
 TAPER = dict(r_stations=R01, b=np.array([0.6, 0.4]), a=np.array([0.0, -0.2]))
@@ -96,14 +107,14 @@ def test_constant_tables_are_the_uniform_blade_variance():
 
 
 @pytest.mark.slow
-def test_constant_tables_are_the_uniform_blade_flutter():
+def test_constant_tables_are_the_uniform_blade_flutter(hale_flutter):
     """... and the same flutter speeds to 1e-12 (relative, far below the search's
     xtol: the two paths give the same function of u0): classical (p-k) on the HALE
     wing, ONERA on the paper's blade (its divergence at 53.23 m/s)."""
-    for model, c0, kw in (("classical", _hale(), dict(u_min=5.0, u_max=60.0, n_grid=30)),
-                          ("onera", jaxblade.default_case(), {})):
+    for model, c0, kw in (("classical", _hale(), HALE_SEARCH), ("onera", jaxblade.default_case(), {})):
         c1 = _constant_tables(c0)
-        f0, f1 = jaxblade.flutter(c0, model, **kw), jaxblade.flutter(c1, model, **kw)
+        f0 = hale_flutter if model == "classical" else jaxblade.flutter(c0, model, **kw)
+        f1 = jaxblade.flutter(c1, model, **kw)
         assert f0.flutter_speed_m_s is not None, model
         assert abs(f1.flutter_speed_m_s / f0.flutter_speed_m_s - 1) < 1e-12, model
         # (the paper's blade diverges under ONERA: frequency 0)
@@ -187,7 +198,7 @@ def _k_method_flutter(case, n_strips=400):
 
 
 @pytest.mark.slow
-def test_tapered_wing_flutter_against_a_direct_strip_sum():
+def test_tapered_wing_flutter_against_a_direct_strip_sum(hale_flutter):
     """A tapered HALE wing (chord 1.2 -> 0.8 m, the elastic axis moving forward): our
     classical p-k flutter (Gauss quadrature, C per station) against the k-method on a
     direct 400-strip sum of Theodorsen's loads written out in the test. Both solve the
@@ -196,23 +207,20 @@ def test_tapered_wing_flutter_against_a_direct_strip_sum():
     39.40868 m/s, 22.79612 rad/s with 400 strips (39.40860 with 200: the O(1/n^2)
     error, 6.5e-7 and 2.6e-6); the uniform wing of the same area 32.51 m/s."""
     c = _hale(**TAPER)
-    ours = jaxblade.flutter(c, "classical", u_min=5.0, u_max=80.0, n_grid=40)
+    ours = jaxblade.flutter(c, "classical", **HALE_SEARCH)
     U, om = _k_method_flutter(c)
     assert abs(ours.flutter_speed_m_s / U - 1) < 1e-5, (ours.flutter_speed_m_s, U)
     assert abs(ours.flutter_frequency_hz * 2 * np.pi / om - 1) < 1e-5, (ours.flutter_frequency_hz * 2 * np.pi, om)
     # the taper moves it: not the uniform wing's speed (same planform area)
-    uni = jaxblade.flutter(_hale(), "classical", u_min=5.0, u_max=80.0, n_grid=40)
-    assert abs(ours.flutter_speed_m_s / uni.flutter_speed_m_s - 1) > 0.05
+    assert abs(ours.flutter_speed_m_s / hale_flutter.flutter_speed_m_s - 1) > 0.05
 
 
 @pytest.mark.slow
-def test_k_method_reproduces_the_uniform_wing():
+def test_k_method_reproduces_the_uniform_wing(hale_flutter):
     """The second method itself, on the uniform HALE wing (b, a as constant tables for
     its interpolation), against our p-k."""
-    c = _constant_tables(_hale())
-    ours = jaxblade.flutter(_hale(), "classical", u_min=5.0, u_max=80.0, n_grid=40)
-    U, _ = _k_method_flutter(c)
-    assert abs(ours.flutter_speed_m_s / U - 1) < 1e-5
+    U, _ = _k_method_flutter(_constant_tables(_hale()))
+    assert abs(hale_flutter.flutter_speed_m_s / U - 1) < 1e-5
 
 
 # ------------------------------------------------------------ (c) ONERA elements -> the span integrals
