@@ -183,7 +183,7 @@ def test_bin_tables_with_reversed_stations():
 def test_reversed_flow_exact_against_time_frequency_and_onera():
     """About 3 min on 2 cores under load: classical-exact, classical-tf and onera-exact at 2+1
     modes, 4 bins, 400 steps a period (the step count the forward-flight check needs for its
-    bound)."""
+    bound); classical-exact and classical-tf (tol 1e-9) are the programs that check compiles."""
     # the root on the axis at mu_R = 0.3 (the reversed-flow circle reaches 0.3 R): two
     # methods of ours on the same classical system, as at mu_R = 0.25 above (measured: 2.4e-8
     # (var_w), 7.6e-8 (var_phi) of the peak at 400 steps), and beside the ONERA forward flight
@@ -193,7 +193,7 @@ def test_reversed_flow_exact_against_time_frequency_and_onera():
     # (docs/model.md "Classical beside ONERA": 1.09 / 1.35 on the paper's case)
     c = rotor_case_of(mu=0.3, hub_radius=0.0)
     ex = jb.variance(c, "classical-exact", n_azimuth=10, steps_per_azimuth=40)
-    tf = jb.variance(c, "classical-tf", n_azimuth=10, steps_per_azimuth=40)
+    tf = jb.variance(c, "classical-tf", n_azimuth=10, tol=1e-9, steps_per_azimuth=40)
     for a, b in ((tf.var_w, ex.var_w), (tf.var_phi, ex.var_phi), (tf.var_wdot, ex.var_wdot)):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-6 * np.max(b))
     on = jb.variance(c, "onera-exact", n_azimuth=10, steps_per_azimuth=40)
@@ -226,9 +226,10 @@ def test_exact_against_time_frequency_in_forward_flight():
 
 def test_hover_variance_independent_of_azimuth():
     # mu_R = 0, body-fixed turbulence: the gust system is time-invariant (the cyclic
-    # pitch is an input only), the variance constant; the mean follows the pitch
-    c = rotor_case_of(mu=0.0, cyclic_cos=0.02, case=dict(n_bins=3))
-    r = jb.variance(c, "classical-exact", n_azimuth=8, steps_per_azimuth=25)
+    # pitch is an input only), the variance constant; the mean follows the pitch. (The
+    # forward-flight checks' sizes: their compiled program.)
+    c = rotor_case_of(mu=0.0, cyclic_cos=0.02)
+    r = jb.variance(c, "classical-exact", n_azimuth=10, steps_per_azimuth=40)
     for v in (r.var_w, r.var_phi):
         assert np.all(v > 0)
         assert np.ptp(v) / np.mean(v) < 1e-10
@@ -348,17 +349,18 @@ def test_beside_onera_on_the_paper_rotating_blade():
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["classical-exact", "classical-tf"])
 def test_cli_rotor_case(method, capsys):
-    # jaxblade variance --case examples/rotating_paper_blade.toml --method classical-*
+    # jaxblade variance --case examples/rotating_paper_blade.toml --method classical-*: the
+    # command's exit code and JSON at the smallest sizes (the physics: the API checks above)
     import json
 
     from jaxblade.cli.main import main
     from jaxblade.report.rotor_comparison import EXAMPLES
 
-    rc = main(["variance", "--case", str(EXAMPLES / "rotating_paper_blade.toml"), "--method", method, "--bins", "4",
-               "--n-flap", "2", "--n-torsion", "1", "--azimuth-bins", "10", "--json"])
+    rc = main(["variance", "--case", str(EXAMPLES / "rotating_paper_blade.toml"), "--method", method, "--bins", "2",
+               "--n-flap", "2", "--n-torsion", "1", "--azimuth-bins", "4", "--json"])
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["method"] == method and len(d["sigma_w_tip_in"]) == 10
+    assert d["method"] == method and len(d["sigma_w_tip_in"]) == 4
     assert 0 < d["peak_sigma_w_tip_in"] < 1
 
 
