@@ -263,16 +263,22 @@ def test_far_hub_limit_is_the_pulsating_stream():
     # out there, at 0.75 of its speed, so the stream is matched at the midspan.)
     c0 = _base(n_bins=3, f_hi_hz=12.0)
     R = float(c0.blade.R)
-    errs, radial = [], []
-    for ratio in (20.0, 40.0):
+    u_mid = 20.0
+
+    def rotor_at(ratio):
         hub = ratio * R
-        u_mid = 20.0
         speed = u_mid / (hub + R / 2)
         mu_R = 0.2 * u_mid / (speed * (hub + R))
-        rc = dataclasses.replace(c0, rotor=Rotor(speed=speed, hub_radius=hub, advance_ratio=mu_R, stiffening=False))
+        return dataclasses.replace(c0, rotor=Rotor(speed=speed, hub_radius=hub, advance_ratio=mu_R, stiffening=False))
+
+    # one step count for both hubs, the finer one's (the farther hub's longer period):
+    # each program compiled once
+    spa = max(periodic_grid(rotor_case(rotor_at(ratio)), 8) for ratio in (20.0, 40.0))
+    f = jax.jit(_radial_free_curves, static_argnums=(1, 2))
+    errs, radial = [], []
+    for ratio in (20.0, 40.0):
+        rc = rotor_at(ratio)
         sim = dataclasses.replace(c0, flow=dataclasses.replace(rotor_flow(rc), u0=u_mid, mu=0.2))
-        spa = periodic_grid(rotor_case(rc), 8)
-        f = jax.jit(_radial_free_curves, static_argnums=(1, 2))
         vr, vs = f(rc, 8, spa), f(sim, 8, spa)
         g2 = (float(rotor_flow(rc).u0) / u_mid) ** 2
         e = [np.max(np.abs(np.asarray(vr[k]) - g2 * np.asarray(vs[k]))) / np.max(g2 * np.asarray(vs[k]))
@@ -302,14 +308,15 @@ def test_gradients_against_finite_differences():
         r = jb.variance(dataclasses.replace(c, rotor=rot), "classical-exact", n_azimuth=8, steps_per_azimuth=25)
         return jnp.max(r.var_w)
 
-    g = jax.jit(jax.grad(peak, argnums=(0, 1)))(OMEGA_R, 0.2)
-    f = jax.jit(peak)
+    # one compiled program: the values of the central differences are its value part
+    vg = jax.jit(jax.value_and_grad(peak, argnums=(0, 1)))
+    _, g = vg(OMEGA_R, 0.2)
     for i, (x0, h) in enumerate(((OMEGA_R, 1e-3), (0.2, 1e-5))):
         args = [OMEGA_R, 0.2]
         args[i] = x0 + h
-        fp = float(f(*args))
+        fp = float(vg(*args)[0])
         args[i] = x0 - h
-        fm = float(f(*args))
+        fm = float(vg(*args)[0])
         fd = (fp - fm) / (2 * h)
         assert abs(float(g[i]) / fd - 1) < 1e-5, (i, float(g[i]), fd)
 
