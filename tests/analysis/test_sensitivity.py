@@ -123,17 +123,24 @@ def test_rotational_field_sensitivities_against_central_differences():
     for k, v in s["values"].items():
         assert s["derivatives"][k]["rotor.sigma_w"] == pytest.approx(2 * v / 1.0, rel=1e-9)
         assert s["elasticities"][k]["rotor.sigma_w"] == pytest.approx(2.0, rel=1e-9)
-    # the length scale: the same grid geometry on both sides (the plan's shells are fixed)
+    # the length scale: the same grid geometry on both sides (the plan's shells are fixed;
+    # the table's radial term H + dH (r - r0) is zero in value), by the program that
+    # ``sensitivities`` compiled for its values (summary index 0: the peak var_w)
+    from jaxblade.analysis.sensitivity import _rotational_summary
+    from jaxblade.compiled import jitted
     from jaxblade.systems.build import rotor_case
-    from jaxblade.periodic.rotational import rotational_plan, rotational_variance_curves
+    from jaxblade.periodic.rotational import rotational_plan
 
     plan = rotational_plan(rotor_case(c), memory_time_s=direct.info["rotational"]["memory_time_s"])
     spa = direct.info["steps_per_cycle"] // 8
-    f = jax.jit(lambda cc: jax.numpy.max(rotational_variance_curves(cc, jax.numpy.asarray(plan.H), plan=plan,
-                                                                     n_azimuth=8, steps_per_azimuth=spa)["var_w"]))
+    run = jitted(_rotational_summary, plan=plan, n_azimuth=8, steps_per_azimuth=spa)
+    H, dH = jnp.asarray(plan.H), jnp.asarray(plan.dH)
+    f = lambda cc: np.asarray(run(jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), cc), H, dH))[0]  # noqa: E731
     h = 1e-4
     at = lambda L: rotor_case(replace(c, rotor=replace(rot, length_scale=L)))  # noqa: E731
-    fd = (float(f(at(10.0 + h))) - float(f(at(10.0 - h)))) / (2 * h)
+    with compiles() as n:
+        fd = (float(f(at(10.0 + h))) - float(f(at(10.0 - h)))) / (2 * h)
+    assert n() == 0, f"{n()} compilation(s): the differences rerun the values' program"
     assert s["derivatives"]["peak_var_w"]["rotor.length_scale"] == pytest.approx(fd, rel=1e-5)
 
 
