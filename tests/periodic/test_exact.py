@@ -8,12 +8,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jaxblade.compiled import jitted
 from jaxblade.errors import InputError, UnstableSystemError
 from jaxblade.excitation import GUST_BINS, SAMPLED_FIELD
 from jaxblade.periodic.exact import (
     classical_exact_variance,
     classical_variance_curves,
-    onera_discrete_variance_curves,
     onera_exact_variance,
     onera_variance_curves,
 )
@@ -22,7 +22,10 @@ from jaxblade.periodic.timefreq import classical_tf_variance
 from jaxblade.structure.calibrate import default_blade
 from jaxblade.systems.build import excitation
 
-SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
+#: the CLI's blade at --n-flap 2 --n-torsion 1 --n-elements 2 (n_quad its default): the
+#: CLI test below shares the module's compiled programs
+SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2)
+N_AZ = 20
 
 
 @pytest.fixture(scope="module")
@@ -38,29 +41,32 @@ def _rel(a, b):
 def test_classical_exact_converges_under_step_doubling(case):
     """Defaults (RK4, 200 steps a period) are accurate to ~1e-6 relative: the change on
     doubling the steps of a fourth-order scheme is 15/16 of the error."""
-    v1 = classical_variance_curves(case, n_azimuth=20, steps_per_azimuth=10)
-    v2 = classical_variance_curves(case, n_azimuth=20, steps_per_azimuth=20)
+    # jitted as classical_exact_variance(case, n_azimuth=N_AZ) takes them (10 steps an azimuth
+    # bin: the default there), so the later tests reuse the first program
+    v1 = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case)
+    v2 = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=20, method="rk4")(case)
     for k in ("var_w", "var_phi", "var_wdot", "var_phidot"):
         assert _rel(v1[k], v2[k]) < 1e-6, k
 
 
 @pytest.mark.slow
 def test_onera_exact_converges_and_discrete_differs_little(case):
-    v1 = onera_variance_curves(case, n_azimuth=20, steps_per_azimuth=10)
-    v2 = onera_variance_curves(case, n_azimuth=20, steps_per_azimuth=20)
+    v1 = jitted(onera_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case)
+    v2 = jitted(onera_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=20, method="rk4")(case)
     assert _rel(v1["var_w"], v2["var_w"]) < 1e-6
     # the MC's discretization (dt = 1/800 s, first-order hold) against the harmonic input:
     # a small O(dt^2) difference (measured 7e-4 on w, 1.6e-3 on phi at the full size)
-    vd = onera_discrete_variance_curves(case, 1.0 / 800.0)
-    P = vd["var_w"].shape[0]
+    # (the discrete maps' programs of onera_exact_variance: the Monte Carlo test's below)
+    vd = onera_exact_variance(case, discrete_dt=1.0 / 800.0)
+    P = vd.var_w.shape[0]
     assert P == 100
-    d_w = _rel(vd["var_w"][::5], v2["var_w"])
-    d_p = _rel(vd["var_phi"][::5], v2["var_phi"])
+    d_w = _rel(vd.var_w[::5], v2["var_w"])
+    d_p = _rel(vd.var_phi[::5], v2["var_phi"])
     assert 1e-6 < d_w < 1e-2 and 1e-6 < d_p < 1e-2
     # and it shrinks like dt^2 (FOH input and sampled outputs): dt/2 cuts it by ~4
     T = 1.0 / 8.0
-    vd2 = onera_discrete_variance_curves(case, T / 200)
-    d_w2 = _rel(vd2["var_w"][::10], v2["var_w"])
+    vd2 = onera_exact_variance(case, discrete_dt=T / 200)
+    d_w2 = _rel(vd2.var_w[::10], v2["var_w"])
     assert 2.5 < d_w / d_w2 < 6.0
 
 
@@ -81,17 +87,17 @@ def test_monte_carlo_is_within_its_standard_error_of_the_discrete_exact_variance
 def test_unstable_case_is_refused_with_its_multiplier(case):
     aft = replace(case, blade=replace(case.blade, e=-case.blade.e), flow=Flow(u0=40.0))
     with pytest.raises(UnstableSystemError) as ei:
-        classical_exact_variance(aft, n_azimuth=20)
+        classical_exact_variance(aft, n_azimuth=N_AZ)
     assert abs(ei.value.multiplier) > 1 and ei.value.growth_rate > 0
     with pytest.raises(UnstableSystemError):
-        onera_exact_variance(aft, n_azimuth=20)
+        onera_exact_variance(aft, n_azimuth=N_AZ)
 
 
 def test_classical_and_onera_exact_are_close_at_the_paper_case(case):
     """Model difference, not method difference: the two aerodynamic models give tip
     variances of the same size (the paper: 'reasonably good' agreement)."""
-    c = classical_exact_variance(case, n_azimuth=20)
-    o = onera_exact_variance(case, n_azimuth=20)
+    c = classical_exact_variance(case, n_azimuth=N_AZ)
+    o = onera_exact_variance(case, n_azimuth=N_AZ)
     r = float(np.max(o.var_w) / np.max(c.var_w))
     assert 0.5 < r < 2.0
 
@@ -167,11 +173,12 @@ def test_aft_blade_at_19_m_s_is_refused_by_the_p_k_verdict(capsys):
     refused (exit 3) by the p-k verdict, not by its bins: the stream reaches u0 (1 + mu)
     = 20.9 m/s, past the p-k flutter speed 20.07 m/s (tests/analysis/test_flutter.py);
     the message names the branch and the speed range. Slow: the blade's p-k sweep
-    compiles (about 25 s of CPU)."""
+    compiles (about 25 s of CPU; the module's case, so after the tests above it is the
+    program they compiled)."""
     from jaxblade.cli.main import main
 
     rc = main(["variance", "--method", "classical-exact", "--centroid", "aft", "--u0", "19", "--n-flap", "2",
-               "--n-torsion", "1", "--azimuth-bins", "4"])
+               "--n-torsion", "1", "--n-elements", "2", "--bins", "8", "--azimuth-bins", "4"])  # the module's case
     err = capsys.readouterr().err
     assert rc == 3
     assert "the p-k branch" in err and "u0 (1 +- mu) = 17.1-20.9 m/s" in err and "growth rate" in err
@@ -277,9 +284,9 @@ def test_uav_wing_verdict_does_not_depend_on_the_bins(capsys):
         d = json.loads(out)
         return d["info"]["stability"], d["peak_sigma_w_tip_m"]
 
-    runs = [run(*o) for o in (["--bins", "40"], ["--bins", "40", "--band-hz", "0", "20"], ["--bins", "400"],
-                              ["--bins", "35", "--band-hz", "5", "40"], [])]
+    # the case file's band is 0-20 Hz: "--bins 40" is also the issue's "--bins 40 --band-hz 0 20"
+    runs = [run(*o) for o in (["--bins", "40"], ["--bins", "400"], ["--bins", "35", "--band-hz", "5", "40"], [])]
     assert {s["verdict"] for s, _ in runs} == {"stable"}
     assert len({(s["mode"], s["growth_rate_per_s"]) for s, _ in runs}) == 1  # the blade's, not the bins'
-    s40, s400, s960 = runs[0][1], runs[2][1], runs[4][1]
+    s40, s400, s960 = runs[0][1], runs[1][1], runs[3][1]
     assert abs(s400 - s960) < 0.2 * abs(s40 - s960)
