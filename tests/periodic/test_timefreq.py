@@ -10,13 +10,19 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jaxblade.compiled import jitted
 from jaxblade.errors import InputError
 from jaxblade.periodic.exact import classical_exact_variance, classical_variance_curves
 from jaxblade.params import Case, Gust, Sizes
 from jaxblade.structure.calibrate import default_blade
 from jaxblade.periodic.timefreq import classical_tf_curves, classical_tf_u_eta, classical_tf_variance, contraction_cycles
 
-SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
+#: the CLI's blade at --n-flap 2 --n-torsion 1 --n-elements 2 (n_quad its default): the
+#: CLI test's run is the module's classical-exact programs
+SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2)
+N_AZ = 20
+#: the u_eta runs (n_realizations, record_cycles: static sizes) that the tests share
+U_ETA = dict(n_realizations=4, n_azimuth=N_AZ, tol=1e-6)
 
 
 @pytest.fixture(scope="module")
@@ -26,8 +32,8 @@ def case():
 
 @pytest.mark.slow
 def test_from_rest_agrees_with_the_exact_periodic_steady_state(case):
-    tf = classical_tf_variance(case, n_azimuth=20, tol=1e-9)
-    ex = classical_exact_variance(case, n_azimuth=20)
+    tf = classical_tf_variance(case, n_azimuth=N_AZ, tol=1e-9)
+    ex = classical_exact_variance(case, n_azimuth=N_AZ)
     assert tf.info["cycles_to_settle_max"] > 3
     for a, b in ((tf.var_w, ex.var_w), (tf.var_phi, ex.var_phi), (tf.var_wdot, ex.var_wdot)):
         # settling tolerance 1e-9 plus the RK4 error of the real-time run (~1e-8)
@@ -56,15 +62,15 @@ def test_variance_converges_in_bin_width(case):
 @pytest.mark.slow
 def test_random_parametric_excitation_raises_variance_a_little_with_a_standard_error(case):
     c = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
-    r = classical_tf_u_eta(c, n_realizations=4, n_azimuth=20, record_cycles=4, tol=1e-6)
-    ex = classical_exact_variance(case, n_azimuth=20)
+    r = classical_tf_u_eta(c, record_cycles=20, **U_ETA)  # classical_tf_variance's record_cycles
+    ex = classical_exact_variance(case, n_azimuth=N_AZ)
     assert np.all(r.stderr_var_w > 0)
     ratio = np.mean(r.var_w) / np.mean(ex.var_w)
     # the paper: "not very significant" (u_eta rms 2 % of u0)
     assert 0.9 < ratio < 1.2
     # u_eta -> 0 recovers the periodic result (the same from-rest integration)
     c0 = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=1e-9))
-    r0 = classical_tf_u_eta(c0, n_realizations=2, n_azimuth=20, record_cycles=2, tol=1e-9)
+    r0 = classical_tf_u_eta(c0, n_realizations=2, n_azimuth=N_AZ, record_cycles=2, tol=1e-9)
     np.testing.assert_allclose(r0.var_w, ex.var_w, rtol=1e-5)
 
 
@@ -72,10 +78,10 @@ def test_cli_variance_json(capsys):
     from jaxblade.cli.main import main
 
     rc = main(["variance", "--method", "classical-exact", "--bins", "8", "--n-flap", "2", "--n-torsion", "1",
-               "--azimuth-bins", "20", "--json"])
+               "--n-elements", "2", "--azimuth-bins", str(N_AZ), "--json"])  # the module's case
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["method"] == "classical-exact" and len(d["sigma_w_tip_in"]) == 20
+    assert d["method"] == "classical-exact" and len(d["sigma_w_tip_in"]) == N_AZ
     assert 0 < d["peak_sigma_w_tip_in"] < 1 and 0 <= d["peak_w_psi_over_pi"] < 2
 
 
@@ -102,11 +108,12 @@ def test_tf_curves_differentiate_forward_like_central_differences_and_refuse_rev
 
 @pytest.mark.slow
 def test_tf_curves_hold_the_checks_results(case):
-    v = classical_tf_curves(case, n_azimuth=8, tol=1e-9)
+    v = classical_tf_curves(case, n_azimuth=N_AZ, tol=1e-9)
     assert v["multipliers"].shape == (8, 2 * SIZES.n_dof) and v["settled"].shape == (8,)
     assert bool(np.all(np.asarray(v["settled"])))
     assert float(np.max(np.abs(np.asarray(v["multipliers"])))) < 1
-    ex = classical_variance_curves(case, n_azimuth=8)
+    # the program classical_exact_variance(case, n_azimuth=N_AZ) runs (10 steps an azimuth bin there)
+    ex = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case)
     np.testing.assert_allclose(v["var_w"], ex["var_w"], rtol=0, atol=1e-6 * float(np.max(ex["var_w"])))
 
 
@@ -126,10 +133,9 @@ def test_bad_input_is_refused_before_any_work(case):
 @pytest.mark.slow
 def test_tf_variance_is_the_one_entry_for_u_eta(case):
     c = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
-    kw = dict(n_realizations=2, seed=5, n_azimuth=8, tol=1e-6)
-    a = classical_tf_variance(c, **kw)
-    b = classical_tf_u_eta(c, record_cycles=20, **kw)
-    assert a.info["u_eta"] and a.info["seed"] == 5 and a.info["realizations"] == 2
+    a = classical_tf_variance(c, seed=5, **U_ETA)
+    b = classical_tf_u_eta(c, record_cycles=20, seed=5, **U_ETA)
+    assert a.info["u_eta"] and a.info["seed"] == 5 and a.info["realizations"] == U_ETA["n_realizations"]
     np.testing.assert_array_equal(a.var_w, b.var_w)
     np.testing.assert_array_equal(a.stderr_var_phi, b.stderr_var_phi)
 
