@@ -294,8 +294,9 @@ def test_cli_variance_spectrum_errors_before_any_compile(argv, name, capsys):
 
 @pytest.mark.slow
 def test_cli_variance_warns_where_the_bins_do_not_resolve_the_spectrum(capsys):
-    args = ["variance", "--method", "classical-exact", "--n-flap", "1", "--n-torsion", "1", "--azimuth-bins", "4",
-            "--spectrum", "von-karman", "--sigma", "2", "--length-scale", "50", "--json"]
+    # the module's blade (SIZES): its p-k verdict is the program the classical tests above compiled
+    args = ["variance", "--method", "classical-exact", "--n-flap", "2", "--n-torsion", "1", "--n-elements", "2",
+            "--azimuth-bins", "4", "--spectrum", "von-karman", "--sigma", "2", "--length-scale", "50", "--json"]
     assert main(args) == 2  # refused before any compile (issue 29), naming the bins that do
     assert "do not resolve" in capsys.readouterr().err
     assert main([*args, "--allow-unresolved"]) == 0
