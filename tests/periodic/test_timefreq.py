@@ -103,12 +103,12 @@ def test_tf_curves_differentiate_forward_like_central_differences_and_refuse_rev
     fd = (float(fj(p + h)) - float(fj(p - h))) / (2 * h)
     assert float(jax.jit(jax.jacfwd(f))(p)) == pytest.approx(fd, rel=1e-7)  # measured 5e-10
     with pytest.raises(ValueError, match="Reverse-mode differentiation does not work for lax.while_loop"):
-        jax.grad(f)(p)
+        jax.jit(jax.grad(f))(p)  # refused while tracing: nothing runs op by op
 
 
 @pytest.mark.slow
 def test_tf_curves_hold_the_checks_results(case):
-    v = classical_tf_curves(case, n_azimuth=N_AZ, tol=1e-9)
+    v = jitted(classical_tf_curves, n_azimuth=N_AZ, tol=1e-9)(case)  # one program, not op by op
     assert v["multipliers"].shape == (8, 2 * SIZES.n_dof) and v["settled"].shape == (8,)
     assert bool(np.all(np.asarray(v["settled"])))
     assert float(np.max(np.abs(np.asarray(v["multipliers"])))) < 1
