@@ -203,8 +203,9 @@ def _resolvent_H(case, f_hz, model):
         A, B, C = np.broadcast_to(A, (s.size,) + A.shape), np.broadcast_to(B, (s.size, B.size)), sysO.outputs
     else:
         sysC, ba = classical_system(case), bin_aero(case, f_hz)
-        A = np.asarray(jax.vmap(lambda Ck, w: sysC.A(0.0, Ck, w))(ba.C, ba.omega))
-        B = np.asarray(jax.vmap(lambda b: sysC.b_gust(0.0, b))(ba))
+        # jitted: one program per frequency count, not each primitive op by op
+        A = np.asarray(jax.jit(jax.vmap(lambda Ck, w: sysC.A(0.0, Ck, w)))(ba.C, ba.omega))
+        B = np.asarray(jax.jit(jax.vmap(lambda b: sysC.b_gust(0.0, b)))(ba))
         C = sysC.outputs
     X = np.linalg.solve(s[:, None, None] * np.eye(A.shape[-1]) - A, B[..., None])[..., 0]
     return X @ np.asarray(C)[:2].T
