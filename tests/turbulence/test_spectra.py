@@ -203,8 +203,9 @@ def _resolvent_H(case, f_hz, model):
         A, B, C = np.broadcast_to(A, (s.size,) + A.shape), np.broadcast_to(B, (s.size, B.size)), sysO.outputs
     else:
         sysC, ba = classical_system(case), bin_aero(case, f_hz)
-        A = np.asarray(jax.vmap(lambda Ck, w: sysC.A(0.0, Ck, w))(ba.C, ba.omega))
-        B = np.asarray(jax.vmap(lambda b: sysC.b_gust(0.0, b))(ba))
+        # jitted: one program per frequency count, not each primitive op by op
+        A = np.asarray(jax.jit(jax.vmap(lambda Ck, w: sysC.A(0.0, Ck, w)))(ba.C, ba.omega))
+        B = np.asarray(jax.jit(jax.vmap(lambda b: sysC.b_gust(0.0, b)))(ba))
         C = sysC.outputs
     X = np.linalg.solve(s[:, None, None] * np.eye(A.shape[-1]) - A, B[..., None])[..., 0]
     return X @ np.asarray(C)[:2].T
@@ -294,8 +295,9 @@ def test_cli_variance_spectrum_errors_before_any_compile(argv, name, capsys):
 
 @pytest.mark.slow
 def test_cli_variance_warns_where_the_bins_do_not_resolve_the_spectrum(capsys):
-    args = ["variance", "--method", "classical-exact", "--n-flap", "1", "--n-torsion", "1", "--azimuth-bins", "4",
-            "--spectrum", "von-karman", "--sigma", "2", "--length-scale", "50", "--json"]
+    # the module's blade (SIZES): its p-k verdict is the program the classical tests above compiled
+    args = ["variance", "--method", "classical-exact", "--n-flap", "2", "--n-torsion", "1", "--n-elements", "2",
+            "--azimuth-bins", "4", "--spectrum", "von-karman", "--sigma", "2", "--length-scale", "50", "--json"]
     assert main(args) == 2  # refused before any compile (issue 29), naming the bins that do
     assert "do not resolve" in capsys.readouterr().err
     assert main([*args, "--allow-unresolved"]) == 0
