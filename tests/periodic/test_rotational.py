@@ -145,37 +145,17 @@ def test_hover_variance_does_not_depend_on_azimuth():
     assert np.ptp(np.asarray(vf["var_w"])) > 1e-2 * np.mean(np.asarray(vf["var_w"]))
 
 
-def test_gradient_matches_central_differences():
-    """d(mean var_w + var_phi scaled) / d(sigma_w, length_scale, speed, advance_ratio) by
-    jax.grad against central differences (the grid geometry and H held fixed)."""
-    case = small_case(mu=0.2, length_scale_m=3.0)
-    plan = rotational_plan(case, shells=few_shells(3.0), harmonic_tol=1e-4)
-    H = jnp.asarray(plan.H)
-    x0 = np.array([case.rotor.sigma_w, case.rotor.length_scale, case.rotor.speed, case.rotor.advance_ratio])
-
-    def f(x):
-        rot = dataclasses.replace(case.rotor, sigma_w=x[0], length_scale=x[1], speed=x[2], advance_ratio=x[3])
-        c = rotor_case(dataclasses.replace(case, rotor=rot))
-        v = rotational_variance_curves(c, H, plan=plan, n_azimuth=4, steps_per_azimuth=80)
-        return jnp.mean(v["var_w"]) * 1e6 + jnp.mean(v["var_phi"]) * 1e6
-
-    g = np.asarray(jax.jit(jax.grad(f))(jnp.asarray(x0)))
-    fj = jax.jit(f)
-    for i in range(4):
-        d = 1e-5 * abs(x0[i])
-        e = np.zeros(4)
-        e[i] = d
-        fd = (float(fj(jnp.asarray(x0 + e))) - float(fj(jnp.asarray(x0 - e)))) / (2 * d)
-        print("gradient", i, g[i], fd, abs(g[i] - fd) / abs(fd))
-        assert abs(g[i] - fd) <= 1e-6 * max(abs(fd), 1e-3 * abs(float(fj(jnp.asarray(x0))) / x0[i])), (i, g[i], fd)
-    assert g[0] > 0  # the variance grows with sigma_w (as sigma_w^2)
-    np.testing.assert_allclose(g[0] * x0[0], 2 * float(fj(jnp.asarray(x0))), rtol=1e-10)
+#: The gradient tests' grid (one compiled jax.grad, one held-table jax.grad and one
+#: forward program, shared by both through the `gradients` fixture).
+GRAD_GRID = dict(n_azimuth=4, steps_per_azimuth=80)
 
 
-def test_gradient_in_the_radii_moves_the_field_sampling():
-    """d/d(Rotor.hub_radius, Blade.R) with the table's radial derivative (plan.dH) against
-    central differences that rebuild the Bessel table at the moved radii (the shells and
-    the harmonic order the same); holding the table (dH = None) misses the field's part."""
+@pytest.fixture(scope="module")
+def gradients():
+    """jax.grad of f = mean var_w + var_phi (scaled) in x = (sigma_w, length_scale, speed,
+    advance_ratio, Rotor.hub_radius, Blade.R) at mu_R 0.2, L 3 m, hub 0.2 m, with the
+    table's radial derivative (plan.dH) and holding the table (dH = None); f itself
+    (compiled once) for the central differences, and the plan of a case."""
     case = small_case(mu=0.2, length_scale_m=3.0, hub_radius_m=0.2)
     shells = few_shells(3.0)
 
@@ -183,27 +163,51 @@ def test_gradient_in_the_radii_moves_the_field_sampling():
         return rotational_plan(c, shells=shells, harmonic_tol=1e-4)
 
     def with_x(x):
-        return rotor_case(dataclasses.replace(case, rotor=dataclasses.replace(case.rotor, hub_radius=x[0]),
-                                              blade=dataclasses.replace(case.blade, R=x[1])))
+        rot = dataclasses.replace(case.rotor, sigma_w=x[0], length_scale=x[1], speed=x[2], advance_ratio=x[3],
+                                  hub_radius=x[4])
+        return rotor_case(dataclasses.replace(case, rotor=rot, blade=dataclasses.replace(case.blade, R=x[5])))
 
     plan = plan_at(case)
-    kw = dict(plan=plan, n_azimuth=4, steps_per_azimuth=80)
 
     def f(x, H, dH):
-        v = rotational_variance_curves(with_x(x), H, dH, **kw)
+        v = rotational_variance_curves(with_x(x), H, dH, plan=plan, **GRAD_GRID)
         return jnp.mean(v["var_w"]) * 1e6 + jnp.mean(v["var_phi"]) * 1e6
 
-    x0 = np.array([float(case.rotor.hub_radius), float(case.blade.R)])
+    x0 = np.array([case.rotor.sigma_w, case.rotor.length_scale, case.rotor.speed, case.rotor.advance_ratio,
+                   float(case.rotor.hub_radius), float(case.blade.R)])
     H, dH = jnp.asarray(plan.H), jnp.asarray(plan.dH)
     g = np.asarray(jax.jit(jax.grad(f))(jnp.asarray(x0), H, dH))
     g_held = np.asarray(jax.jit(jax.grad(lambda x: f(x, H, None)))(jnp.asarray(x0)))
-    fj = jax.jit(f)
-    for i in range(2):
-        e = np.zeros(2)
+    return dict(x0=x0, g=g, g_held=g_held, f=jax.jit(f), H=H, plan=plan, plan_at=plan_at, with_x=with_x)
+
+
+def test_gradient_matches_central_differences(gradients):
+    """d(mean var_w + var_phi scaled) / d(sigma_w, length_scale, speed, advance_ratio) by
+    jax.grad against central differences (the grid geometry and H held fixed)."""
+    x0, g, fj, H = gradients["x0"], gradients["g"], gradients["f"], gradients["H"]
+    f0 = float(fj(jnp.asarray(x0), H, None))
+    for i in range(4):
+        d = 1e-5 * abs(x0[i])
+        e = np.zeros(x0.size)
+        e[i] = d
+        fd = (float(fj(jnp.asarray(x0 + e), H, None)) - float(fj(jnp.asarray(x0 - e), H, None))) / (2 * d)
+        print("gradient", i, g[i], fd, abs(g[i] - fd) / abs(fd))
+        assert abs(g[i] - fd) <= 1e-6 * max(abs(fd), 1e-3 * abs(f0 / x0[i])), (i, g[i], fd)
+    assert g[0] > 0  # the variance grows with sigma_w (as sigma_w^2)
+    np.testing.assert_allclose(g[0] * x0[0], 2 * f0, rtol=1e-10)
+
+
+def test_gradient_in_the_radii_moves_the_field_sampling(gradients):
+    """d/d(Rotor.hub_radius, Blade.R) with the table's radial derivative (plan.dH) against
+    central differences that rebuild the Bessel table at the moved radii (the shells and
+    the harmonic order the same); holding the table (dH = None) misses the field's part."""
+    x0, g, g_held, fj, plan = (gradients[k] for k in ("x0", "g", "g_held", "f", "plan"))
+    for i in (4, 5):
+        e = np.zeros(x0.size)
         e[i] = 1e-5 * x0[i]
         vals = []
         for xs in (x0 + e, x0 - e):
-            p = plan_at(with_x(xs))
+            p = gradients["plan_at"](gradients["with_x"](xs))
             assert p.n_harmonics == plan.n_harmonics
             vals.append(float(fj(jnp.asarray(xs), jnp.asarray(p.H), None)))
         fd = (vals[0] - vals[1]) / (2 * e[i])
