@@ -232,8 +232,10 @@ def test_sizes_beyond_the_limits_are_refused_before_compile(monkeypatch):
 
     case = small_case(mu=0.1)
     monkeypatch.setenv("JAXBLADE_WORK_LIMIT", "1e8")
-    with pytest.raises(InputError, match="n_azimuth = 400.*rotationally sampled exact variance"):
-        jb.variance(case, "onera-exact", n_azimuth=400)
+    # n_azimuth 200: the Floquet check's 200 steps a period (n_azimuth x ceil(200 / n_azimuth)) as
+    # the default's below, one compiled program of onera_multipliers for both
+    with pytest.raises(InputError, match="n_azimuth = 200.*rotationally sampled exact variance"):
+        jb.variance(case, "onera-exact", n_azimuth=200)
     monkeypatch.setattr(limits, "MEMORY_FRACTION", 1e-9)  # now the table's own check, before it is built
     with pytest.raises(InputError, match="Rotor.length_scale = 30.0.*field harmonic table.*fits in memory"):
         jb.variance(case, "onera-exact")
