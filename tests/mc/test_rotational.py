@@ -19,9 +19,9 @@ from jaxblade.aero.stream import pulsating_stream
 from jaxblade.errors import InputError
 from jaxblade.mc import rotational as MR
 from jaxblade.mc.driver import onera_mc_variance
-from jaxblade.mc.kernel import N_OUT, run_grid
+from jaxblade.mc.kernel import N_OUT, onera_system_jit, run_grid
 from jaxblade.params import Rotor
-from jaxblade.systems.onera import FF_UPWASH, forward_flight_system
+from jaxblade.systems.onera import FF_UPWASH
 from jaxblade.turbulence.rotational import sample_gusts
 
 OMEGA_R = 2 * math.pi * 8.0  # rad/s: T = 0.125 s
@@ -74,12 +74,14 @@ def test_records_are_sample_gusts(planned):
         assert np.max(np.abs(W - ref)) < 1e-12 * scale
 
 
-def _rk4_reference(rc, records, dt, sub):
+def _rk4_reference(rc, records, dt, subs):
     """RK4 at dt/sub of xdot = A(t) x + B(t) w(t), w the records (n_t, NN) held linear
-    between samples; (n_t, 4) tip outputs at the samples, from rest."""
-    sys_ = forward_flight_system(rc)
+    between samples; (n_t, 4) tip outputs at the samples, from rest, for each sub in subs.
+    One compiled program for every sub (a traced loop bound); the system by the kernel's
+    compiled forward_flight_system (onera_system_jit: one program, not one per array
+    operation)."""
+    sys_ = onera_system_jit(rc)
     NN = rc.sizes.n_elements
-    h = dt / sub
 
     def rate(x, t, w):
         U, Ud = pulsating_stream(rc.flow, t)
@@ -88,11 +90,13 @@ def _rk4_reference(rc, records, dt, sub):
         return A @ x + B @ w
 
     @jax.jit
-    def run(records):
+    def run(records, sub):
+        h = dt / sub
+
         def step(x, j):
             w0, w1 = records[j], records[j + 1]
 
-            def substep(x, i):
+            def substep(i, x):
                 s = i * h
                 wa = w0 + (w1 - w0) * (s / dt)
                 wm = w0 + (w1 - w0) * ((s + 0.5 * h) / dt)
@@ -102,15 +106,15 @@ def _rk4_reference(rc, records, dt, sub):
                 k2 = rate(x + 0.5 * h * k1, t + 0.5 * h, wm)
                 k3 = rate(x + 0.5 * h * k2, t + 0.5 * h, wm)
                 k4 = rate(x + h * k3, t + h, wb)
-                return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), None
+                return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-            x1, _ = jax.lax.scan(substep, x, jnp.arange(sub, dtype=jnp.float64))
+            x1 = jax.lax.fori_loop(0, sub, substep, x)
             return x1, sys_.outputs @ x
 
         _, y = jax.lax.scan(step, jnp.zeros(sys_.layout.n), jnp.arange(records.shape[0] - 1))
         return y
 
-    return np.asarray(run(jnp.asarray(records)))
+    return [np.asarray(run(jnp.asarray(records), jnp.asarray(sub))) for sub in subs]
 
 
 @pytest.mark.slow
@@ -129,8 +133,7 @@ def test_response_against_rk4_reference(planned):
     rec = np.asarray(sample_gusts(plan.key, r, field, np.asarray(element_radii(rc)), t, OMEGA_R,
                                   MR.forward_speed(rc)))[0]
     errs = []
-    for sub in (16, 32):
-        ref = _rk4_reference(rc, rec, DT, sub)
+    for ref in _rk4_reference(rc, rec, DT, (16, 32)):
         scale = np.max(np.abs(ref), axis=0)
         assert np.all(scale > 0)
         errs.append(np.max(np.abs(y - ref), axis=0) / scale)
@@ -234,7 +237,7 @@ def test_large_field_is_a_constant_body_fixed_gust():
     R, seed = 128, 4
     res = onera_mc_variance(case, realizations=R, seed=seed, dt=DT, duration=7.0, settle_time=6.0)
     rc = rotor_case(case)
-    sys_ = forward_flight_system(rc)
+    sys_ = onera_system_jit(rc)  # forward_flight_system, compiled (the kernel's)
     P = 50
     pm = discretize_periodic(sys_, rc.flow, DT, P)
     n = sys_.layout.n
