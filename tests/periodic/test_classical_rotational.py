@@ -11,6 +11,7 @@ components in the limit L >> R_tip; central finite differences for a gradient.
 """
 
 import dataclasses
+import functools
 import math
 import tomllib
 
@@ -58,23 +59,26 @@ def shells(edges, n_theta=5):
 STABLE_SHELLS = shells([1.0, 2.0, 4.0, 7.0])
 
 
+@functools.partial(jax.jit, static_argnames="direct")
+def _pair_and_system(sys, om, w_s, t, *, direct):
+    """A pair's A(t), B(t) (pair_functions; pair_tables, the tables the solvers read) and
+    the system's own at t (one program for every case of these sizes: sys an argument)."""
+    A_fn, b_fn, bi = pair_functions(sys, om, w_s, direct=direct)
+    A_tab, b_tab = pair_tables(sys, om, w_s, t[None], direct=direct)
+    return A_fn(t), sys.A(t, bi.C, bi.omega), b_fn(t), sys.b_field(t, bi, w_s), A_tab[0], b_tab[0]
+
+
 def _tables_against_the_system(case, direct, rng):
     """The largest relative difference of a pair's A(t), B(t) (pair_functions and
     pair_tables, direct or interpolated) from the system's own at random instants, for
     frequencies of both signs and 0; and the system."""
     sys = classical_system(case)
     w_s = jnp.asarray(rng.normal(size=sys.stream.a_s.shape) + 1j * rng.normal(size=sys.stream.a_s.shape))
-
-    @jax.jit
-    def both(om, t):
-        A_fn, b_fn, bi = pair_functions(sys, om, w_s, direct=direct)
-        A_tab, b_tab = pair_tables(sys, om, w_s, t[None], direct=direct)  # the tables the solvers read
-        return A_fn(t), sys.A(t, bi.C, bi.omega), b_fn(t), sys.b_field(t, bi, w_s), A_tab[0], b_tab[0]
-
     worst = 0.0
     for om in (-300.0, -2.0, 0.0, 17.3, 450.0):
         for t in rng.uniform(0.0, 0.2, 3):
-            A1, A2, b1, b2, A3, b3 = (np.asarray(x) for x in both(om, jnp.asarray(t)))
+            A1, A2, b1, b2, A3, b3 = (np.asarray(x) for x in _pair_and_system(sys, om, w_s, jnp.asarray(t),
+                                                                               direct=direct))
             worst = max(worst, np.max(np.abs(A1 - A2)) / np.max(np.abs(A2)), np.max(np.abs(b1 - b2)) / np.max(np.abs(b2)),
                         np.max(np.abs(A3 - A2)) / np.max(np.abs(A2)), np.max(np.abs(b3 - b2)) / np.max(np.abs(b2)))
     return worst, sys
@@ -136,6 +140,9 @@ def test_plan_drops_pairs_by_input_variance_and_reports_it():
 #: the same steps are (the schemes' difference, real time from rest against the
 #: periodic solve in the p-frame, 4e-9 and 1.6e-8 at 640 steps).
 REVERSED_FLOW_RK4_DOUBLING = {320: (8.1e-7, 5.2e-6), 640: (6.8e-7, 5.2e-6), 1280: (1.4e-7, 1.0e-6)}
+#: The grid of the single-pair checks (one pair a call: one compiled program of
+#: pair_responses a `direct`, shared by the tests below).
+PAIR_GRID = dict(n_azimuth=8, steps_per_azimuth=40)
 
 
 @pytest.mark.parametrize("hub, steps_factor", [(0.2, 2), (0.0, 1)], ids=["forward-flow", "reversed-flow"])
@@ -151,9 +158,9 @@ def test_one_pair_against_direct_integration(hub, steps_factor):
     rng = np.random.default_rng(5)
     w = jnp.asarray(rng.normal(size=sys.stream.a_s.shape) + 1j * rng.normal(size=sys.stream.a_s.shape))
     k1, n = 3.0, 1.0  # omega = -3 V + Omega_R = 12.4 rad/s
-    n_az, spa = 8, 40
-    y, rho = jitted(pair_responses, n_azimuth=n_az, steps_per_azimuth=spa,
-                    direct=meets_reversed_flow(case))(case, jnp.array([k1]), jnp.array([n]), w[None])
+    n_az, spa = PAIR_GRID["n_azimuth"], PAIR_GRID["steps_per_azimuth"]
+    y, rho = jitted(pair_responses, **PAIR_GRID, direct=meets_reversed_flow(case))(case, jnp.array([k1]),
+                                                                                   jnp.array([n]), w[None])
     V = float(case.rotor.advance_ratio) * float(case.rotor.speed) * float(tip_radius(case))
     om = -k1 * V + n * float(case.rotor.speed)
     bi = frequency_aero(sys, om)
@@ -223,10 +230,16 @@ def test_reversed_flow_pairs_against_a_periodic_rk4_written_here():
     pick = [int(big[0])]
     for sign in (1.0, -1.0):
         pick.append(int(next(i for i in big if sign * om_all[i] > 0 and i not in pick)))
-    n_az, spa = 8, 40
-    args = (case, jnp.asarray(plan.k1[pick]), jnp.asarray(plan.harmonic[pick].astype(float)), jnp.asarray(plan.H[pick]))
-    y, _ = jitted(pair_responses, n_azimuth=n_az, steps_per_azimuth=spa, direct=plan.reversed_flow)(*args)
-    y_interp, _ = jitted(pair_responses, n_azimuth=n_az, steps_per_azimuth=spa, direct=False)(*args)
+    n_az, spa = PAIR_GRID["n_azimuth"], PAIR_GRID["steps_per_azimuth"]
+
+    def responses(direct):  # one pair a call: the programs of test_one_pair_against_direct_integration
+        ys = [jitted(pair_responses, **PAIR_GRID, direct=direct)(
+            case, jnp.asarray(plan.k1[[i]]), jnp.asarray(plan.harmonic[[i]].astype(float)),
+            jnp.asarray(plan.H[[i]]))[0] for i in pick]
+        return np.concatenate([np.asarray(x) for x in ys])
+
+    y = responses(plan.reversed_flow)
+    y_interp = responses(False)
 
     @jax.jit
     def reference(om, w):
@@ -397,13 +410,13 @@ def test_tf_work_refused_after_the_multipliers_before_any_run(monkeypatch):
 @pytest.mark.slow
 def test_variance_api_and_cli_run_the_rotational_field(capsys, tmp_path):
     """jb.variance of a rotational rotor case with a classical method is the pairs' route,
-    its truncations in info; the CLI runs the same from a case file (--pair-tol).
-    Over 60 s on 2 cores: the example's field (its shells and pairs, 2 + 1 modes) through
-    the API and then the CLI, in this process, compared to 1e-12."""
+    its truncations in info; the CLI runs the same from a case file (--pair-tol),
+    compared to 1e-12. The example's field (2 + 1 modes) at the coarsest options the API
+    takes (pair_tol 0.5, 4 azimuth instants): the fewest pairs, the route not the physics."""
     case = small_case(mu=0.1)
-    r = jb.variance(case, "classical-exact", n_azimuth=10, pair_tol=0.05)
+    r = jb.variance(case, "classical-exact", n_azimuth=4, pair_tol=0.5)
     rot = r.info["rotational"]
-    assert rot["pairs"] < rot["pairs_total"] and rot["input_dropped_fraction_max"] <= 0.05 + 1e-3
+    assert rot["pairs"] < rot["pairs_total"] and rot["input_dropped_fraction_max"] <= 0.5 + 1e-3
     assert len(rot["input_dropped_fraction"]) == len(rot["station_radii_m"]) == case.sizes.n_quad
     assert r.info["rotor"]["turbulence"] == "rotational" and "gust_spectrum" not in r.info
     assert np.all(r.var_w > 0) and np.all(r.var_phi > 0) and r.mean_w is not None
@@ -414,8 +427,8 @@ def test_variance_api_and_cli_run_the_rotational_field(capsys, tmp_path):
     from jaxblade.cli.main import main
 
     capsys.readouterr()
-    assert main(["variance", "--case", str(path), "--method", "classical-exact", "--azimuth-bins", "10",
-                 "--pair-tol", "0.05", "--json"]) == 0
+    assert main(["variance", "--case", str(path), "--method", "classical-exact", "--azimuth-bins", "4",
+                 "--pair-tol", "0.5", "--json"]) == 0
     import json
 
     d = json.loads(capsys.readouterr().out)
