@@ -127,6 +127,7 @@ def test_the_monte_carlo_refuses_a_traced_case(case):
 # ------------------------------------------------------------ the concrete path, compiled once
 
 
+@pytest.mark.slow
 def test_classical_exact_is_the_entry_point_and_compiles_once(case):
     from jaxblade.periodic.exact import classical_exact_variance
 
@@ -138,6 +139,7 @@ def test_classical_exact_is_the_entry_point_and_compiles_once(case):
     assert r.method == "classical-exact" and r.var_w.shape == (N_AZ,)
 
 
+@pytest.mark.slow
 def test_onera_exact_is_the_entry_point_and_compiles_once(case):
     from jaxblade.periodic.exact import onera_exact_variance
 
@@ -146,6 +148,7 @@ def test_onera_exact_is_the_entry_point_and_compiles_once(case):
     assert np.array_equal(r.var_w, onera_exact_variance(case, n_azimuth=N_AZ).var_w)
 
 
+@pytest.mark.slow
 def test_classical_tf_compiles_once(case):
     r = assert_no_recompile(lambda c: api.variance(c, "classical-tf", n_azimuth=N_AZ), with_flow(case, u0=21.0), case)
     exact = api.variance(case, "classical-exact", n_azimuth=N_AZ)
@@ -182,6 +185,7 @@ def test_grad_through_classical_exact_matches_finite_differences(case):
     assert float(g) == pytest.approx(float(_fd(f, 23.0, 1e-2)[k]), rel=1e-6)
 
 
+@pytest.mark.slow
 def test_a_traced_result_is_a_variance_result_of_jax_arrays(case):
     r = jax.jit(lambda c: api.variance(c, "classical-exact", n_azimuth=N_AZ))(case)
     assert isinstance(r, VarianceResult) and isinstance(r.var_w, jax.Array)
@@ -310,6 +314,7 @@ def test_variance_result_is_a_pytree_with_hashable_static_info():
 # ------------------------------------------------------------ the other API functions
 
 
+@pytest.mark.slow
 def test_modes_are_the_calibrated_frequencies_and_compile_once():
     m = assert_no_recompile(api.modes, api.default_case(raw=True), api.default_case())
     assert m.frequencies_hz[:2] == pytest.approx([10.0, 17.8], rel=1e-9)
@@ -323,6 +328,7 @@ def test_modes_refuse_a_buckled_blade():
         api.modes(soft)
 
 
+@pytest.mark.slow
 def test_lift_compiles_once_and_names_bad_input():
     r = assert_no_recompile(lambda mu: api.lift(model="classical", mu=mu), 0.1, 0.2)
     assert r.model == "classical" and r.ratio.shape == r.t.shape and r.settle is None
@@ -386,6 +392,7 @@ def test_the_readme_example_runs(capsys):
     assert float(out[2]) > 0  # the peak flap variance grows with the speed
 
 
+@pytest.mark.slow
 def test_default_case_under_jit_is_the_concrete_case():
     """default_case(u0=...) under jax.jit: the blade's calibration (a constant of the
     sizes, host-side Newton) is computed outside the trace, the same bits as outside
@@ -408,6 +415,7 @@ def test_host_side_entry_points_refuse_tracers_by_name():
         assert e.value.name == "case"
 
 
+@pytest.mark.slow
 def test_fan_refuses_a_tip_speed_past_any_material():
     """A rotation speed whose tip speed passes MAX_TIP_SPEED_M_S is named as the speed
     (not as the gravity whose buckling check the overflowed stiffening would trip)."""

@@ -110,6 +110,7 @@ def _same_case(a, b):
         np.testing.assert_allclose(np.asarray(y, float), np.asarray(x, float), rtol=4e-16, atol=0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", [*EXAMPLES, *paper_case_paths()], ids=lambda p: p.stem)
 def test_a_case_echo_written_as_toml_loads_back_to_the_same_case(tmp_path, path):
     """jaxblade.load_case gives the file's Case; its JSON echo, written as TOML, is a case
@@ -243,6 +244,7 @@ def test_a_stall_key_that_does_not_apply_is_refused_by_name(tmp_path, text, key)
         load_case(p, figure=False)
 
 
+@pytest.mark.slow
 def test_a_stall_case_is_refused_by_the_linear_commands_and_methods(tmp_path, capsys):
     """Every entry point that cannot take the stall model says so by name, before any
     compile: the linear analyses of the case file, and a linear variance method."""

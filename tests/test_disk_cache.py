@@ -60,6 +60,7 @@ def _entries(d, kind="program"):
     return sorted(glob.glob(os.path.join(d, f"{kind}-*.pkl")))
 
 
+@pytest.mark.slow
 def test_exported_program_same_bits_as_plain_jit(cache_dir):
     case = small_case()
     plain = jax.jit(natural_frequencies)(case.blade, case.sizes)
@@ -75,6 +76,7 @@ def test_exported_program_same_bits_as_plain_jit(cache_dir):
     assert _bits(two) == _bits(jax.jit(natural_frequencies)(case.blade, sizes))
 
 
+@pytest.mark.slow
 def test_new_process_loads_the_same_bits(cache_dir):
     case = small_case()
     f, v = compiled.jitted(natural_frequencies)(case.blade, case.sizes)
@@ -122,6 +124,7 @@ def _with_callback(x):
     return 2.0 * x
 
 
+@pytest.mark.slow
 def test_dataclass_output_and_plain_fallbacks(cache_dir, monkeypatch):
     case = small_case()
     # an output of our pytree dataclasses (the structural matrices' Strip): stored and rebuilt
@@ -213,6 +216,7 @@ _WRITER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_two_processes_write_one_entry(tmp_path):
     d = str(tmp_path / "programs")
     procs = [subprocess.Popen([sys.executable, "-c", _WRITER, d, tag], cwd=ROOT, stdout=subprocess.PIPE,

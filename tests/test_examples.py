@@ -37,6 +37,7 @@ def test_every_example_lists_its_commands_and_they_name_the_file():
             assert argv[argv.index("--case") + 1] == p, (p, argv)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLES)
 def test_every_example_runs_modes(path, capsys, tmp_path):
     assert main(["modes", "--case", path]) == 0

@@ -309,6 +309,7 @@ def test_gust_synthesis_api_refuses_sizes_past_the_machine(monkeypatch):
 # ---------------------------------------------------------------- the periodic examples
 
 
+@pytest.mark.slow
 def test_periodic_refusals_name_what_sets_the_size(monkeypatch, capsys):
     # a gust band to 1 MHz, 20 + 20 modes, a period of 1000 s: the RK4 step count
     # follows the fastest rate (docs/model.md, "Step count"), and a size past the
@@ -383,6 +384,7 @@ def test_psd_table_and_sigma_that_overflow_are_named(tmp_path, capsys):
 # ---------------------------------------------------------------- onera-exact --discrete takes --azimuth-bins
 
 
+@pytest.mark.slow
 def test_discrete_exact_takes_the_azimuth_count(capsys):
     case = _small_case()
     every = jaxblade.variance(case, "onera-exact", discrete_dt=1 / 800)  # P = T/dt = 100 instants

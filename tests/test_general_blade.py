@@ -50,6 +50,7 @@ def _freqs(blade, n_flap=3, n_torsion=2, n_quad=96):
 # ------------------------------------------------------------ the structure
 
 
+@pytest.mark.slow
 def test_uniform_table_equals_scalars():
     """A table of constant values is the uniform blade (a second path through the
     integrals: properties inside them, at the quadrature points)."""
@@ -82,6 +83,7 @@ def test_gravity_sign():
     assert f[9.81] < f[0.0] < f[-9.81]
 
 
+@pytest.mark.slow
 def test_damping_one_per_coordinate():
     b = _tapered()
     z = np.array([0.01, 0.02, 0.03, 0.04, 0.05])
@@ -146,6 +148,7 @@ def _torsion_fe_hz(R, r, GJ, I, n_el):
     return np.sqrt(scipy.linalg.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[:3]) / (2 * np.pi)
 
 
+@pytest.mark.slow
 def test_inertia_table_is_interpolated_as_written(tmp_path):
     """[blade.stations] mass_kg_m and inertia_kg_m tables that are not proportional: the
     torsion frequencies (e = 0, clamped, so torsion alone) are those of the inertia per

@@ -7,11 +7,13 @@ import json
 import os
 import subprocess
 import sys
+import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HEAVY = ("optax", "scipy.optimize", "scipy.integrate", "scipy.linalg")
 
 
+@pytest.mark.slow
 def test_import_jaxblade_loads_no_optimizer():
     code = ("import json, sys, jaxblade, jaxblade.api, jaxblade.cli.main; "
             f"print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))")
@@ -21,6 +23,7 @@ def test_import_jaxblade_loads_no_optimizer():
     assert json.loads(r.stdout.strip().splitlines()[-1]) == []
 
 
+@pytest.mark.slow
 def test_import_starts_no_xla_backend():
     # jax.distributed.initialize (the multi-process Monte Carlo) must come before any JAX
     # computation: importing the package (every module the CLI loads) may not run one

@@ -4,8 +4,10 @@ that uses JAX (directly or through another of ours) before it computes."""
 import os
 
 from .test_imports import ROOT, run_python
+import pytest
 
 
+@pytest.mark.slow
 def test_a_core_module_alone_switches_float64_on_and_async_dispatch_off():
     out = run_python("import json, jax\n"
                      "assert not jax.config.jax_enable_x64\n"
@@ -70,6 +72,7 @@ def test_every_module_using_jax_sets_float64_first():
     assert missing == []
 
 
+@pytest.mark.slow
 def test_float64_results_do_not_depend_on_how_the_package_is_imported():
     # x64 is switched on process-wide by jaxblade.jax_config: the same numbers whether the
     # caller imported JAX first (x64 off by JAX's default) or reached a core module directly

@@ -7,6 +7,7 @@ import sys
 from jaxblade.lazy import Deferred, deferred
 
 from .test_imports import run_python
+import pytest
 
 
 def test_deferred_imports_on_the_first_attribute_only():
@@ -31,6 +32,7 @@ def test_deferred_names_its_module_and_raises_for_a_missing_attribute():
         raise AssertionError("a missing attribute of the deferred module was not refused")
 
 
+@pytest.mark.slow
 def test_import_jaxblade_is_lazy_and_the_api_names_resolve():
     code = ("import json, sys, jaxblade\n"
             "before = 'jax' in sys.modules\n"

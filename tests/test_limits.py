@@ -36,6 +36,7 @@ def test_work_limit_variable_refused_by_name(monkeypatch):
     assert e.value.name == "JAXBLADE_WORK_LIMIT" and "operations" in e.value.allowed and "'off'" in e.value.allowed
 
 
+@pytest.mark.slow
 def test_flutter_sweep_refused_at_an_absurd_size_before_any_compile(capsys):
     """Issue 29: a flutter sweep's memory is predicted (limits.flutter_estimate) and refused
     before anything compiles: --grid 100000 with 20 + 20 modes and 200 elements is an
@@ -77,6 +78,7 @@ def test_fan_refused_beyond_the_work_budget(monkeypatch, capsys):
     assert "--n-flap" in err and "fan diagram" in err and "work budget" in err, err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", sorted(glob.glob("examples/*.toml")))
 def test_the_examples_flutter_and_fan_defaults_are_within_the_limits(path):
     """Issue 29: every example's flutter sweep (both models, the default 200 speeds, the

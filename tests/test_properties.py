@@ -60,6 +60,7 @@ def exact_fns():
     return curves, multipliers
 
 
+@pytest.mark.slow
 @settings(max_examples=8, **SETTINGS)
 @given(u0=st.floats(8.0, 30.0), mu=st.floats(0.0, 0.4), theta0_deg=st.floats(-5.0, 5.0),
        level_deg2_hz=st.floats(1e-6, 1e-2), aft=st.booleans(), scale=st.floats(1e-3, 1e3))
@@ -172,6 +173,7 @@ def mc_reference(mc_case):
 
 
 # chunks of 1 (rounded up to one lane batch), 2, 128, 200 (two lane batches) and 1000
+@pytest.mark.slow
 @pytest.mark.parametrize("chunk", [1, 2, 128, 200, 1000])
 def test_same_seed_is_bit_identical_whatever_the_chunk(mc_case, mc_reference, chunk):
     a = mc_reference
@@ -201,6 +203,7 @@ def test_a_record_does_not_depend_on_its_batch(idx, split):
     assert np.array_equal(whole, np.concatenate(parts))
 
 
+@pytest.mark.slow
 def test_cli_paper_units_equal_the_api_si(mc_case, capsys):
     """``jaxblade variance`` in m/s, Hz, deg, deg^2/Hz against jaxblade.variance in SI."""
     import json

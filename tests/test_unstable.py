@@ -32,6 +32,7 @@ def _method_argv(method):
     return argv
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", sorted(api.METHODS))
 def test_every_method_stops_with_the_multiplier(method, capsys, monkeypatch):
     orig = api.variance
@@ -69,6 +70,7 @@ def test_every_method_stops_with_the_multiplier(method, capsys, monkeypatch):
     assert exc.growth_rate is None or exc.growth_rate > 0
 
 
+@pytest.mark.slow
 def test_the_default_centroid_is_stable_at_the_same_speed():
     """The same check passes with the centroid ahead (the default): the instability
     above is the flutter of the aft reading, not an artefact of the check."""
@@ -95,6 +97,7 @@ azimuth_bins = 8
 """
 
 
+@pytest.mark.slow
 def test_case_file_run_exits_3_and_writes_no_result(tmp_path, capsys):
     case = tmp_path / "aft.toml"
     case.write_text(CASE_AFT)
@@ -159,6 +162,7 @@ STABLE = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", sorted(STABLE))
 def test_stable_json_output_is_finite_and_strict(method, capsys):
     """A stable run's JSON parses under the strict rule (no NaN/Infinity tokens)."""

@@ -104,6 +104,7 @@ def test_limits():
     assert np.all(np.imag(np.asarray(theodorsen(K_GRID))) < 0)
 
 
+@pytest.mark.slow
 def test_vmap_jit_grad_and_higher_derivatives():
     k = jnp.array([0.05, 0.3, 2.0, 7.0])
     np.testing.assert_allclose(np.asarray(jax.vmap(theodorsen)(k)), np.asarray(theodorsen(k)), rtol=1e-14)
@@ -229,6 +230,7 @@ def test_onera_apparent_mass_reduces_to_classical_at_s_pi():
     del phi_ddot
 
 
+@pytest.mark.slow
 def test_onera_is_linear_in_its_states():
     on = Onera()
     f = lambda x: jnp.stack(onera_loads(on, B, A, RHO, U0, 21.0, 3.0, x[0], x[1], x[2]))  # noqa: E731

@@ -31,6 +31,7 @@ A = np.array([-0.4, -0.2, 0.0, 0.3])[:, None]
 HP = dict(a=-0.2, x_theta=0.1, mu_mass=20.0, r2=6 / 25, sigma=0.4)
 
 
+@pytest.mark.slow
 def test_flat_plate_midchord_reading_has_theodorsens_noncirculatory_moment_at_every_k():
     """Pitch: the moment per unit phidot (Theodorsen -pi (1/2 - a)); plunge: the whole
     noncirculatory lift and moment (-pi wddot, -pi a wddot). ONERA has no phiddot
@@ -64,6 +65,7 @@ def test_quarter_chord_reading_pitch_rate_moment_is_the_issues_algebra():
     np.testing.assert_array_equal(np.asarray(nc_naca[:, 0] > 0), A[:, 0] > math.pi / (2 * 5.16) - 0.5)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reading", ["quarter-chord", "midchord"])
 def test_flat_plate_tends_to_theodorsens_quasi_steady_loads(reading):
     """k -> 0: pitch lift and moment per phi tend to 2 pi and 2 pi (1/2 + a) (both
@@ -84,6 +86,7 @@ def test_flat_plate_tends_to_theodorsens_quasi_steady_loads(reading):
                                    -2 * math.pi, rtol=2e-3)
 
 
+@pytest.mark.slow
 def test_midchord_reading_damps_pitch_at_high_k_and_the_paper_reading_does_not():
     """The issue's numbers: at a = 0, k = 3 the NACA 0012 section feeds pitch in the
     paper's reading and damps it in the midchord reading, like Theodorsen."""
@@ -94,6 +97,7 @@ def test_midchord_reading_damps_pitch_at_high_k_and_the_paper_reading_does_not()
     assert qc[0] > 0.9 and mid[0] < -1.5 and th[0] < -0.8
 
 
+@pytest.mark.slow
 def test_default_reading_is_the_papers_and_the_midchord_reading_changes_only_moments():
     """Quarter-chord is the default (the paper's cases unchanged); the midchord reading
     leaves every lift (flap rows, circulation rows) as it was and moves the torsion rows."""

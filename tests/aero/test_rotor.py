@@ -56,6 +56,7 @@ def test_paper_case_is_untouched():
     assert s.J0.shape == (c.sizes.n_dof + c.sizes.n_elements, c.sizes.n_state + c.sizes.n_flap + 1)
 
 
+@pytest.mark.slow
 def test_monomial_expansion_exact():
     # J(U, Udot) = J0 + U J1 + U^2 J2 + U Udot J3 + Udot J4 (+ the reversed-flow
     # correction) equals the load Jacobian evaluated directly at any stream (the
@@ -135,6 +136,7 @@ def test_reversed_flow_section_closed_form():
     assert abs(float(L) / (-rho * b * on.s * t_T * 11.0) - 1) < 1e-14
 
 
+@pytest.mark.slow
 def test_hover_variance_independent_of_azimuth():
     # mu_R = 0, body-fixed turbulence: the system is time-invariant, the variance constant
     rc = rotor_case_of(mu=0.0, case=dict(n_bins=4, f_hi_hz=20.0))

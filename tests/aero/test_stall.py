@@ -104,6 +104,7 @@ def test_below_stall_the_model_is_the_linear_element():
     np.testing.assert_allclose(cl[-1], exact, rtol=0, atol=1e-10)
 
 
+@pytest.mark.slow
 def test_through_stall_the_loop_is_the_coefficient_form_integrated_by_scipy():
     """A loop 10 +- 8 deg through a 12 deg break point at k = 0.1: our Peters-form RK4
     against DOP853 on the coefficient form, the last of 6 cycles: 7.3e-7 in C_L at
@@ -121,6 +122,7 @@ def test_through_stall_the_loop_is_the_coefficient_form_integrated_by_scipy():
     assert errs[1] < errs[0] / 8, errs  # better than second order's 16x would need; 47x seen
 
 
+@pytest.mark.slow
 def test_a_slow_oscillation_follows_the_static_curve():
     """k -> 0: the loop collapses onto the static curve, its largest distance from it
     falling in proportion to k (the lags are O(k))."""
@@ -160,6 +162,7 @@ def test_an_oscillation_through_stall_overshoots_and_reattaches_late():
     assert s["alpha_at_cl_max_deg"] > 12.0
 
 
+@pytest.mark.slow
 def test_table_and_break_point_are_the_same_curve_and_the_rate_is_its_derivative():
     """A table sampling the break-point curve at its kinks interpolates it exactly; the
     deviation's rate is its derivative times alpha_dot (central differences)."""
@@ -178,6 +181,7 @@ def test_table_and_break_point_are_the_same_curve_and_the_rate_is_its_derivative
     assert (float(r), float(a_), float(e)) == pytest.approx(((0.2 + 0.1 * 0.25) ** 2, 0.25 + 0.1 * 0.25, -0.07 * 0.25))
 
 
+@pytest.mark.slow
 def test_the_moment_part_follows_its_static_curve_slowly():
     """A quarter-chord moment table (test values: C_M = 0 to 12 deg, then falling to
     -0.1 at 20 deg) with the lift's coefficients standing in for the moment's (no
@@ -190,6 +194,7 @@ def test_the_moment_part_follows_its_static_curve_slowly():
     assert np.max(np.abs(r.cm - r.cm_static)) < 0.01
 
 
+@pytest.mark.slow
 def test_gradient_of_the_loop_against_finite_differences():
     """d/d e2 and d/d r0 of the mean C_L^2 over the last cycle (reverse mode through the
     scan) against central differences."""
@@ -293,6 +298,7 @@ def _measured_loop_script():
     return mod
 
 
+@pytest.mark.slow
 def test_the_loop_has_the_features_of_a_measured_loop():
     """A measured C_L loop through dynamic stall (OpenFAST's unsteady-aerodynamics
     validation case 05014051: a symmetric section at 15.195 +- 9.685 deg, k = 0.077;
@@ -340,6 +346,7 @@ def test_branch_difference_of_a_loop_against_itself_and_a_shifted_one():
     assert np.allclose(d2[up2], d[up2] - 0.1, atol=1e-12) and np.allclose(d2[~up2], d[~up2], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_a_slow_oscillation_follows_a_curved_lift_table():
     """A lift table with a rounded stall (test values, 41 points: a0 alpha to 8 deg,
     then a quadratic roll-off to a maximum near 14 deg and a fall beyond; the linear

@@ -81,6 +81,7 @@ def _hp_determinant(U, om):
     return np.linalg.det(D)
 
 
+@pytest.mark.slow
 def test_typical_section_matches_hodges_pierce(hp_classical):
     r = hp_classical
     assert r.flutter_speed_m_s is not None
@@ -103,6 +104,7 @@ def test_typical_section_solves_the_exact_flutter_determinant(hp_classical):
     np.testing.assert_allclose(x0, x, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_bracket_refinement_hits_a_zero_of_the_damping(section, hp_classical):
     r = hp_classical
     uf, pf = r.flutter_speed_m_s, r.eigenvalue
@@ -121,6 +123,7 @@ def test_bracket_refinement_hits_a_zero_of_the_damping(section, hp_classical):
     assert abs(np.linalg.det(M * p**2 + C * p + K)) < 1e-8 * np.linalg.norm(K) ** 2
 
 
+@pytest.mark.slow
 def test_onera_section_against_theodorsen(section, hp_classical):
     """ONERA with Theodorsen's steady slope and apparent mass (a0 = 2 pi, s = pi) on the
     same section: a first-order lag in place of C(k), so the flutter speed differs;
@@ -155,6 +158,7 @@ def blade_results():
     return out
 
 
+@pytest.mark.slow
 def test_aft_centroid_calibrated_blade_flutters_below_23(blade_results):
     """docs/model.md section 1: the aft reading puts the calibrated blade past flutter at
     the paper's u0 = 23 m/s, in both models (observed 20.07 m/s classical, 19.48 m/s
@@ -225,6 +229,7 @@ def test_search_refuses_bad_input_before_compiling(section):
 
 # --- CLI ---------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_cli_no_flutter_below_u_max_is_null_with_note(capsys):
     rc = main(["flutter", "--model", "classical", "--centroid", "aft", "--u-max", "10", "--grid", "8", "--json"])
     assert rc == 0
@@ -268,6 +273,7 @@ def test_flutter_speed_gradient_matches_finite_differences(model):
     assert g < 0  # moving the centroid aft lowers the flutter speed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["classical", "onera"])
 def test_a_second_search_with_new_values_compiles_nothing(model):
     # the strip and the coefficients are arguments of module-level jitted functions
@@ -281,6 +287,7 @@ def test_a_second_search_with_new_values_compiles_nothing(model):
     assert n() == 0 and first.flutter_speed_m_s != second.flutter_speed_m_s
 
 
+@pytest.mark.slow
 def test_cli_onera_wing_unstable_at_u_min_exits_3_and_damping_cures_it(capsys, tmp_path):
     """Issue 29 (1): the HALE wing with ONERA at the quarter-chord reading has torsion
     branches undamped from u0 -> 0 (zero structural damping). Not 'no flutter': the
@@ -326,6 +333,7 @@ def _pk_residual(strip, u, p):
     return float(np.min(np.abs(np.linalg.eigvals(A) - p)) / abs(p))
 
 
+@pytest.mark.slow
 def test_classical_branches_keep_two_distinct_roots_where_they_approach():
     """A typical section (H&P's, but sigma = 0.8, x_theta = 0.05, the axis at the quarter
     chord) whose plunge and pitch p-k branches approach near 1.5 b omega_theta: the
@@ -343,6 +351,7 @@ def test_classical_branches_keep_two_distinct_roots_where_they_approach():
     assert 2.0 < r.flutter_speed_m_s < 2.7  # the plunge root's Re p: -0.0028 at 2.28, +0.001 at 2.38
 
 
+@pytest.mark.slow
 def test_classical_branches_of_uncoupled_modes_cross():
     """Two uncoupled modes (shapes e1 and e2) whose frequencies cross, given per speed
     in ascending frequency (as a sort would return them): the MAC tracking keeps each

@@ -31,6 +31,7 @@ def _self_made(problem, true):
     return dataclasses.replace(problem, target=np.asarray(problem.model(true)))
 
 
+@pytest.mark.slow
 def test_recovers_lift_coefficients_from_onera_made_cycles(lift_problem):
     assert lift_problem.info["normalize"] == "paper"
     true = Onera(lam=0.5, a0=6.2, s=4.0)
@@ -41,6 +42,7 @@ def test_recovers_lift_coefficients_from_onera_made_cycles(lift_problem):
     assert res.history[0] > 1e6 * res.loss and len(res.history) == res.iterations
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target,fit,true", [
     ("wagner", ("lam", "delta"), Onera(lam=0.3, delta=2.0)),
     ("kussner", ("lam",), Onera(lam=0.6)),
@@ -132,6 +134,7 @@ def test_bad_input_is_an_input_error_naming_it(call, name, value):
     assert e.value.name == name and e.value.value == value and e.value.allowed
 
 
+@pytest.mark.slow
 def test_a_new_problem_of_the_same_sizes_compiles_nothing():
     """The step is compiled once per (curve, sizes, names): new axis values (so new
     target values) and a new start reuse it."""

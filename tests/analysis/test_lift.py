@@ -29,6 +29,7 @@ def _cycle(model, k, mu=0.1, onera=None, n_steps=None, theta0=TH, n_cycles=None)
     return np.asarray(om * d["t"]), np.asarray(d["ratio"])
 
 
+@pytest.mark.slow
 def test_steady_limits():
     # mu = 0: ONERA L/L0 = 1, classical 2 pi / a0 (L0 uses a0 = 5.9)
     _, r = _cycle("onera", 0.3, mu=0.0)
@@ -122,6 +123,7 @@ def test_step_and_cycle_counts_name_a_bad_lag(lam):
     assert e.value.name == "k_omega"
 
 
+@pytest.mark.slow
 def test_second_calls_with_new_values_compile_nothing():
     om = LF.omega_from_k(0.3, B, U0)
     runs = (lambda x: LF.onera_lift_cycle(Onera(lam=x), B, RHO, U0, 0.1, om, TH, 64)["ratio"],
@@ -144,6 +146,7 @@ def test_cycle_stats_of_a_sinusoid():
     assert float(st["amplitude"]) == pytest.approx(0.2, rel=2e-3)  # sampled peaks: cos(pi/64) error
 
 
+@pytest.mark.slow
 def test_sweep_vmapped_matches_single_runs_and_limits():
     k = np.array([0.02, 0.3, 1.0, 1.5])
     sw = LF.lift_sweep(k, onera=Onera(lam=0.3), mu=0.1, n_steps=128)
@@ -174,6 +177,7 @@ def test_step_responses_match_closed_forms():
     assert float(g[0]) == pytest.approx(3.245 / 5.9)  # starts at delta/a0; Wagner starts at 1/2
 
 
+@pytest.mark.slow
 def test_lift_ratio_is_differentiable_through_the_scan():
     # d(rms)/d(lambda) by reverse mode through lax.scan, against central differences
     om = LF.omega_from_k(0.3, B, U0)

@@ -62,6 +62,7 @@ def _equilibrium_max_angle(case, u0, theta0):
     return float(np.max(theta0 + np.asarray(strip.theta_mid) @ x[sys_.layout.phi]))
 
 
+@pytest.mark.slow
 def test_below_the_linear_flutter_speed_the_perturbation_decays_at_the_eigenvalue(case, table):
     i = POINTS.index((19.0, 2.0))
     lam = _least_damped(case, 19.0)
@@ -89,6 +90,7 @@ def test_the_onset_against_theta0_is_where_the_equilibrium_reaches_the_static_st
     assert table.freq_hz[above] == pytest.approx(abs(torsion.imag) / (2 * math.pi), rel=0.1)  # observed 15.8 Hz
 
 
+@pytest.mark.slow
 def test_above_the_linear_flutter_speed_stall_bounds_a_limit_cycle_at_the_flutter_frequency(case, table):
     i = POINTS.index((20.0, 10.0))
     f = flutter_search("onera", case=case, u_min=15.0, u_max=25.0, n_grid=11)
@@ -102,6 +104,7 @@ def test_above_the_linear_flutter_speed_stall_bounds_a_limit_cycle_at_the_flutte
     assert table.rms_phi[i] == pytest.approx(table.amp_phi[i] / math.sqrt(2), rel=0.05)  # near-sinusoidal
 
 
+@pytest.mark.slow
 def test_one_vmapped_run_is_the_single_point_runs(case, stall):
     sys_ = stall_system(case, stall)
     u, th = jnp.array([17.0, 20.0]), jnp.array([2.0, 11.0]) * DEG

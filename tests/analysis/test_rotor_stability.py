@@ -34,6 +34,7 @@ def _hover_max_re(case):
     return jnp.max(jnp.real(jnp.linalg.eigvals(A)))
 
 
+@pytest.mark.slow
 def test_hover_boundary_equals_the_eigenvalue_crossing():
     # hover is time-invariant: the Floquet boundary must be where max Re(eig A) = 0
     c = _case(0.0)
@@ -88,6 +89,7 @@ def test_bad_input_and_the_nonrotating_flutter_refuse_clearly():
         jb.rotor_stability(dataclasses.replace(c, rotor=dataclasses.replace(c.rotor, advance_ratio=0.55)), 10.0, 50.0)
 
 
+@pytest.mark.slow
 def test_cli_flutter_with_a_rotor_case(tmp_path, capsys):
     from jaxblade.cli.main import main
 

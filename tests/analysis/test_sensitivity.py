@@ -144,6 +144,7 @@ def test_rotational_field_sensitivities_against_central_differences():
     assert s["derivatives"]["peak_var_w"]["rotor.length_scale"] == pytest.approx(fd, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_sensitivity_refuses_what_its_derivatives_would_not_fit(capsys, monkeypatch):
     """Issue 29 (7): `sensitivity --case` a UAV wing at 2000 bins took 20 GB of 24 GiB
     with no refusal. The reverse-mode Jacobian's memory is DERIVATIVE_FACTOR times the

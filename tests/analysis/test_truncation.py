@@ -43,6 +43,7 @@ def test_band_top_is_the_input_band_plus_one_sideband():
     assert tr.band_top(c, rot)[1].startswith("the field's highest input frequency")
 
 
+@pytest.mark.slow
 def test_strip_at_1125_rpm_with_its_high_flap_modes_in_the_band_is_noted():
     """The strip example (6 flap, 1 torsion modes) at 1125 rpm: flap 5 and 6 some per cent
     high (issue 33). A gust band up to 240 Hz reaches them (flap 6 at 231 Hz, 4 % high; the next mode,
@@ -64,6 +65,7 @@ def test_strip_at_1125_rpm_with_its_high_flap_modes_in_the_band_is_noted():
     assert "unconverged in the modes" in hi["note"] and "6 flap and 1 torsion" in hi["note"]
 
 
+@pytest.mark.slow
 def test_a_band_beyond_the_basis_is_noted():
     """One flap and one torsion mode of the paper's blade (10.0, 17.8 Hz): flap 2 (64 Hz)
     is outside the basis. A 0-100 Hz gust band reaches it: a mode missing, noted."""

@@ -194,6 +194,7 @@ def test_table_has_at_least_40_rows():
     assert len({r[0] for r in ROWS}) == len(ROWS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("row", ROWS, ids=[r[0] for r in ROWS])
 def test_bad_input_in_process(row, tmp, capsys):
     _, argv, name, value = row
@@ -209,6 +210,7 @@ def test_bad_input_in_process(row, tmp, capsys):
 SUBPROCESS_ROWS = ["u0-nan", "u0-text", "dt-gust-nyquist", "case-wrong-type", "gust-table-malformed"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("row_id", SUBPROCESS_ROWS)
 def test_bad_input_subprocess(row_id, tmp):
     _, argv, name, value = next(r for r in ROWS if r[0] == row_id)

@@ -13,6 +13,7 @@ from jaxblade.cli.main import main
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv, side", [
     # the Goland wing: the centroid 0.18 m aft of the elastic axis (examples/goland_wing.toml), read
     # from the file whatever --centroid's default says

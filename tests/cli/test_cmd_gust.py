@@ -65,6 +65,7 @@ def test_csv_atomic_and_equal_to_json(capsys, tmp_path):
     np.testing.assert_array_equal(a[:, 1:].T, d["records"])  # repr round-trips exactly
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spectrum, fn", [("dryden", spectra.dryden), ("von-karman", spectra.von_karman)])
 def test_gust_spectra_target_variance(capsys, spectrum, fn):
     """The target is sum G(f_i) df: sigma^2 less the tail above the band, which for
@@ -139,6 +140,7 @@ def test_bad_table_files(capsys, tmp_path, content, what):
     assert rc == 2 and what in err and err.strip().count("\n") == 0
 
 
+@pytest.mark.slow
 def test_subprocess_end_to_end(tmp_path):
     # a real process: exit 0, its JSON and its file (a refusal's exit 2 and one stderr
     # line through a real process: tests/cli/test_bad_input.py, gust-table-malformed;
@@ -157,6 +159,7 @@ ROTOR_CASE = ('[blade]\npreset = "tang-dowell-1995"\nn_flap = 2\nn_torsion = 1\n
               'sigma_m_s = 0.5\nlength_scale_m = 30.0\n')
 
 
+@pytest.mark.slow
 def test_rotor_case_records_are_the_solvers_field(tmp_path, capsys):
     # gust --case ROTOR: the hub's and the elements' records are turbulence.rotational's
     # (the same key, realizations and field grid); over 400 realizations the variance at

@@ -34,6 +34,7 @@ def test_modes_raw_reports_table1_values(capsys):
     assert d["EI_N_m2"] == pytest.approx(6.461, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_bad_mode_count_is_one_line_exit_2():
     r = _run("modes", "--n-flap", "0")
     assert r.returncode == 2
@@ -66,6 +67,7 @@ def test_every_option_of_every_command_has_help_text():
     assert not missing, missing
 
 
+@pytest.mark.slow
 def test_monte_carlo_text_output_carries_its_standard_error(capsys):
     from jaxblade.cli.main import main
 

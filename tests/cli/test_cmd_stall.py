@@ -26,6 +26,7 @@ def _json(capsys, *args):
     return json.loads(out.out)
 
 
+@pytest.mark.slow
 def test_the_loop_is_the_apis_and_the_files_hold_it(capsys, tmp_path):
     csv_path, png = tmp_path / "loop.csv", tmp_path / "loop.png"
     d = _json(capsys, *BREAK, "--csv", str(csv_path), "--plot", str(png))
@@ -42,6 +43,7 @@ def test_the_loop_is_the_apis_and_the_files_hold_it(capsys, tmp_path):
     assert png.stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_a_table_gives_the_break_points_loop(capsys, tmp_path):
     """The break-point curve written as a table (exact at its kinks) gives the same loop."""
     path = tmp_path / "curve.csv"

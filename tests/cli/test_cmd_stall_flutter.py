@@ -21,6 +21,7 @@ BREAK = ["--alpha-stall-deg", "12", "--post-stall-slope", "0"]
 SHORT = ["--speeds", "20", "--theta0-deg", "2", "--duration", "0.6", "--window", "0.1"]
 
 
+@pytest.mark.slow
 def test_an_unsettled_table_exits_4_and_says_so_and_its_numbers_are_the_apis(capsys, tmp_path):
     path = tmp_path / "lco.csv"
     rc = main(["stall-flutter", *BREAK, *SHORT, "--csv", str(path), "--json"])

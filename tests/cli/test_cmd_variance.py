@@ -16,6 +16,7 @@ STALL = ["--stall", "--alpha-stall-deg", "12", "--post-stall-slope", "0"]
 SMALL = ["--n-flap", "2", "--n-torsion", "1", "--n-elements", "2", "--bins", "4"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv, named", [
     (["--method", "onera-exact", *STALL], "--stall"),  # a linear method
     (["--method", "onera-mc", "--stall-r0", "0.3"], "--stall-r0"),  # an override without --stall

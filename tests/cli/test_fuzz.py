@@ -301,6 +301,7 @@ def test_api_names_in_errors_are_the_flags_of_every_command(monkeypatch):
         assert "n_bins" not in err and "n_azimuth" not in err and f"{argv[-2]} = " in err, (argv, err)
 
 
+@pytest.mark.slow
 def test_rotor_case_keys_that_do_nothing_are_noted(tmp_path):
     """A --case file's keys that its [rotor] makes do nothing are named on stderr: the
     [flow] keys the rotor's stream replaces by every command, the body-fixed field's

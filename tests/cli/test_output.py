@@ -157,6 +157,7 @@ def _run_all(capsys, runs):
     return seen
 
 
+@pytest.mark.slow
 def test_every_quick_subcommand_json_follows_the_one_list(capsys):
     seen = _run_all(capsys, RUNS)
     assert seen["modes"][0]["case"]["blade"]["n_flap"] == 2
@@ -228,6 +229,7 @@ def _text(capsys, argv):
     return capsys.readouterr().out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv, units", [
     ([], "paper"),  # the paper's blade: inches and degrees, as the paper
     (["--case", "examples/tapered_blade.toml"], "si"),  # a blade of one's own (SI keys): SI
@@ -253,6 +255,7 @@ def test_variance_text_in_the_units_asked_or_the_case_files_own(capsys, argv, un
     assert payload["peak_sigma_w_tip_in"] == pytest.approx(payload["peak_sigma_w_tip_m"] / 0.0254)
 
 
+@pytest.mark.slow
 def test_advance_ratio_replaces_the_case_files(capsys):
     """--advance-ratio: a --case file's [rotor] advance ratio replaced (the cruise runs of
     examples/rotating_paper_blade.toml, whose file says 0.1), echoed as the case that ran;

@@ -17,6 +17,7 @@ class _Tty(io.StringIO):
         return True
 
 
+@pytest.mark.slow
 def test_fan_calls_progress_once_per_speed():
     calls = []
     case = jaxblade.default_case(n_flap=1, n_torsion=1)

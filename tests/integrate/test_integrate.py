@@ -53,6 +53,7 @@ def test_steps_per_cycle_refuses_a_non_integer_step(case):
         steps_per_cycle(case.flow, 1.0 / 777.0)
 
 
+@pytest.mark.slow
 def test_rk4_order(case, system):
     """Global error of RK4 ~ dt^4: the slope of log error against log dt over
     t = 0.05 s (from rest, constant pitch input, pulsating stream), against RK4 at a
@@ -65,6 +66,7 @@ def test_rk4_order(case, system):
     assert abs(slope - RK4_ORDER) < 0.3, (slope, errs)
 
 
+@pytest.mark.slow
 def test_magnus_order_in_substeps(case, system, pm):
     """The per-step Magnus-4 maps converge like h^4 in the substep (error from the
     slow variation of A(t) only); reference: 8 substeps (the default)."""
@@ -74,6 +76,7 @@ def test_magnus_order_in_substeps(case, system, pm):
     assert 3.6 < slope < 4.6, (slope, e)
 
 
+@pytest.mark.slow
 def test_exact_discretization_equals_fine_rk4_over_a_cycle(case, system, pm):
     """Forced response over one cycle from rest (constant pitch, first-order hold exact
     for it) by the step maps, against RK4 at 16 and 32 substeps per step: RK4
@@ -176,6 +179,7 @@ def test_energy_is_conserved_without_air(case):
     assert np.max(np.abs(np.array(Es) / E0 - 1.0)) < 1e-9
 
 
+@pytest.mark.slow
 def test_magnus_step_map_of_a_stiff_step_is_finite_and_exact():
     """A stiff step (a lag rate of 1e6 1/s over the step, ||Omega||_1 ~ 1e6: beyond the
     16 squarings of jax.scipy.linalg.expm's default, which return NaN) gives the

@@ -73,6 +73,7 @@ def test_lifted_kernel_equals_the_step_recursion():
         assert np.max(np.abs(a - b) / scale) < tol, key
 
 
+@pytest.mark.slow
 def test_step_adds_lane_batches_in_order(case):
     grid = run_grid(case, DT, 1.0)
     plan, _ = make_plan(case, grid, seed=5, settle_time=2 * grid.T)
@@ -93,6 +94,7 @@ def test_no_gust_no_pitch_gives_zero(case):
     assert np.all(r.mean_w == 0) and np.all(r.mean_phi == 0)
 
 
+@pytest.mark.slow
 def test_periodic_mean_matches_a_deterministic_run(case):
     """theta0 = 3 deg, no gust: the ensemble mean per azimuth sample equals the average
     over the same cycles of one deterministic RK4 run from rest at dt/8 (same
@@ -112,6 +114,7 @@ def test_periodic_mean_matches_a_deterministic_run(case):
     np.testing.assert_allclose(r.mean_phi, ref[:, 1], atol=1e-6 * scale[1])
 
 
+@pytest.mark.slow
 def test_steady_stream_gives_the_same_variance_at_every_azimuth(case):
     """mu = 0, u_eta = 0: the system is time-invariant, so the variance is the same at
     every azimuth within the estimate's standard error."""
@@ -132,6 +135,7 @@ def base(case):
     return onera_mc_variance(case, realizations=R_BASE, seed=5, **SHORT)
 
 
+@pytest.mark.slow
 def test_variance_scales_with_the_psd_level(case, base):
     c = replace(case, gust=replace(case.gust, alpha_psd=4.0 * case.gust.alpha_psd))
     r = onera_mc_variance(c, realizations=R_BASE, seed=5, **SHORT)
@@ -174,6 +178,7 @@ def test_a_checkpointed_run_grows_to_the_bits_of_a_fresh_run(case, base, tmp_pat
         onera_mc_variance(case, realizations=100, seed=5, checkpoint=ck, resume=True, **SHORT)
 
 
+@pytest.mark.slow
 def test_target_stderr_stops_at_one_lane_batch_whatever_the_chunk(case, base):
     """--target-stderr: the run stops at the first lane batch whose sums reach the target,
     the same for any chunk, and that result is the fixed-count run's, bit for bit."""
@@ -227,6 +232,7 @@ def test_bad_inputs_before_compiling(case):
             onera_mc_variance(case, **kw)
 
 
+@pytest.mark.slow
 def test_random_parametric_path_agrees_with_the_exact_path(case):
     """u_eta -> 0: the per-realization RK4 path (order 4, dt = 1/800 s) gives the
     exact path's variance to its discretization error (measured 0.1-0.2 %)."""
@@ -240,6 +246,7 @@ def test_random_parametric_path_agrees_with_the_exact_path(case):
     assert np.all(np.isfinite(u.var_w)) and not np.allclose(u.var_w, a.var_w, rtol=1e-3)
 
 
+@pytest.mark.slow
 def test_random_parametric_path_is_bit_identical_whatever_the_chunk(case):
     """u_eta != 0 runs in the same lane batches: 150 realizations (two batches) in
     one chunk and in chunks of 1 (-> one batch per call) give the same bits."""

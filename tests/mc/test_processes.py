@@ -157,6 +157,7 @@ def _cli(args, env, timeout=120):
                           env=env, capture_output=True, text=True, timeout=timeout)
 
 
+@pytest.mark.slow
 def test_unreachable_coordinator_exits_2_with_one_line():
     t = time.monotonic()
     p = _cli(["--coordinator", f"127.0.0.1:{_free_port()}", "--num-processes", "2", "--process-id", "1",

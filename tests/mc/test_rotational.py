@@ -44,6 +44,7 @@ def planned():
     return rc, plan, field
 
 
+@pytest.mark.slow
 def test_the_case_gust_bins_do_not_bind_a_rotational_run():
     # the field is tabulated by its own plan: case.gust's alpha_G band (here above the step's
     # Nyquist limit, and bins that do not fit the step) is not the run's, so no refusal
@@ -58,6 +59,7 @@ def test_the_case_gust_bins_do_not_bind_a_rotational_run():
         run_grid(body, DT, 4 * 2 * math.pi / OMEGA_R)
 
 
+@pytest.mark.slow
 def test_records_are_sample_gusts(planned):
     # the kernel's per-cycle records (trig table x phase matrix, the phase rotated by
     # k1 V c T) are sample_gusts' for the same realizations, whatever the lane batch
@@ -141,6 +143,7 @@ def test_response_against_rk4_reference(planned):
     assert np.all((errs[0] / errs[1] > 12) & (errs[0] / errs[1] < 20)), errs  # fourth order
 
 
+@pytest.mark.slow
 def test_bit_identical_in_any_chunk_and_resume(tmp_path):
     # the same sums, bit for bit, in chunks of 1, 2 or 3 lane batches and after a resume
     case = small_case()

@@ -36,6 +36,7 @@ def pair():
     return onera_mc_variance(case, **KW), superposed_variance(case, groups=256, **KW), superposed_variance(case, **KW)
 
 
+@pytest.mark.slow
 def test_every_output_is_the_kernels():
     # the superposition's outputs (steady table x phases minus the homogeneous transient)
     # against the onera-mc kernel's (records by the trig table, lifted step maps) for the
@@ -54,6 +55,7 @@ def test_every_output_is_the_kernels():
     assert np.all(err < 1e-10), err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("field", FIELDS + ("stderr_var_w", "stderr_var_phi"))
 def test_equals_onera_mc_to_rounding(pair, field):
     # groups = realizations: each unit one realization, so the error is onera-mc's too
@@ -86,6 +88,7 @@ def test_batch_means_error_is_the_size_of_the_delta_method_one(pair):
         assert 0.7 < ratio < 1.3, (f, ratio)
 
 
+@pytest.mark.slow
 def test_default_transient_and_azimuth_bins_as_onera_mc():
     # the default settle time (Floquet rate: 26 of the 28 revolutions, all skipped by the
     # superposition) and 10 azimuth bins: still onera-mc's estimate (measured 2e-15 relative)
@@ -98,6 +101,7 @@ def test_default_transient_and_azimuth_bins_as_onera_mc():
         np.testing.assert_allclose(getattr(sp, f), getattr(mc, f), rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_hover_variance_independent_of_azimuth():
     # hover: the frozen isotropic field is statistically invariant under rotation, so
     # the variance is the same at every azimuth within its standard errors (batch means).

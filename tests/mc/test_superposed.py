@@ -31,6 +31,7 @@ def pair(case):
     return onera_mc_variance(case, **KW), superposed_variance(case, **KW)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("field", ["var_w", "var_phi", "var_wdot", "var_phidot", "mean_w", "mean_phi"])
 def test_equals_onera_mc_to_rounding(pair, field):
     mc, sp = pair
@@ -57,6 +58,7 @@ def test_batch_means_error_is_the_size_of_the_delta_method_one(pair):
         assert 0.7 < ratio < 1.3, (f, ratio)
 
 
+@pytest.mark.slow
 def test_default_transient_and_azimuth_bins_as_onera_mc(case):
     """Default settle time (from the Floquet rate) and 20 azimuth bins: still onera-mc's
     estimate (the bins average the same samples)."""
@@ -68,12 +70,14 @@ def test_default_transient_and_azimuth_bins_as_onera_mc(case):
     np.testing.assert_allclose(sp.var_phi, mc.var_phi, rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_no_input_no_response(case):
     quiet = replace(case, gust=Gust(alpha_psd=0.0), flow=replace(case.flow, theta0=0.0))
     r = superposed_variance(quiet, realizations=4, duration=0.5, settle_time=0.125)
     assert np.all(r.var_w == 0) and np.all(r.var_phi == 0) and np.all(r.mean_w == 0)
 
 
+@pytest.mark.slow
 def test_variance_scales_with_psd(case):
     """Linear system: four times the PSD gives four times the variance (same phases)."""
     kw = dict(realizations=6, seed=4, duration=1.0, settle_time=0.25)
@@ -83,6 +87,7 @@ def test_variance_scales_with_psd(case):
     np.testing.assert_allclose(b.var_w, 4.0 * a.var_w, rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_groups(case):
     assert default_groups(256) == 64 and default_groups(24) == 24 and default_groups(67) == 1
     kw = dict(realizations=8, seed=7, duration=1.0, settle_time=0.25)

@@ -84,6 +84,7 @@ def _tables_against_the_system(case, direct, rng):
     return worst, sys
 
 
+@pytest.mark.slow
 def test_pair_system_is_the_classical_system():
     """A(t) and B(t) of a pair equal the system's own (ClassicalSystem.A, b_field) at
     instants other than the samples, for frequencies of both signs and 0: from the
@@ -113,6 +114,7 @@ def test_pair_system_is_the_classical_system():
     assert np.isfinite(g)  # no NaN in a derivative at omega = 0
 
 
+@pytest.mark.slow
 def test_plan_drops_pairs_by_input_variance_and_reports_it():
     """The kept pairs' input variance plus the dropped equals the grid's at every station
     (Neumann's identity), the dropped share is within pair_tol + harmonic_tol, and more
@@ -145,6 +147,7 @@ REVERSED_FLOW_RK4_DOUBLING = {320: (8.1e-7, 5.2e-6), 640: (6.8e-7, 5.2e-6), 1280
 PAIR_GRID = dict(n_azimuth=8, steps_per_azimuth=40)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hub, steps_factor", [(0.2, 2), (0.0, 1)], ids=["forward-flow", "reversed-flow"])
 def test_one_pair_against_direct_integration(hub, steps_factor):
     """One pair's periodic steady state against the paper's way on the system's own A(t)
@@ -211,6 +214,7 @@ def _periodic_rk4(A_fn, b_fn, om, T, n_steps, n_out):
     return hist[:: n_steps // n_out, :, n]  # (n_out, n)
 
 
+@pytest.mark.slow
 def test_reversed_flow_pairs_against_a_periodic_rk4_written_here():
     """Reversed flow (mu_R 0.25, the root on the axis: the stations r < mu_R R_tip meet it
     on the retreating side): the field route's pairs (a plan's, its systems evaluated at
@@ -295,6 +299,7 @@ def test_exact_against_time_frequency():
     np.testing.assert_allclose(few.var_w, ex.var_w, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_hover_variance_does_not_depend_on_azimuth():
     """Hover: A is constant and the sampled field stationary, so with more angles a shell
     than harmonics (n_theta > N) the variance is flat to rounding; forward flight is not."""
@@ -370,6 +375,7 @@ def test_gradient_matches_central_differences():
     np.testing.assert_allclose(g[0] * x0[0], 2 * float(fj(jnp.asarray(x0))), rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_refusals_before_compile(monkeypatch):
     case = small_case()
     body = dataclasses.replace(case, rotor=dataclasses.replace(case.rotor, turbulence="body-fixed"))
@@ -388,6 +394,7 @@ def test_refusals_before_compile(monkeypatch):
         jb.variance(case, "classical-exact")
 
 
+@pytest.mark.slow
 def test_tf_work_refused_after_the_multipliers_before_any_run(monkeypatch):
     """classical-tf checks the work of its runs from rest with the cycles its pairs'
     multipliers predict before any pair runs from rest or takes a periodic solve."""

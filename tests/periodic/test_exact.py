@@ -84,6 +84,7 @@ def test_monte_carlo_is_within_its_standard_error_of_the_discrete_exact_variance
         assert abs(np.mean(z)) < 3.0
 
 
+@pytest.mark.slow
 def test_unstable_case_is_refused_with_its_multiplier(case):
     aft = replace(case, blade=replace(case.blade, e=-case.blade.e), flow=Flow(u0=40.0))
     with pytest.raises(UnstableSystemError) as ei:
@@ -93,6 +94,7 @@ def test_unstable_case_is_refused_with_its_multiplier(case):
         onera_exact_variance(aft, n_azimuth=N_AZ)
 
 
+@pytest.mark.slow
 def test_classical_and_onera_exact_are_close_at_the_paper_case(case):
     """Model difference, not method difference: the two aerodynamic models give tip
     variances of the same size (the paper: 'reasonably good' agreement)."""

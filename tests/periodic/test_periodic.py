@@ -29,6 +29,7 @@ def _mathieu(zeta):
     return A_fn, b_fn
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["rk4", "magnus4"])
 def test_steady_state_is_fourth_order(method):
     A_fn, b_fn = _mathieu(0.02)
@@ -40,6 +41,7 @@ def test_steady_state_is_fourth_order(method):
     assert np.all(rates > 3.7) and np.all(rates < 4.5), rates
 
 
+@pytest.mark.slow
 def test_steady_state_is_periodic_and_solves_the_ode():
     """p(t0 + T) = p(t0), and x = Re[p e^{i w t}] satisfies xdot = A x + Re[b e^{i w t}]
     (checked by a centred difference of the dense output)."""
@@ -58,6 +60,7 @@ def test_steady_state_is_periodic_and_solves_the_ode():
     assert np.max(np.abs(zdot - rhs)) < 2e-3 * np.max(np.abs(rhs))
 
 
+@pytest.mark.slow
 def test_response_from_rest_agrees_with_the_exact_steady_state():
     A_fn, b_fn = _mathieu(0.01)
     om = 2 * math.pi * 11.0

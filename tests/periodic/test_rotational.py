@@ -49,6 +49,7 @@ def few_shells(L, n_theta=6, n_shells=4):
     return dict(edges=e, kappa=0.5 * (e[1:] + e[:-1]), n_theta=np.full(n_shells, n_theta), kappa_max=float(e[-1]))
 
 
+@pytest.mark.slow
 def test_harmonic_series_equals_direct_integration_of_one_realization():
     """One realization: sum_m Re[sqrt(2 G_m) e^{i Phi_m} y_m(t)] against RK4 from rest
     (twice the steps a period) with w_j(t) from sample_gusts; the transient is let decay
@@ -109,6 +110,7 @@ def test_harmonic_series_equals_direct_integration_of_one_realization():
     assert plan.n_harmonics >= 3  # the elements see the field's harmonics, not the hub's gust
 
 
+@pytest.mark.slow
 def test_step_doubling_and_floquet_multipliers():
     """The curves at 320 and 640 steps a period agree to RK4's accuracy, and the
     multipliers are the body-fixed route's (one homogeneous system)."""
@@ -125,6 +127,7 @@ def test_step_doubling_and_floquet_multipliers():
     np.testing.assert_allclose(np.sort(np.abs(np.asarray(v2["multipliers"]))), np.sort(np.abs(m)), rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_hover_variance_does_not_depend_on_azimuth():
     """Hover: A is constant and the sampled field stationary, so the variance is flat in
     azimuth; with more angles a shell than harmonics (n_theta > N) the angular sums of
@@ -181,6 +184,7 @@ def gradients():
     return dict(x0=x0, g=g, g_held=g_held, f=jax.jit(f), H=H, plan=plan, plan_at=plan_at, with_x=with_x)
 
 
+@pytest.mark.slow
 def test_gradient_matches_central_differences(gradients):
     """d(mean var_w + var_phi scaled) / d(sigma_w, length_scale, speed, advance_ratio) by
     jax.grad against central differences (the grid geometry and H held fixed)."""
@@ -224,6 +228,7 @@ def test_methods_that_do_not_take_the_field_refuse_it():
         jb.variance(case, "onera-exact", integrator="magnus4")
 
 
+@pytest.mark.slow
 def test_sizes_beyond_the_limits_are_refused_before_compile(monkeypatch):
     """The resource estimate (limits.rotational_exact_estimate) refuses before any compile,
     naming the size furthest above its typical value; the sensitivities' reverse mode is

@@ -68,6 +68,7 @@ def test_broken_case_gives_named_error_and_exit_2(tmp_path, capsys):
     assert "flow.mu" in err and "mine.toml" in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_failing_case_is_reported_and_others_still_run(tmp_path, monkeypatch):
     from jaxblade.report import paper
 

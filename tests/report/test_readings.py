@@ -106,6 +106,7 @@ def _gust_forcing(case, t):
     return jax.vmap(lambda tk: classical_system(case).b_gust(tk, bi))(t)
 
 
+@pytest.mark.slow
 def test_u2_gust_force_scales_by_U_over_u0():
     t = np.array([0.013, 0.05, 0.11])
     for mu in (0.0, 0.25):
@@ -146,6 +147,7 @@ def test_peak_counter_on_constructed_curves():
     assert count_periodic_peaks(np.ones(50)) == 0
 
 
+@pytest.mark.slow
 def test_single_record_variances_against_an_explicit_record():
     """The cycle-folded variance of explicitly summed records (a second route)."""
     rng = np.random.default_rng(3)

@@ -24,6 +24,7 @@ from jaxblade.report import rotor_comparison as rc
 from jaxblade.systems.build import onera_system
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key,label,file,over,rot", rc.BLADES[:2])
 def test_matching_rule(key, label, file, over, rot):
     c = rc.blade_case(file, over, 0.1, 4, rot)
@@ -53,6 +54,7 @@ def _hover_AB(c):
     return onera_system(c).AB(c.flow.u0, 0.0)
 
 
+@pytest.mark.slow
 def test_far_hub_limit():
     # Hover, the hub 1e4 blade lengths out, the structure at rest: every element meets
     # Omega_R r_l = Omega_R (h + R/2) (1 + O(R/h)), so the rotor's frozen system is the

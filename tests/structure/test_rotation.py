@@ -48,6 +48,7 @@ def series():
     return {lam: rotating_flap_frequencies(lam, n_modes=3) for lam in SPEEDS}
 
 
+@pytest.mark.slow
 def test_the_power_series_reproduces_the_published_table(series):
     # the second method of our own, against the table (modes 1-3) to its last digit: the
     # four decimals, within one unit (seen: 8.6e-5 at most, mode 3 at lambda = 6)
@@ -70,6 +71,7 @@ def test_rotating_cantilever_flap_frequencies_to_a_tenth_of_a_percent(series):
     assert worst < 1e-4  # what 10 modes give (docs/model.md section 3.2, the check table)
 
 
+@pytest.mark.slow
 def test_the_galerkin_frequencies_converge_from_above_with_the_mode_count(series):
     exact = series[12]
     errs = [(_flap(UNIFORM, n, 12.0)[:3] - exact) / exact for n in (3, 4, 6, 8, 10)]
@@ -95,6 +97,7 @@ def test_the_finite_elements_with_the_tension_reproduce_the_series():
         assert fe[:3] == pytest.approx(rotating_flap_frequencies(lam, n_modes=3), rel=1e-4), lam
 
 
+@pytest.mark.slow
 def test_a_tapered_coupled_rotating_blade_against_the_finite_elements():
     """Station tables, the centroid ahead and behind, a root spring and a hub offset: every
     rotation term at once, the Galerkin blade against the FE model (coupled modes)."""
@@ -131,6 +134,7 @@ def test_tension_is_exact_for_a_piecewise_linear_mass():
         assert got == pytest.approx(9.0 * 2.0 * np.trapezoid((ms * (0.5 + 2.0 * s))[keep], s[keep]), rel=1e-8)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("root", ["clamped", "spring"])
 def test_torsion_frequency_closed_form(root):
     """A uniform shaft with its centroid on the elastic axis: the propeller moment of the
@@ -151,6 +155,7 @@ def test_torsion_frequency_closed_form(root):
         assert w0 == pytest.approx((np.arange(1, 4) - 0.5) * np.pi / 2.0 * np.sqrt(40.0 / (2.0 * 0.05**2)), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_the_nonrotating_limit_is_bit_for_bit():
     case = jb.default_case()
     a = structural_matrices(case.blade, case.sizes)
@@ -165,6 +170,7 @@ def test_the_nonrotating_limit_is_bit_for_bit():
     assert m0.frequencies_hz.tobytes() == m1.frequencies_hz.tobytes() and m0.labels == m1.labels
 
 
+@pytest.mark.slow
 def test_frequency_is_differentiable_in_the_rotation_speed():
     sizes = Sizes(n_flap=4, n_torsion=1)
     f1 = lambda W: natural_frequencies(UNIFORM, sizes, Rotor(speed=W))[0][0]  # noqa: E731
@@ -220,6 +226,7 @@ def test_rotor_table_errors_name_the_key_and_the_file(rotor, key):
     assert key in str(exc.value) and "r.toml" in str(exc.value)
 
 
+@pytest.mark.slow
 def test_the_examples_read_and_rotate():
     rb = to_case(load_case("examples/rotor_blade.toml", figure=False))
     assert float(rb.rotor.speed) == pytest.approx(750 * 2 * math.pi / 60) and float(rb.blade.g) == 0.0
@@ -248,6 +255,7 @@ def test_modes_case_shows_the_rotating_frequencies(capsys):
     assert "rotating at Omega_R = 78.5398 rad/s (750.0 rpm" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_fan_json_and_figure(capsys, tmp_path):
     png = tmp_path / "fan.png"
     d = _json(capsys, ["fan", "--case", "examples/rotating_paper_blade.toml", "--speeds", "0", "25", "50",
@@ -277,6 +285,7 @@ def test_fan_title_names_the_case_file_not_its_path(capsys, tmp_path, monkeypatc
                    "--out", str(tmp_path / "fan.png")])
     assert seen["title"] == "fan diagram: case rotating_paper_blade.toml"
 
+@pytest.mark.slow
 def test_fan_needs_speeds_and_refuses_bad_ones(capsys):
     assert main(["fan"]) == 2
     assert "--speeds" in capsys.readouterr().err
@@ -327,6 +336,7 @@ def test_rotation_stiffness_is_the_centrifugal_potential_of_the_moving_section()
         assert potential(eps * q) / eps**2 == pytest.approx(0.5 * q @ K @ q, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_fan_modes_of_an_uncoupled_blade_cross_instead_of_swapping():
     """Issue 29 (3): with e = 0 the flap and torsion blocks do not couple, so each fan
     column must stay one pure mode: the flap columns are the flap block's own
@@ -357,6 +367,7 @@ def test_fan_modes_of_an_uncoupled_blade_cross_instead_of_swapping():
     assert fan.frequencies_hz[2, 4] > fan.frequencies_hz[2, 5]
 
 
+@pytest.mark.slow
 def test_fan_notes_modes_that_leave_it_unconverged(capsys):
     """Issue 33: the strip example's fan with 6 flap modes has flap 5 and 6 some per cent
     high at 750-1125 rpm. The fan checks its basis against one with FAN_CHECK_MODES more

@@ -30,6 +30,7 @@ def test_flap_roots_match_table():
     assert np.all(np.abs(np.cos(lam) * np.cosh(lam) + 1) / np.cosh(lam) < 1e-13)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [3, 10])
 def test_flap_shapes_orthonormal_and_tip_value(n):
     x, w = gauss_legendre(128)
@@ -49,6 +50,7 @@ def test_flap_shapes_orthonormal_and_tip_value(n):
     np.testing.assert_allclose(p2.T @ (w[:, None] * p2), np.diag(lam**4), rtol=1e-9, atol=1e-8 * lam.max() ** 4)
 
 
+@pytest.mark.slow
 def test_flap_shape_derivative_is_consistent_with_autodiff():
     lam = flap_roots(3)
     for d in range(3):
@@ -94,6 +96,7 @@ def _no_gravity(b, **kw):
     return replace(b, g=0.0, **kw)
 
 
+@pytest.mark.slow
 def test_clamped_free_frequency_ratios_without_gravity_and_coupling():
     b = _no_gravity(raw_blade(), e=0.0)
     s = Sizes(n_flap=4, n_torsion=2)
@@ -106,6 +109,7 @@ def test_clamped_free_frequency_ratios_without_gravity_and_coupling():
     assert ff[0] == pytest.approx(10.0, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_torsion_frequencies_match_closed_form():
     b = _no_gravity(raw_blade(), e=0.0)
     s = Sizes(n_flap=2, n_torsion=3)
@@ -143,6 +147,7 @@ def test_offset_side_symmetry():
     np.testing.assert_allclose(f1, f2, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_gravity_softens_by_the_expected_amount():
     b = replace(raw_blade(), e=0.0)
     s = Sizes(n_flap=6, n_torsion=1)
@@ -157,6 +162,7 @@ def test_gravity_softens_by_the_expected_amount():
     assert 0.003 < 1 - float(f_g[0]) / float(f_0[0]) < 0.005  # "about 0.4 % on omega_z"
 
 
+@pytest.mark.slow
 def test_self_weight_buckling_load():
     """The first flap frequency vanishes at q R^3 / EI = 7.837 (Greenhill)."""
     b = replace(raw_blade(), e=0.0)
@@ -171,6 +177,7 @@ def test_self_weight_buckling_load():
     assert w2(0.99 * g_cr) > 0 > w2(1.01 * g_cr)
 
 
+@pytest.mark.slow
 def test_calibration_hits_its_targets():
     s = Sizes()
     b = calibrated_blade(s)
@@ -186,6 +193,7 @@ def test_calibration_hits_its_targets():
     np.testing.assert_allclose(np.asarray(f2[:2]), [9.0, 18.5], rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_calibration_reports_unreachable_target():
     with pytest.raises(InputError, match="f_torsion_hz"):
         calibrate(raw_blade(), Sizes(), 10.0, 300.0)  # above the clamped shaft's ~80 Hz
@@ -198,6 +206,7 @@ def test_calibration_refuses_bad_targets(f_flap, f_torsion, name):
         calibrate(raw_blade(), Sizes(), f_flap, f_torsion)
 
 
+@pytest.mark.slow
 def test_first_frequencies_converge_as_modes_are_added():
     b = raw_blade()
     fs = [np.asarray(natural_frequencies(b, Sizes(n_flap=n, n_torsion=n))[0][:2]) for n in (2, 3, 5, 8)]
@@ -214,6 +223,7 @@ def test_tip_vectors():
     assert np.all(np.asarray(cp[3:]) > 0)
 
 
+@pytest.mark.slow
 def test_frequencies_are_differentiable_in_every_parameter():
     b, s = raw_blade(), Sizes()
     g = jax.grad(lambda b: natural_frequencies(b, s)[0][0])(b)
@@ -224,6 +234,7 @@ def test_frequencies_are_differentiable_in_every_parameter():
         assert getattr(g, name) == pytest.approx(float((fp - fm) / (2 * h)), rel=1e-5, abs=1e-9), name
 
 
+@pytest.mark.slow
 def test_jit_and_vmap_over_blades():
     b, s = raw_blade(), Sizes()
     EIs = jnp.array([5.0, 6.0, 7.0])

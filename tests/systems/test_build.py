@@ -34,6 +34,7 @@ def _rotor_case(**kw):
                                               collective=math.radians(4.0), **kw))
 
 
+@pytest.mark.slow
 def test_each_case_gets_its_flight_and_its_stream():
     c, rc = jb.default_case(**SIZES), _rotor_case()
     assert build.flight(c) is build.NONROTATING and build.flight(rc) is build.FORWARD_FLIGHT
@@ -62,6 +63,7 @@ def test_the_no_rotor_spin_is_the_nonrotating_structure():
     assert build.spin(rc) is rc.rotor
 
 
+@pytest.mark.slow
 def test_the_deterministic_inputs_of_each_flight():
     c = jb.default_case(**SIZES)
     system = build.onera_system(c)

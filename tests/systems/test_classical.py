@@ -46,6 +46,7 @@ def test_section_loads_reduce_to_theodorsen_for_a_steady_stream():
     assert A2[1, 1] == pytest.approx(math.pi * rho * b**4 * (0.125 + a**2) - b * (0.5 + a) * q * Gw * b * (0.5 - a))
 
 
+@pytest.mark.slow
 def test_mu_zero_system_is_constant_and_reduces_to_structure_in_vacuum(case):
     c0 = replace(case, flow=Flow(mu=0.0))
     sys = classical_system(c0)
@@ -114,6 +115,7 @@ def test_typical_section_is_the_section_itself():
     np.testing.assert_array_equal(np.asarray(sys.A(0.0, C, om)), np.asarray(first_order(*sys.matrices(0.0, C, om))))
 
 
+@pytest.mark.slow
 def test_u_eta_components_take_the_amplitudes_of_the_gust_bins(case):
     """u_eta's Shinozuka amplitudes are those of turbulence.spectra.bins_from_gust (the
     Monte Carlo's), on the bins with a part in the band."""

@@ -52,6 +52,7 @@ def rotor_case_of(mu=0.2, case=None, **kw):
     return dataclasses.replace(c, rotor=Rotor(**kw))
 
 
+@pytest.mark.slow
 def test_section_is_the_paper_section_at_the_station_stream():
     # no pitch, no radial flow: the rotor section's columns are section_jacobian's at
     # u0 = a_s (the station's mean), U = U_s, the gust scaled by U_ref / a_s (w_G = U_ref alpha_G)
@@ -80,6 +81,7 @@ def test_section_is_the_paper_section_at_the_station_stream():
                                    rtol=1e-14, atol=1e-14 * float(jnp.max(jnp.abs(Jnc))))
 
 
+@pytest.mark.slow
 def test_collective_normal_velocity_is_the_papers():
     # collective only, no inflow: q_det = (a_s + u_r1) theta0 at every station, the
     # paper's (u0 + u_r1) theta0 with u_r1 = C(k_Om)[u_s sin psi] at the station's k_Om

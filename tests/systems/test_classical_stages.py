@@ -41,6 +41,7 @@ def _example(name):
     return replace(case, gust=replace(case.gust, n_bins=6))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("make", [lambda: _paper(), lambda: _paper("u2"), lambda: _example("tapered_blade.toml"),
                                   lambda: _example("rotor_blade.toml")],
                          ids=["paper", "paper-u2", "tapered", "rotor"])
@@ -55,6 +56,7 @@ def test_tables_are_the_systems_own_A_and_b(make):
     assert _rel(A, A_ref) < 1e-13 and _rel(b, b_ref) < 1e-13
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["rk4"])
 def test_steady_state_from_tables_is_the_one_from_callables(method):
     case = _paper()
@@ -69,6 +71,7 @@ def test_steady_state_from_tables_is_the_one_from_callables(method):
     assert _rel(new.multipliers, ref.multipliers) < 1e-12
 
 
+@pytest.mark.slow
 def test_several_frequencies_at_once_are_each_frequency_alone():
     """omega (k,) with A and b shared (the ONERA bins' route: their columns side by side)
     gives each frequency's steady state and multipliers of the one-frequency call, for a

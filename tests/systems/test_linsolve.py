@@ -7,6 +7,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from jaxblade.systems.linsolve import SMALL_N, batched_solve
+import pytest
 
 
 def _systems(rng, shape, n, r):
@@ -29,6 +30,7 @@ def test_solves_what_lapack_solves_to_its_backward_error():
     np.testing.assert_allclose(X[0], R[0][[1, 0, 3, 2, 4]], rtol=0, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_complex_broadcast_and_gradient():
     rng = np.random.default_rng(4)
     M, R = _systems(rng, (3, 4), 4, 2)

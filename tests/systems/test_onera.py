@@ -27,6 +27,7 @@ def system(case):
     return onera_system(case)
 
 
+@pytest.mark.slow
 def test_layout_and_size(system):
     lay = system.layout
     assert lay.n == 14 == Sizes().n_state
@@ -34,6 +35,7 @@ def test_layout_and_size(system):
     assert np.array_equal(idx, np.arange(14))
 
 
+@pytest.mark.slow
 def test_monomial_decomposition_is_exact(case, system):
     """J(U, Udot) = J0 + U J1 + U^2 J2 + U Udot J3 reproduces the aero functions at
     any (U, Udot): the loads are linear in these monomials."""
@@ -44,6 +46,7 @@ def test_monomial_decomposition_is_exact(case, system):
                                    atol=1e-12 * float(jnp.max(jnp.abs(direct))))
 
 
+@pytest.mark.slow
 def test_AB_solves_the_descriptor_form(system):
     Mhat, Khat, Fhat = system.matrices(25.0, 40.0)
     A, B = system.AB(25.0, 40.0)
@@ -51,6 +54,7 @@ def test_AB_solves_the_descriptor_form(system):
     np.testing.assert_allclose(Mhat @ B, Fhat, atol=1e-9 * float(jnp.max(jnp.abs(Fhat))))
 
 
+@pytest.mark.slow
 def test_fast_rhs_equals_AB(system):
     key = jax.random.PRNGKey(3)
     x = jax.random.normal(key, (4, 14))
@@ -74,6 +78,7 @@ def test_steady_circulation(system, case):
     np.testing.assert_allclose((A @ x + B * u)[lay.gamma], 0.0, atol=1e-12 * case.onera.a0 * U * u * 1e3)
 
 
+@pytest.mark.slow
 def test_apparent_mass_reduces_to_classical(case):
     """With s = pi and U = u0 the flap-acceleration terms are the classical
     -pi rho b^2 wddot (lift) and -pi rho b^3 a wddot (moment) (docs/model.md section 6)."""
@@ -100,6 +105,7 @@ def test_element_projection_converges_to_exact_integral(case):
     np.testing.assert_allclose(np.asarray(P_psi).sum(axis=0), 2 * sig / lam, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_no_air_gives_structural_frequencies(case):
     """With (almost) no air the dof eigenvalues of A are +-i omega of the structure."""
     c = replace(case, flow=replace(case.flow, rho=1e-12))
@@ -110,6 +116,7 @@ def test_no_air_gives_structural_frequencies(case):
     np.testing.assert_allclose(osc, np.sort(np.asarray(f)), rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_differentiable_in_physical_parameters(case):
     """d(trace A)/d(e) and d/d(lam) by jax.grad agree with central differences."""
     @jax.jit  # one program (and its gradient), not one compile per operation
@@ -128,6 +135,7 @@ def test_differentiable_in_physical_parameters(case):
     assert StateLayout.of(case.sizes).n == 14
 
 
+@pytest.mark.slow
 def test_typical_section_is_one_element_of_the_same_assembly():
     """The typical section (unit span, one element, unit shapes) through the blade's
     assembly equals the descriptor form written out by hand for a 2-DOF section with

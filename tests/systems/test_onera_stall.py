@@ -246,6 +246,7 @@ def _table_of_break_point(case, alpha_s_deg=12.0, slope_post=0.0, alpha_max_deg=
     return StallTable(alpha=alpha, c=c)
 
 
+@pytest.mark.slow
 def test_a_table_of_the_break_point_curve_gives_the_break_point_blade_rate(case):
     """The blade's stall rate (StallSystem.rhs) with the break-point curve and with the
     same curve as a table agree to rounding (the interpolation error of a piecewise-

@@ -47,6 +47,7 @@ def system():
     return onera_system(Case(blade=default_blade()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sizes", [Sizes(), Sizes(n_flap=5, n_torsion=5, n_elements=10)],
                          ids=["3+2,NN=4", "5+5,NN=10"])
 def test_fast_rhs_equals_solve(sizes):
@@ -92,6 +93,7 @@ def test_complex_eigenvalues_are_handled(system):
     _compare(s, replace(s, resolvent=res))
 
 
+@pytest.mark.slow
 def test_defective_C_falls_back_to_the_solve(system):
     """C with a Jordan block (exactly: M is inverted exactly): its eigenvector matrix
     is singular to working precision, so no resolvent is made and rhs solves."""
@@ -125,6 +127,7 @@ def test_needs_concrete_arrays(system):
         jax.jit(lambda s: mass_resolvent(s).W)(system)
 
 
+@pytest.mark.slow
 def test_u_eta_monte_carlo_unchanged():
     """The u_eta != 0 variance with the closed-form mass equals the per-stage solve's
     (same seed and realizations) to rounding."""
@@ -143,6 +146,7 @@ def test_u_eta_monte_carlo_unchanged():
         np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * np.max(np.abs(b)), err_msg=f)
 
 
+@pytest.mark.slow
 def test_force_rate_by_the_resolvent_is_the_solve():
     """OneraSystem.force_rate (the dof mass's inverse of extra generalized forces,
     the stall loads' path): the closed form equals the per-realization solve to
@@ -168,6 +172,7 @@ def test_force_rate_by_the_resolvent_is_the_solve():
     np.testing.assert_allclose(ref[i, acc], np.linalg.solve(Mdof, np.asarray(f[i])), rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_forward_flight_system_refused_by_the_u2_paths():
     """A forward-flight system's rate has a Udot term (J4) and the reversed-flow
     correction, which the U^2-only paths (mass_resolvent, rhs_solve, force_rate) would

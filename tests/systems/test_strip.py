@@ -65,6 +65,7 @@ def _constant_tables(case):
         b, r_stations=R01, b=np.full(2, float(b.b)), a=np.full(2, float(b.a))))
 
 
+@pytest.mark.slow
 def test_constant_tables_are_the_uniform_blade_systems():
     """b and a given as constant tables (the per-station and per-element code path)
     assemble the uniform blade's systems (the paper's default case) to 1e-12: the
@@ -253,6 +254,7 @@ def _static_classical(strip, u0):
     return -Ka[:, nf:], Mtot @ f[strip.n_dof:]
 
 
+@pytest.mark.slow
 def test_onera_elements_converge_to_the_classical_span_integrals():
     """In the quasi-steady limit (the static loads; a0 = 2 pi) the ONERA model's NN
     elements, each at its midpoint's b, a and kinematics, converge to the classical
@@ -360,6 +362,7 @@ def test_run_table_keys_unused_or_refused(tmp_path):
     assert args.method == "onera-exact"
 
 
+@pytest.mark.slow
 def test_cli_case_run_table_said_or_refused(tmp_path, capsys):
     from jaxblade.cli.main import main
     f = str(_write(tmp_path, RUN.format(m="classical-exact")))
@@ -382,6 +385,7 @@ def test_cli_variance_runs_the_case_files_run_table(tmp_path, capsys):
     assert d["options"]["method"] == "classical-exact" and len(d["psi_over_pi"]) == 12
 
 
+@pytest.mark.slow
 def test_cli_lift_refuses_a_semichord_table(tmp_path, capsys):
     """``lift`` computes one section: a case file's semichord table is an error naming it."""
     from jaxblade.cli.main import main

@@ -70,6 +70,7 @@ def test_line_spectrum_is_the_mil_transverse_form(spectrum):
         assert 2 * two == pytest.approx(_line_one_sided(k1, spectrum), rel=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spectrum", SPECTRA)
 def test_transverse_correlation_is_the_spectrum_cosine_transform(spectrum):
     # g(s) = int_0^inf Phi_transverse(Omega) cos(Omega s) dOmega (QAWF for the infinite range)
@@ -79,6 +80,7 @@ def test_transverse_correlation_is_the_spectrum_cosine_transform(spectrum):
         assert float(R.transverse_correlation(s, SIGMA, L, spectrum)) == pytest.approx(ref, abs=2e-8 * SIGMA**2)
 
 
+@pytest.mark.slow
 def test_correlation_is_differentiable():
     gL = jax.grad(lambda l: R.transverse_correlation(12.0, SIGMA, l))(L)
     h = 1e-4
@@ -100,6 +102,7 @@ def test_correlation_is_differentiable():
     assert np.isfinite(float(d))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spectrum", SPECTRA)
 def test_grid_variance_and_correlation(spectrum):
     grid = R.field_grid(SIGMA, L, spectrum, max_separation=2 * R_TIP)
@@ -112,6 +115,7 @@ def test_grid_variance_and_correlation(spectrum):
     assert err <= 0.02  # what it is in practice (measured 0.009-0.015): the resolved part is exact
 
 
+@pytest.mark.slow
 def test_synthesized_field_correlation_within_standard_error():
     grid = R.field_grid(SIGMA, L, max_separation=20.0, kappa_max=2.0)
     key = jax.random.PRNGKey(7)
@@ -136,6 +140,7 @@ def test_synthesized_field_correlation_within_standard_error():
     assert np.all(np.abs(exact_grid - g) <= SIGMA**2 - float(grid.variance()) + 1e-12)
 
 
+@pytest.mark.slow
 def test_sampling_positions_and_body_fixed():
     # psi = 0 downstream (+x), the blade advancing (moving to -x) at psi = 90 deg; the air moves +x
     x, y = R.element_positions(np.array([2.0]), np.array([0.0, math.pi / 2 / OMEGA]), OMEGA, 10.0)
@@ -153,6 +158,7 @@ def test_sampling_positions_and_body_fixed():
     np.testing.assert_array_equal(np.asarray(w2[0]), np.asarray(w_all[2]))
 
 
+@pytest.mark.slow
 def test_hover_lines_against_hankel_integral():
     radii = np.array([2.0, 6.0])
     h = R.hover_lines(radii, OMEGA, SIGMA, L, n_max=200, n_fft=2**13)
@@ -196,6 +202,7 @@ def test_hover_synthesis_lines_within_standard_error():
     assert np.all(np.abs(est - lines_exact) < 4 * se + R.grid_error(grid, SIGMA, L) * SIGMA**2)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spectrum", SPECTRA)
 def test_omega_to_zero_gives_the_body_fixed_taylor_spectrum(spectrum):
     V = 10.0
@@ -210,6 +217,7 @@ def test_omega_to_zero_gives_the_body_fixed_taylor_spectrum(spectrum):
     np.testing.assert_allclose(np.asarray(c["g"]), ref * np.exp(-2j * np.pi * f * 3.0 / V), rtol=3e-4, atol=1e-8)
 
 
+@pytest.mark.slow
 def test_forward_flight_spectrum_peaks_at_multiples_of_omega():
     mu = 0.05
     V, r = mu * OMEGA * R_TIP, 6.0  # r / L = 0.2
@@ -234,6 +242,7 @@ def _jacobi_anger_spectrum(f_hz, r, V, K=200.0, n_max=60):
     return 4 * np.pi * tot / V
 
 
+@pytest.mark.slow
 def test_forward_flight_spectrum_against_jacobi_anger():
     V, r = 0.05 * OMEGA * R_TIP, 6.0
     f0 = OMEGA / (2 * np.pi)
@@ -271,6 +280,7 @@ def test_forward_flight_correlation_synthesis_against_exact():
     assert np.ptp(exact[:, 2, 0, 1]) > 0.01 * SIGMA**2
 
 
+@pytest.mark.slow
 def test_harmonics_sum_to_the_synthesized_gusts():
     V, radii, psi0 = 10.0, np.array([2.0, 6.0]), 0.3
     grid = R.field_grid(SIGMA, L, max_separation=12.0, kappa_max=3.0)
@@ -291,6 +301,7 @@ def test_harmonics_sum_to_the_synthesized_gusts():
         assert np.max(np.abs(wj - w[r])) < 10 * math.sqrt(float(np.max(h["dropped"]))) + 1e-9
 
 
+@pytest.mark.slow
 def test_rotational_spectrum_api():
     f = np.array([0.5, OMEGA / (2 * np.pi), 6.0])
     rot = Rotor(speed=OMEGA, advance_ratio=0.05, sigma_w=SIGMA, length_scale=L)
@@ -326,6 +337,7 @@ def test_bad_input():
         R.averaged_spectrum(2.0, [1.0], OMEGA, 0.0, SIGMA, L)
 
 
+@pytest.mark.slow
 def test_plot_draws_both_panels():
     from jaxblade.plots.rotational import plot_rotational_spectrum
 

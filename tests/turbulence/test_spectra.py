@@ -113,6 +113,7 @@ def test_resolution_flags_the_issue_example():
     assert fine["resolved"] and abs(fine["relative_difference"]) < 1e-6
 
 
+@pytest.mark.slow
 def test_every_method_takes_the_same_per_bin_values(blade):
     """The exact and time-frequency weights and the Monte Carlo amplitudes (onera-mc and
     onera-superposed share run_grid) are the per-bin values, from bins_from_gust."""
@@ -151,6 +152,7 @@ def _write(tmp_path, gust: str, name="c.toml"):
     return p
 
 
+@pytest.mark.slow
 def test_case_file_spectra(tmp_path):
     c = to_case(load_case(_write(tmp_path, 'spectrum = "dryden"\nsigma_m_s = 1.0\nlength_scale_m = 5.0\nbins = 8\n')))
     ref = spectra.alpha_spectrum_fields("dryden", u0=U0, n_bins=8, sigma=1.0, length_scale=5.0)
@@ -334,6 +336,7 @@ def test_bins_needed_is_the_fewest_uniform_bins_against_the_closed_form():
     assert n == 1694
 
 
+@pytest.mark.slow
 def test_cli_refuses_unresolved_bins_naming_the_count(capsys):
     """Issue 29 (4): the issue's gust (Dryden, L = 200 m, 200 bins on 0-40 Hz: 30 % of
     the band's variance) is refused (exit 2) naming the bins that resolve it; with those

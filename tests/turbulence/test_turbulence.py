@@ -89,6 +89,7 @@ def test_two_sided_conversion_round_trip_and_eq5():
 
 # --- gust-engineering spectra --------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fn", [spectra.dryden, spectra.von_karman])
 @pytest.mark.parametrize("component", ["longitudinal", "lateral"])
 def test_gust_spectra_integrate_to_sigma_squared(fn, component):
@@ -231,6 +232,7 @@ def _tol(f_hz, t_max, amp, p):
     return 8 * EPS * (2 * np.pi * np.max(f_hz) * t_max + np.log2(p) + 1) * float(np.sum(amp))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("f_lo, f_hi, n_bins, dt, n_t, t0", [
     (0.0, 40.0, 40, 1 / 800, 12000, 0.0),      # the paper's alpha_G
     (0.0, 80.0, 100, 1 / 800, 12000, 0.0),     # the paper's u_eta components
@@ -250,6 +252,7 @@ def test_fft_equals_direct_sum(f_lo, f_hi, n_bins, dt, n_t, t0):
     assert float(jnp.max(jnp.abs(x_f - x_d))) < 1e-12 * float(jnp.sum(amp))
 
 
+@pytest.mark.slow
 def test_fft_and_direct_batches_agree_with_gradients():
     b = spectra.paper_u_eta(0.02, 23.0)
     grid = TimeGrid.from_duration(2.0, 1 / 800)
@@ -268,6 +271,7 @@ def test_fft_and_direct_batches_agree_with_gradients():
     np.testing.assert_allclose(gf, gd, rtol=1e-11)
 
 
+@pytest.mark.slow
 def test_records_differentiate_through_the_spectrum():
     """d(mean square)/dL of von Karman records, by FFT and by the direct sum, against a
     central difference (step 1e-5 L: truncation ~1e-10, rounding ~1e-11 relative)."""
@@ -285,6 +289,7 @@ def test_records_differentiate_through_the_spectrum():
 
 # --- batches: bit for bit --------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["direct", "fft"])
 def test_same_key_same_record_whatever_the_batch(method):
     b = spectra.paper_alpha_g()
