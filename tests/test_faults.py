@@ -428,7 +428,7 @@ def test_sigint_mid_run_exits_130_and_leaves_a_whole_checkpoint(tmp_path):
     # second or more, and a run of 120 warm chunks had finished before the signal came
     long = [*ARGV[:ARGV.index("--realizations") + 1], str(LONG), *ARGV[ARGV.index("--realizations") + 2:]]
     proc, out, err = signal_at_first_checkpoint(ck, signal.SIGINT, cwd=root, argv=long)
-    assert proc.returncode == 130, err.decode()[-2000:]
+    assert proc.returncode == 130, (proc.returncode, out.decode()[-1500:], err.decode()[-2000:])  # stdout too: a flake's diagnosis
     assert out == b"" and err.decode().strip().splitlines() == ["jaxblade: interrupted"], err.decode()[-2000:]
     with np.load(ck, allow_pickle=False) as st:
         done = int(st["count"])
