@@ -239,11 +239,16 @@ def test_mc_within_standard_error_of_exact():
 def test_gradients_against_finite_differences():
     # d(peak var_w)/d(Rotor.speed) and /d(Rotor.advance_ratio) by jax.grad through
     # api.variance, against central differences
-    c = rotor_case_of(mu=0.2, case=dict(n_bins=6, f_hi_hz=12.0))
+    assert_rotor_gradients(rotor_case_of(mu=0.2, case=dict(n_bins=6, f_hi_hz=12.0)), "onera-exact")
 
+
+def assert_rotor_gradients(c, method):
+    """d(peak var_w)/d(Rotor.speed) (at OMEGA_R) and /d(Rotor.advance_ratio) (at 0.2) by
+    jax.grad through api.variance(method) against central differences (h = 1e-3 rad/s,
+    1e-5), within 1e-5 relative."""
     def peak(speed, mu):
         rot = dataclasses.replace(c.rotor, speed=speed, advance_ratio=mu)
-        r = jb.variance(dataclasses.replace(c, rotor=rot), "onera-exact", n_azimuth=8, steps_per_azimuth=25)
+        r = jb.variance(dataclasses.replace(c, rotor=rot), method, n_azimuth=8, steps_per_azimuth=25)
         return jnp.max(r.var_w)
 
     # one compiled program: the values of the central differences are its value part

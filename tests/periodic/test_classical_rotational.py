@@ -13,7 +13,6 @@ components in the limit L >> R_tip; central finite differences for a gradient.
 import dataclasses
 import functools
 import math
-import tomllib
 
 import jax
 import jax.numpy as jnp
@@ -24,7 +23,6 @@ import jaxblade as jb
 from jaxblade.compiled import jitted
 from jaxblade.aero.rotor import R_REF_FRACTION, tip_radius
 from jaxblade.systems.build import rotor_case
-from jaxblade.casefile import parse_case, to_case
 from jaxblade.errors import InputError
 from jaxblade.periodic.classical_rotational import (classical_rotational_curves, classical_rotational_plan,
                                                     classical_rotational_variance, meets_reversed_flow, pair_functions,
@@ -35,16 +33,9 @@ from jaxblade.periodic.steady import response_from_rest
 from jaxblade.systems.classical import frequency_aero
 from jaxblade.systems.build import classical_system
 
-EXAMPLE = "examples/rotor_rotational.toml"
+# the example's blade with 2 flap and 1 torsion modes (here the classical system: 6 states)
+from .test_rotational import EXAMPLE, small_case
 
-
-def small_case(mu=0.2, **rotor):
-    """The example's blade with 2 flap and 1 torsion modes (the classical system: 6 states)."""
-    with open(EXAMPLE, "rb") as f:
-        data = tomllib.load(f)
-    data["blade"].update(n_flap=2, n_torsion=1, n_elements=2)
-    data["rotor"].update(advance_ratio=mu, **rotor)
-    return rotor_case(to_case(parse_case(data, EXAMPLE, figure=False)))
 
 
 def shells(edges, n_theta=5):

@@ -31,6 +31,7 @@ from jaxblade.periodic.exact import classical_variance_curves
 from jaxblade.periodic.responses import bin_weights, variance_from_responses
 from jaxblade.periodic.steady import periodic_steady_state
 from jaxblade.periodic.stepcount import periodic_grid
+from ..aero.test_rotor import assert_rotor_gradients
 from jaxblade.systems.classical import (ROTOR_SECTION_INPUTS, SECTION_INPUTS, bin_table, rotor_section_jacobian,
                                         section_jacobian, station_radii)
 from jaxblade.systems.build import bin_aero, classical_system
@@ -303,24 +304,7 @@ def test_far_hub_limit_is_the_pulsating_stream():
 def test_gradients_against_finite_differences():
     # d(peak var_w)/d(Rotor.speed) and /d(Rotor.advance_ratio) by jax.grad through
     # api.variance (classical-exact, traced), against central differences
-    c = rotor_case_of(mu=0.2, case=dict(n_bins=3, f_hi_hz=12.0))
-
-    def peak(speed, mu):
-        rot = dataclasses.replace(c.rotor, speed=speed, advance_ratio=mu)
-        r = jb.variance(dataclasses.replace(c, rotor=rot), "classical-exact", n_azimuth=8, steps_per_azimuth=25)
-        return jnp.max(r.var_w)
-
-    # one compiled program: the values of the central differences are its value part
-    vg = jax.jit(jax.value_and_grad(peak, argnums=(0, 1)))
-    _, g = vg(OMEGA_R, 0.2)
-    for i, (x0, h) in enumerate(((OMEGA_R, 1e-3), (0.2, 1e-5))):
-        args = [OMEGA_R, 0.2]
-        args[i] = x0 + h
-        fp = float(vg(*args)[0])
-        args[i] = x0 - h
-        fm = float(vg(*args)[0])
-        fd = (fp - fm) / (2 * h)
-        assert abs(float(g[i]) / fd - 1) < 1e-5, (i, float(g[i]), fd)
+    assert_rotor_gradients(rotor_case_of(mu=0.2, case=dict(n_bins=3, f_hi_hz=12.0)), "classical-exact")
 
 
 @pytest.mark.slow
