@@ -7,7 +7,46 @@ import jax  # noqa: E402
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_cpu_enable_async_dispatch", False)  # jax-ml/jax#25861: CPU hangs
 
+import atexit  # noqa: E402
 import gc  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
+
+
+def _share_compiled_programs():
+    """One XLA compilation cache for the whole run, empty at its start: the two xdist
+    workers, the modules after each one's ``jax.clear_caches()`` and the ``jaxblade``
+    processes the tests start (they inherit JAX_COMPILATION_CACHE_DIR) load a program
+    another one compiled instead of compiling it again. A hit is the same executable, so
+    results are the same bits; it still counts as a backend compile in tests/compiles.py.
+    The directory is removed when the run that made it ends; a JAX_COMPILATION_CACHE_DIR
+    of your own is used as it is."""
+    if "JAX_COMPILATION_CACHE_DIR" not in os.environ:  # the controller, or a run without xdist
+        path = tempfile.mkdtemp(prefix="jaxblade-tests-xla-")
+        os.environ["JAX_COMPILATION_CACHE_DIR"] = path
+        atexit.register(shutil.rmtree, path, ignore_errors=True)
+    jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
+    # a program that compiles faster than its file is read and written is not kept
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.3)
+    log = os.environ.get("JAXBLADE_TEST_CACHE_LOG")
+    if log:  # the compile seconds the shared cache saved this process (its own estimate)
+        saved = {"hits": 0, "saved_s": 0.0}
+
+        def on_duration(event, secs, **kw):
+            if event == "/jax/compilation_cache/compile_time_saved_sec":
+                saved["hits"] += 1
+                saved["saved_s"] += secs
+
+        def write():
+            with open(log, "a") as fh:
+                fh.write(f"{os.environ.get('PYTEST_XDIST_WORKER', 'main')} pid={os.getpid()} "
+                         f"hits={saved['hits']} saved_s={saved['saved_s']:.1f}\n")
+
+        jax.monitoring.register_event_duration_secs_listener(on_duration)
+        atexit.register(write)
+
+
+_share_compiled_programs()
 
 import pytest  # noqa: E402
 

@@ -114,6 +114,14 @@ def _rotational_summary(case, H, dH, **kw):
     return _summary(rotational_variance_curves(case, H, dH, **kw))
 
 
+def rotational_summary_program(plan, n_azimuth: int, steps_per_azimuth: int):
+    """The compiled summary of the rotationally sampled field that :func:`sensitivities`
+    runs for its values, ``(case, H, dH) -> (4,)`` (one program per plan and grid; the
+    case, float64 leaves, an argument): a caller's central differences rerun it and
+    compile nothing."""
+    return jitted(_rotational_summary, plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)
+
+
 def _rotational_jacobian(case, H, dH, **kw):
     return jax.jacrev(lambda c: _rotational_summary(c, H, dH, **kw))(case)
 
@@ -176,7 +184,7 @@ def _rotational(case, n_azimuth):
     kw = dict(plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=r.info["steps_per_cycle"] // n_azimuth)
     check_rotational_resources(rc, plan, n_azimuth, kw["steps_per_azimuth"], DEFAULT_BATCH, reverse=True)
     H, dH = jnp.asarray(plan.H), jnp.asarray(plan.dH)
-    return (rc, np.asarray(jitted(_rotational_summary, **kw)(rc, H, dH)),
+    return (rc, np.asarray(rotational_summary_program(**kw)(rc, H, dH)),
             jitted(_rotational_jacobian, **kw)(rc, H, dH))
 
 

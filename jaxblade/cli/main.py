@@ -62,7 +62,7 @@ def given_options(parser: argparse.ArgumentParser, argv) -> set:
     return set(vars(ns))
 
 
-def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
+def subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
     """The parser of subcommand ``command``."""
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     return sub.choices[command]
@@ -89,15 +89,15 @@ def main(argv=None, start=None) -> int:
             # CASE` reads its [run] table itself)
             from .common import apply_run_table, note_rotor_unused, note_run_only_tables, note_unused_run_keys
 
-            note_unused_run_keys(args, apply_run_table(args, _subparser(parser, args.command)))
+            note_unused_run_keys(args, apply_run_table(args, subparser(parser, args.command)))
             note_run_only_tables(args)
             note_rotor_unused(args)
-        check_given(args, args._given, _subparser(parser, args.command))  # options that do not apply: refused
+        check_given(args, args._given, subparser(parser, args.command))  # options that do not apply: refused
         preflight(args)  # output paths, the checkpoint file, the resource estimate: before any work
         return int(args.func(args) or 0)
     except InputError as exc:
         # the API's names (n_bins, Flow.omega) as the flags this command has (--bins, --omega-hz)
-        print(f"jaxblade: error: {_one_line(as_cli_error(exc, _subparser(parser, args.command)))}", file=sys.stderr)
+        print(f"jaxblade: error: {_one_line(as_cli_error(exc, subparser(parser, args.command)))}", file=sys.stderr)
         return 2
     except UnstableSystemError as exc:
         print(f"jaxblade: unstable: {_one_line(exc)}", file=sys.stderr)

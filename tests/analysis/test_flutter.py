@@ -90,6 +90,7 @@ def test_typical_section_matches_hodges_pierce(hp_classical):
     assert 0.4 < 2 * math.pi * r.flutter_frequency_hz < 1.0
 
 
+@pytest.mark.slow
 def test_typical_section_solves_the_exact_flutter_determinant(hp_classical):
     """At Re p = 0 the p-k point is a root of the harmonic (k-method) determinant."""
     r = hp_classical
@@ -170,6 +171,7 @@ def test_aft_centroid_calibrated_blade_flutters_below_23(blade_results):
         assert r.mode == "flap 1" and 0.05 < r.energy_shares["torsion 1"] < 0.5
 
 
+@pytest.mark.slow
 def test_aft_centroid_raw_blade_flutters_within_ten_percent_of_23(blade_results):
     """The raw blade (uncalibrated K_phi: torsion at 19.2 Hz) flutters a little above
     23 m/s (observed 24.50 classical, 23.78 ONERA): 'within a few percent'."""

@@ -73,6 +73,7 @@ def test_below_the_linear_flutter_speed_the_perturbation_decays_at_the_eigenvalu
     assert table.linear_max_re_per_s[i] == pytest.approx(lam.real, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_the_onset_against_theta0_is_where_the_equilibrium_reaches_the_static_stall_angle(case, table):
     """At 17 m/s (linear blade stable) the decay holds while every element of the static
     equilibrium is below alpha_s; once the outer elements are past it, it does not."""

@@ -34,6 +34,10 @@ def summary_as_compiled_by_sensitivities(case, method, n_azimuth):
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["classical-exact", "onera-exact"])
 def test_gradients_match_central_differences(case, method):
+    """Reverse-mode derivatives of the four summaries against central differences of the
+    values' own program. Over 60 s on 2 cores for classical-exact: its reverse-mode
+    Jacobian through the periodic solve compiles once, at sizes already the smallest that
+    couple flap and torsion (2 + 1 modes, 2 elements, 6 bins, 20 azimuth bins)."""
     s = sensitivities(case, method, n_azimuth=20)
     f = summary_as_compiled_by_sensitivities(case, method, 20)
     checks = [("blade", "EI"), ("blade", "e"), ("flow", "u0"), ("flow", "mu"), ("blade", "K_phi")]
@@ -66,6 +70,7 @@ def test_bad_input_is_refused(case):
         sensitivities(case, "classical-exact", n_azimuth=2)
 
 
+@pytest.mark.slow
 def test_a_second_case_of_the_same_sizes_compiles_nothing(case):
     sensitivities(case, "classical-exact", n_azimuth=20)
     with compiles() as n:
@@ -126,14 +131,13 @@ def test_rotational_field_sensitivities_against_central_differences():
     # the length scale: the same grid geometry on both sides (the plan's shells are fixed;
     # the table's radial term H + dH (r - r0) is zero in value), by the program that
     # ``sensitivities`` compiled for its values (summary index 0: the peak var_w)
-    from jaxblade.analysis.sensitivity import _rotational_summary
-    from jaxblade.compiled import jitted
+    from jaxblade.analysis.sensitivity import rotational_summary_program
     from jaxblade.systems.build import rotor_case
     from jaxblade.periodic.rotational import rotational_plan
 
     plan = rotational_plan(rotor_case(c), memory_time_s=direct.info["rotational"]["memory_time_s"])
     spa = direct.info["steps_per_cycle"] // 8
-    run = jitted(_rotational_summary, plan=plan, n_azimuth=8, steps_per_azimuth=spa)
+    run = rotational_summary_program(plan, 8, spa)
     H, dH = jnp.asarray(plan.H), jnp.asarray(plan.dH)
     f = lambda cc: np.asarray(run(jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), cc), H, dH))[0]  # noqa: E731
     h = 1e-4

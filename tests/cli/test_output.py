@@ -181,6 +181,7 @@ def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys, tmp
     assert commands == set(KEYS) == set(next(a for a in build_parser()._actions if a.dest == "command").choices)
 
 
+@pytest.mark.slow
 def test_variance_csv_has_the_grid_and_every_curve(capsys, tmp_path):
     path = tmp_path / "v.csv"
     d = _json(capsys, ["variance", "--method", "classical-exact", *SMALL, "--csv", str(path)])

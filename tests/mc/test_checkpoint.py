@@ -30,10 +30,28 @@ ARGV = ["variance", "--method", "onera-mc", "--n-flap", "2", "--n-torsion", "1",
         "--duration", "5", "--json", "--no-progress"]
 
 
+#: The command started as a terminal's shell starts it, SIGINT at its default and not
+#: blocked: an ignored disposition or a blocked mask that this process was left with
+#: passes to a child across exec, and a Ctrl-C would never reach the run (twice in full
+#: runs, exit 0 after the whole run; alone it always passed).
+AS_FROM_A_SHELL = ("import os, signal, sys; signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]); "
+                   "signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                   "os.execv(sys.executable, [sys.executable, '-m', 'jaxblade', *sys.argv[1:]])")
+
+
+def sigint_state() -> str:
+    """This process's SIGINT handler and its kernel masks (ignored, blocked), for a
+    failure's message."""
+    with open("/proc/thread-self/status") as fh:  # the calling thread's mask
+        masks = [line.strip() for line in fh if line.startswith(("SigIgn", "SigBlk"))]
+    return f"{signal.getsignal(signal.SIGINT)!r} {masks}"
+
+
 def signal_at_first_checkpoint(ck, sig, cwd=None, argv=ARGV):
-    """Start ``python -m jaxblade argv --checkpoint ck``, send it ``sig`` as soon as its
-    first checkpoint is on disk, and return (process, stdout, stderr) once it ends."""
-    proc = subprocess.Popen([sys.executable, "-m", "jaxblade", *argv, "--checkpoint", str(ck)], cwd=cwd,
+    """Start ``python -m jaxblade argv --checkpoint ck`` (:data:`AS_FROM_A_SHELL`), send it
+    ``sig`` as soon as its first checkpoint is on disk, and return (process, stdout,
+    stderr) once it ends."""
+    proc = subprocess.Popen([sys.executable, "-c", AS_FROM_A_SHELL, *argv, "--checkpoint", str(ck)], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=dict(os.environ, PYTHONUNBUFFERED="1"))
     try:
         deadline = time.monotonic() + 240

@@ -87,6 +87,7 @@ def test_step_adds_lane_batches_in_order(case):
         assert np.array_equal(a.sums[k], b.sums[k]), k
 
 
+@pytest.mark.slow
 def test_no_gust_no_pitch_gives_zero(case):
     c = replace(case, gust=Gust(alpha_psd=0.0))
     r = onera_mc_variance(c, realizations=3, chunk=3, **SHORT)

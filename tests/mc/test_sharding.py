@@ -85,6 +85,9 @@ def _run(n_devices):
 
 @pytest.fixture(scope="module")
 def runs():
+    """The script in two new processes, 4 forced host devices and 1 (about 75 s on 2
+    cores: each starts JAX and compiles onera-mc, its stall kernel and onera-superposed;
+    the device count is fixed when JAX starts, so it cannot run in this process)."""
     return _run(4), _run(1)
 
 

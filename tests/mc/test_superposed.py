@@ -40,6 +40,7 @@ def test_equals_onera_mc_to_rounding(pair, field):
     np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12 * np.max(np.abs(b)))
 
 
+@pytest.mark.slow
 def test_same_grid_and_transient(pair):
     mc, sp = pair
     assert sp.method == "onera-superposed"

@@ -201,6 +201,7 @@ def test_gradient_matches_central_differences(gradients):
     np.testing.assert_allclose(g[0] * x0[0], 2 * f0, rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_gradient_in_the_radii_moves_the_field_sampling(gradients):
     """d/d(Rotor.hub_radius, Blade.R) with the table's radial derivative (plan.dH) against
     central differences that rebuild the Bessel table at the moved radii (the shells and

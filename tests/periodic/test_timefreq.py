@@ -74,6 +74,7 @@ def test_random_parametric_excitation_raises_variance_a_little_with_a_standard_e
     np.testing.assert_allclose(r0.var_w, ex.var_w, rtol=1e-5)
 
 
+@pytest.mark.slow
 def test_cli_variance_json(capsys):
     from jaxblade.cli.main import main
 

@@ -155,19 +155,21 @@ def test_reversed_flow_station_closed_form():
 
 @pytest.mark.slow
 def test_bin_tables_with_reversed_stations():
-    """Over 20 s on 2 cores (105 s measured under load): the classical system, its bin tables
-    and the direct A(t), B(t) compiled once each, at the smallest sizes (2+1 modes, 2 bins)."""
+    """The classical system, its bin tables and the direct A(t), B(t) compiled once each, at
+    the smallest sizes (2+1 modes, 2 bins): 15 s alone (45 compiles; 33 s and 447 compiles
+    when the set-up ran eagerly)."""
     # the root on the axis at mu_R = 0.3: inboard stations in reversed flow near psi = 270
     # deg. bin_table's projected reversed-flow part against the system evaluated directly
     # (sys.A, sys.b_gust: every station's sign taken in its own Jacobian)
+    # (each step below under jit: called eagerly, its operations compiled one by one)
     c = rotor_case_of(mu=0.3, hub_radius=0.0)
     sys = classical_system(c)
-    bins = bin_aero(c, jnp.array([3.0, 11.0]))
+    bins = jax.jit(bin_aero)(c, jnp.array([3.0, 11.0]))
     T = float(sys.T)
     ts = T * jnp.array([0.0, 0.25, 0.7, 0.75, 0.8])
-    n_rev = [int(jnp.sum(sys.stream.at(t)[-1] < 0)) for t in ts]
+    n_rev = [int(n) for n in jax.jit(jax.vmap(lambda t: jnp.sum(sys.stream.at(t)[-1] < 0)))(ts)]
     assert n_rev[0] == n_rev[1] == 0 and min(n_rev[2:]) > 0, n_rev
-    A, bg = jax.vmap(bin_table(sys, bins, ts))(bins)
+    A, bg = jax.jit(lambda s, b, t: jax.vmap(bin_table(s, b, t))(b))(sys, bins, ts)
     A_of = jax.jit(lambda t, bi: sys.A(t, bi.C, bi.omega))
     b_of = jax.jit(lambda t, bi: sys.b_gust(t, bi))
     for i in range(bins.omega.shape[0]):
@@ -177,8 +179,9 @@ def test_bin_tables_with_reversed_stations():
             np.testing.assert_allclose(A[i, j], Ad, rtol=0, atol=1e-13 * float(jnp.max(jnp.abs(Ad))))
             np.testing.assert_allclose(bg[i, j], bd, rtol=0, atol=1e-13 * float(jnp.max(jnp.abs(bd))))
     # and the reversed flow is in them: the forward-flow formula at t = 0.75 T differs
-    J = sys.section(ts[3], bins.C[0], bins.omega[0])
-    Jf = sys.section_at(sys.stream.forward(sys.stream.at(ts[3])), bins.C[0], bins.omega[0])
+    J = jax.jit(lambda s, t, C, om: s.section(t, C, om))(sys, ts[3], bins.C[0], bins.omega[0])
+    Jf = jax.jit(lambda s, t, C, om: s.section_at(s.stream.forward(s.stream.at(t)), C, om))(
+        sys, ts[3], bins.C[0], bins.omega[0])
     assert float(jnp.max(jnp.abs(J - Jf))) > 0.1 * float(jnp.max(jnp.abs(J[:, 0])))
 
 
@@ -227,6 +230,7 @@ def test_exact_against_time_frequency_in_forward_flight():
     assert np.ptp(ex.mean_w) > 0.1 * np.mean(np.abs(ex.mean_w)) > 0  # the cyclic pitch and stream move it
 
 
+@pytest.mark.slow
 def test_hover_variance_independent_of_azimuth():
     # mu_R = 0, body-fixed turbulence: the gust system is time-invariant (the cyclic
     # pitch is an input only), the variance constant; the mean follows the pitch. (The

@@ -322,11 +322,11 @@ azimuth_bins = 12
 
 
 def _parsed(argv):
-    from jaxblade.cli.main import _subparser, build_parser, given_options
+    from jaxblade.cli.main import subparser, build_parser, given_options
     parser = build_parser()
     args = parser.parse_args(argv)
     args._given = given_options(parser, argv)
-    return args, _subparser(parser, argv[0])
+    return args, subparser(parser, argv[0])
 
 
 def test_run_table_sets_the_untyped_options(tmp_path):
