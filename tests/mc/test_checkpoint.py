@@ -31,9 +31,9 @@ ARGV = ["variance", "--method", "onera-mc", "--n-flap", "2", "--n-torsion", "1",
 
 
 #: The command started as a terminal's shell starts it, SIGINT at its default and not
-#: blocked: an ignored disposition or a blocked mask that this process was left with
-#: passes to a child across exec, and a Ctrl-C would never reach the run (twice in full
-#: runs, exit 0 after the whole run; alone it always passed).
+#: blocked. An ignored disposition passes to a child across exec: a suite started as a
+#: background job of a non-interactive shell (``nohup pytest ... &``) has SIGINT ignored,
+#: and the Ctrl-C test's run then ignored the signal and exited 0 after the whole run.
 AS_FROM_A_SHELL = ("import os, signal, sys; signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]); "
                    "signal.signal(signal.SIGINT, signal.SIG_DFL); "
                    "os.execv(sys.executable, [sys.executable, '-m', 'jaxblade', *sys.argv[1:]])")
