@@ -31,7 +31,7 @@ from jaxblade.periodic.floquet import check_stable, confirmed_stable
 from jaxblade.periodic.stepcount import H_LAMBDA, fastest_rate, steps_per_period
 from jaxblade.turbulence import TimeGrid, paper_alpha_g, spectra, synthesize_records
 
-from .mc.test_checkpoint import ARGV, CHUNK, sigint_state, signal_at_first_checkpoint
+from .mc.test_checkpoint import ARGV, CHUNK, signal_at_first_checkpoint
 
 #: the realizations of the Ctrl-C run: long after its first checkpoint (a chunk of CHUNK).
 #: 20000 ran out in 4.7 s after the first checkpoint (measured, warm) and a loaded CI
@@ -428,9 +428,8 @@ def test_sigint_mid_run_exits_130_and_leaves_a_whole_checkpoint(tmp_path):
     # many chunks after the first: on a loaded machine the poller can lag the run by a
     # second or more, and a run of 120 warm chunks had finished before the signal came
     long = [*ARGV[:ARGV.index("--realizations") + 1], str(LONG), *ARGV[ARGV.index("--realizations") + 2:]]
-    state = sigint_state()
     proc, out, err = signal_at_first_checkpoint(ck, signal.SIGINT, cwd=root, argv=long)
-    assert proc.returncode == 130, (proc.returncode, state, out.decode()[-300:], err.decode()[-2000:])
+    assert proc.returncode == 130, (proc.returncode, out.decode()[-300:], err.decode()[-2000:])
     assert out == b"" and err.decode().strip().splitlines() == ["jaxblade: interrupted"], err.decode()[-2000:]
     with np.load(ck, allow_pickle=False) as st:
         done = int(st["count"])

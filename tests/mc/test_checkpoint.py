@@ -39,14 +39,6 @@ AS_FROM_A_SHELL = ("import os, signal, sys; signal.pthread_sigmask(signal.SIG_UN
                    "os.execv(sys.executable, [sys.executable, '-m', 'jaxblade', *sys.argv[1:]])")
 
 
-def sigint_state() -> str:
-    """This process's SIGINT handler and its kernel masks (ignored, blocked), for a
-    failure's message."""
-    with open("/proc/thread-self/status") as fh:  # the calling thread's mask
-        masks = [line.strip() for line in fh if line.startswith(("SigIgn", "SigBlk"))]
-    return f"{signal.getsignal(signal.SIGINT)!r} {masks}"
-
-
 def signal_at_first_checkpoint(ck, sig, cwd=None, argv=ARGV):
     """Start ``python -m jaxblade argv --checkpoint ck`` (:data:`AS_FROM_A_SHELL`), send it
     ``sig`` as soon as its first checkpoint is on disk, and return (process, stdout,
