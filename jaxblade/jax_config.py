@@ -11,9 +11,33 @@ A caller's own JAX code in the same process therefore also runs in float64 after
 The CPU backend's async dispatch is switched off: with it, a host read of a result
 (np.asarray) can wait forever on a buffer that never becomes ready (jax-ml/jax#25861,
 seen here in eager lax.scan calls), and on 2 cores it buys nothing.
+
+XLA's CPU concurrency-optimized scheduler is switched off (``XLA_FLAGS``, read when the
+CPU backend starts, so it applies where no JAX computation ran before the import): with
+it, the classical-exact harmonic-balance program (a pivoted solve beside an SVD per bin)
+at 10, 11 or 16 bins of examples/uav_wing.toml stopped with every thread idle and never
+returned, in most runs but not all (a race; jaxlib 0.10.2, 2 cores): `jaxblade variance
+--case examples/uav_wing.toml --bins 200` waited forever, three times of three. Off, the
+same program returned every time (12 of 12), in seconds. An ``XLA_FLAGS`` of your own
+that names the flag is kept.
 """
 
-import jax
+import os
+
+#: XLA flags the package sets unless ``XLA_FLAGS`` already names them (see above)
+XLA_CPU_FLAGS = {"xla_cpu_enable_concurrency_optimized_scheduler": "false"}
+
+
+def with_package_flags(flags: str) -> str:
+    """``flags`` (an XLA_FLAGS string) with each of :data:`XLA_CPU_FLAGS` appended that it
+    does not name."""
+    extra = [f"--{k}={v}" for k, v in XLA_CPU_FLAGS.items() if k not in flags]
+    return " ".join([flags.strip(), *extra]).strip()
+
+
+os.environ["XLA_FLAGS"] = with_package_flags(os.environ.get("XLA_FLAGS", ""))
+
+import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_cpu_enable_async_dispatch", False)
