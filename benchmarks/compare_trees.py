@@ -21,6 +21,9 @@ Results go to benchmarks/results/compare_trees.json, or ``--out`` (both trees' c
 load average before and after, every time and ratio).
 
     python benchmarks/compare_trees.py BEFORE_TREE AFTER_TREE [--repeat 3] [--only exact,cli] [--out FILE]
+
+One tree given twice with ``--before-env NAME=VALUE`` / ``--after-env NAME=VALUE`` compares a
+setting instead (e.g. an ``XLA_FLAGS`` value) on the same code.
 """
 
 from __future__ import annotations
@@ -87,16 +90,16 @@ CLI = {
 }
 
 
-def _env(tree: Path, cache: Path) -> dict:
+def _env(tree: Path, cache: Path, extra: dict) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree), XDG_CACHE_HOME=str(cache))
     for k in ("JAXBLADE_NO_CACHE", "JAX_COMPILATION_CACHE_DIR", "JAXBLADE_NO_PROGRAM_CACHE"):
         env.pop(k, None)
-    return env
+    return {**env, **extra}
 
 
-def _run(cmd, tree: Path, cache: Path) -> tuple[float, str]:
+def _run(cmd, tree: Path, cache: Path, extra: dict) -> tuple[float, str]:
     t = time.perf_counter()
-    r = subprocess.run(cmd, cwd=tree, env=_env(tree, cache), capture_output=True, text=True, timeout=900)
+    r = subprocess.run(cmd, cwd=tree, env=_env(tree, cache, extra), capture_output=True, text=True, timeout=900)
     dt = time.perf_counter() - t
     if r.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} in {tree} exited {r.returncode}:\n{r.stderr[-2000:]}")
@@ -115,8 +118,13 @@ def main(argv=None) -> int:
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--only", default="exact,cli", help="comma list of job groups: exact (in-process), cli")
     p.add_argument("--out", type=Path, default=OUT, help=f"the results file (default {OUT.relative_to(OUT.parents[2])})")
+    for side in ("before", "after"):
+        p.add_argument(f"--{side}-env", action="append", default=[], metavar="NAME=VALUE",
+                       help=f"an environment variable for the {side} side's processes (repeatable): one tree "
+                            "given twice compares a setting, e.g. --before-env XLA_FLAGS=...")
     a = p.parse_args(argv)
     trees = {"before": a.before.resolve(), "after": a.after.resolve()}
+    envs = {k: dict(e.split("=", 1) for e in getattr(a, f"{k}_env")) for k in trees}
     groups = set(a.only.split(","))
     caches = {k: Path(tempfile.mkdtemp(prefix=f"cmp_{k}_")) for k in trees}
     rows: dict[str, dict[str, list[float]]] = {}
@@ -126,7 +134,7 @@ def main(argv=None) -> int:
         if "exact" in groups:
             for name, job in IN_PROCESS.items():
                 for k, tree in trees.items():
-                    _, out = _run([sys.executable, "-c", _CHILD, job], tree, caches[k])
+                    _, out = _run([sys.executable, "-c", _CHILD, job], tree, caches[k], envs[k])
                     d = json.loads(out.strip().splitlines()[-1])
                     rows.setdefault(name, {}).setdefault(k, []).append(d["s"])
                     if "ns_per_realization_step" in d:
@@ -135,10 +143,10 @@ def main(argv=None) -> int:
             for name, args in CLI.items():
                 for k, tree in trees.items():
                     cmd = [sys.executable, "-m", "jaxblade", *args]
-                    _run(cmd, tree, caches[k])  # the first call fills this tree's caches
+                    _run(cmd, tree, caches[k], envs[k])  # the first call fills this side's caches
                     rows.setdefault(f"second call: jaxblade {name}", {}).setdefault(k, []).append(
-                        _run(cmd, tree, caches[k])[0])
-    result = {"trees": {k: {"path": str(t), "commit": _commit(t)} for k, t in trees.items()},
+                        _run(cmd, tree, caches[k], envs[k])[0])
+    result = {"trees": {k: {"path": str(t), "commit": _commit(t), "env": envs[k]} for k, t in trees.items()},
               "load_average_before": load0, "load_average_after": os.getloadavg(), "repeat": a.repeat,
               "jobs": {n: {"before_s": min(r["before"]), "after_s": min(r["after"]),
                            "ratio_after_to_before": min(r["after"]) / min(r["before"]),

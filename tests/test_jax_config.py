@@ -118,6 +118,7 @@ print(json.dumps([list(np.shape(y)), bool(np.all(np.isfinite(np.asarray(y)))), f
 """
 
 
+@pytest.mark.slow
 def test_the_harmonic_balance_program_that_hung_returns():
     """Run in a process of its own with a time limit, so that a hang fails this test
     instead of stopping the suite; about 10 s where it returns. A race: with the
