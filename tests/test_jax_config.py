@@ -1,8 +1,11 @@
-"""jaxblade.jax_config: float64 and synchronous CPU dispatch, set by every module of ours
-that uses JAX (directly or through another of ours) before it computes."""
+"""jaxblade.jax_config: float64, synchronous CPU dispatch and the package's XLA flags, set
+by every module of ours that uses JAX (directly or through another of ours) before it
+computes."""
 
 import json
 import os
+import subprocess
+import sys
 
 from .test_imports import ROOT, run_python
 import pytest
@@ -100,7 +103,7 @@ def test_package_xla_flags_are_added_unless_named():
         "--xla_force_host_platform_device_count=2 --xla_cpu_enable_concurrency_optimized_scheduler=false")
     own = "--xla_cpu_enable_concurrency_optimized_scheduler=true"
     assert with_package_flags(own) == own  # a user's own setting is kept
-    assert XLA_CPU_FLAGS.items() <= dict(f[2:].split("=") for f in os.environ["XLA_FLAGS"].split()).items()
+    assert XLA_CPU_FLAGS.items() <= dict(f[2:].partition("=")[::2] for f in os.environ["XLA_FLAGS"].split()).items()
 
 
 #: the harmonic-balance responses at 11 bins of 0.1 Hz from 0.05 Hz: the bins whose period
@@ -108,7 +111,7 @@ def test_package_xla_flags_are_added_unless_named():
 #: 200 --azimuth-bins 4` runs, the input at which XLA's concurrency-optimized CPU scheduler
 #: left the program waiting forever with every thread idle (jaxlib 0.10.2)
 HILL_11_BINS = """
-import json, time, jax, jax.numpy as jnp, numpy as np
+import json, jax, jax.numpy as jnp, numpy as np
 import jaxblade
 from jaxblade.periodic.exact import classical_hill_responses
 case = jaxblade.load_case("examples/uav_wing.toml")
@@ -121,11 +124,8 @@ print(json.dumps([list(np.shape(y)), bool(np.all(np.isfinite(np.asarray(y)))), f
 @pytest.mark.slow
 def test_the_harmonic_balance_program_that_hung_returns():
     """Run in a process of its own with a time limit, so that a hang fails this test
-    instead of stopping the suite; about 10 s where it returns. A race: with the
+    instead of stopping the suite; about 20 s where it returns. A race: with the
     scheduler on, this script hung in 3 runs of 4 (with it off, 12 of 12 returned)."""
-    import subprocess
-    import sys
-
     env = dict(os.environ, PYTHONPATH=ROOT)
     env["XLA_FLAGS"] = " ".join(f for f in env.get("XLA_FLAGS", "").split()
                                 if "concurrency_optimized_scheduler" not in f)  # the package's default
@@ -133,7 +133,7 @@ def test_the_harmonic_balance_program_that_hung_returns():
         r = subprocess.run([sys.executable, "-c", HILL_11_BINS], capture_output=True, text=True, cwd=ROOT,
                            timeout=120, env=env)
     except subprocess.TimeoutExpired:
-        pytest.fail("the 11-bin harmonic-balance program did not return in 120 s (it returns in about 10 s)")
+        pytest.fail("the 11-bin harmonic-balance program did not return in 120 s (it returns in about 20 s)")
     assert r.returncode == 0, r.stderr[-2000:]
     shape, finite, cond = json.loads(r.stdout.strip().splitlines()[-1])
     assert shape == [11, 4, 4] and finite and 1.0 < cond < 1e8
