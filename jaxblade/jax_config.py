@@ -15,7 +15,7 @@ seen here in eager lax.scan calls), and on 2 cores it buys nothing.
 XLA's CPU concurrency-optimized scheduler is switched off (``XLA_FLAGS``, read when the
 CPU backend starts, so it applies where no JAX computation ran before the import): with
 it, the classical-exact harmonic-balance program (a pivoted solve beside an SVD per bin)
-at 10, 11 or 16 bins of examples/uav_wing.toml stopped with every thread idle and never
+at 10 or 11 bins of examples/uav_wing.toml stopped with every thread idle and never
 returned, in most runs but not all (a race; jaxlib 0.10.2, 2 cores): `jaxblade variance
 --case examples/uav_wing.toml --bins 200` waited forever, three times of three. Off, the
 same program returned every time (12 of 12), in seconds. An ``XLA_FLAGS`` of your own
