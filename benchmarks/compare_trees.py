@@ -121,7 +121,7 @@ def main(argv=None) -> int:
     for side in ("before", "after"):
         p.add_argument(f"--{side}-env", action="append", default=[], metavar="NAME=VALUE",
                        help=f"an environment variable for the {side} side's processes (repeatable): one tree "
-                            "given twice compares a setting, e.g. --before-env XLA_FLAGS=...")
+                            f"given twice compares a setting, e.g. --{side}-env XLA_FLAGS=...")
     a = p.parse_args(argv)
     trees = {"before": a.before.resolve(), "after": a.after.resolve()}
     envs = {k: dict(e.split("=", 1) for e in getattr(a, f"{k}_env")) for k in trees}
