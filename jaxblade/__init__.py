@@ -25,8 +25,9 @@ Float64: the first use of any computing part of the package (``jaxblade.variance
 caller's own JAX code in the same process also runs in float64 from then on; it is not
 scoped, because arrays made under one setting and used under the other would change
 dtype mid-computation. The CPU backend's async dispatch is switched off with it
-(jax-ml/jax#25861), and XLA's concurrency-optimized CPU scheduler (a harmonic-balance
-program hung with it; see :mod:`jaxblade.jax_config`).
+(jax-ml/jax#25861), XLA's concurrency-optimized CPU scheduler (a harmonic-balance
+program hung with it) and its newer CPU fusion emitters (the classic one compiles our
+programs faster; see :mod:`jaxblade.jax_config`).
 
 The top level is lazy (PEP 562): ``import jaxblade`` alone imports no JAX, so that
 ``jaxblade --help`` answers at once; each name below is imported when first read.

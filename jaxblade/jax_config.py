@@ -20,12 +20,20 @@ returned, in most runs but not all (a race; jaxlib 0.10.2, 2 cores): `jaxblade v
 --case examples/uav_wing.toml --bins 200` waited forever, three times of three. Off, the
 same program returned every time (12 of 12), in seconds. An ``XLA_FLAGS`` of your own
 that names the flag is kept.
+
+XLA's newer CPU fusion emitters are switched off (``xla_cpu_use_fusion_emitters``): the
+classic emitter compiles the package's large programs about a quarter faster (the paper
+case's classical and ONERA exact variance programs, 4.0 and 2.4 s against 3.6 and 1.6 s on
+2 cores; tests/periodic/test_timefreq.py with test_classical_stages.py, 270 against 204 s
+of CPU) and runs them as fast (benchmarks/results/compare_trees_fusion_emitters.json).
+Results differ from the newer emitters' in the last bits (within 1e-12 relative over
+benchmarks/equality.py's quantities). An ``XLA_FLAGS`` of your own that names it is kept.
 """
 
 import os
 
 #: XLA flags the package sets unless ``XLA_FLAGS`` already names them (see above)
-XLA_CPU_FLAGS = {"xla_cpu_enable_concurrency_optimized_scheduler": "false"}
+XLA_CPU_FLAGS = {"xla_cpu_enable_concurrency_optimized_scheduler": "false", "xla_cpu_use_fusion_emitters": "false"}
 
 
 def with_package_flags(flags: str) -> str:

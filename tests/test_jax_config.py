@@ -97,12 +97,16 @@ def test_float64_results_do_not_depend_on_how_the_package_is_imported():
 def test_package_xla_flags_are_added_unless_named():
     from jaxblade.jax_config import XLA_CPU_FLAGS, with_package_flags
 
-    assert XLA_CPU_FLAGS == {"xla_cpu_enable_concurrency_optimized_scheduler": "false"}
-    assert with_package_flags("") == "--xla_cpu_enable_concurrency_optimized_scheduler=false"
+    assert XLA_CPU_FLAGS == {"xla_cpu_enable_concurrency_optimized_scheduler": "false",
+                             "xla_cpu_use_fusion_emitters": "false"}
+    ours = "--xla_cpu_enable_concurrency_optimized_scheduler=false --xla_cpu_use_fusion_emitters=false"
+    assert with_package_flags("") == ours
     assert with_package_flags(" --xla_force_host_platform_device_count=2 ") == (
-        "--xla_force_host_platform_device_count=2 --xla_cpu_enable_concurrency_optimized_scheduler=false")
-    own = "--xla_cpu_enable_concurrency_optimized_scheduler=true"
-    assert with_package_flags(own) == own  # a user's own setting is kept
+        "--xla_force_host_platform_device_count=2 " + ours)
+    own = "--xla_cpu_enable_concurrency_optimized_scheduler=true --xla_cpu_use_fusion_emitters=true"
+    assert with_package_flags(own) == own  # a user's own settings are kept
+    assert with_package_flags("--xla_cpu_use_fusion_emitters=true") == (
+        "--xla_cpu_use_fusion_emitters=true --xla_cpu_enable_concurrency_optimized_scheduler=false")
     assert XLA_CPU_FLAGS.items() <= dict(f[2:].partition("=")[::2] for f in os.environ["XLA_FLAGS"].split()).items()
 
 
