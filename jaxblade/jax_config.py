@@ -27,11 +27,12 @@ case's classical and ONERA exact variance programs, 4.0 and 2.4 s against 3.6 an
 2 cores; tests/periodic/test_timefreq.py with test_classical_stages.py, 270 against 204 s
 of CPU) and runs them as fast (benchmarks/results/compare_trees_fusion_emitters.json).
 Results differ from the newer emitters' in the last bits: of benchmarks/equality.py's
-1702 quantities, 1272 are bit-identical and 424 within 1e-12 relative. The other 6 moved
-by 6e-15 or less absolute: the Magnus-4 classical-exact covariances w-wdot and phi-phidot
-(2e-11 relative to their own small peak) and rate variances (1.7e-12), and the
-time-frequency settling-error estimates (8e-8 relative to an estimate of 1e-8, itself a
-difference of near-equal variances). An ``XLA_FLAGS`` of your own that names it is kept.
+1702 quantities, 1272 are bit-identical and 424 within 1e-12 relative. The other 6: the
+Magnus-4 classical-exact covariances w-wdot and phi-phidot (2e-11 relative to their own
+peak, 7e-13 to the bound sqrt(var_w var_wdot) they sit under) and rate variances (1.0e-12
+and 1.7e-12), and the time-frequency settling-error estimates (8e-8 relative to an
+estimate of 1e-8, itself a difference of near-equal variances: 8e-16 absolute). An
+``XLA_FLAGS`` of your own that names it is kept.
 """
 
 import os
