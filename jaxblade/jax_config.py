@@ -38,7 +38,8 @@ estimate of 1e-8, itself a difference of near-equal variances: 8e-16 absolute). 
 import os
 
 #: XLA flags the package sets unless ``XLA_FLAGS`` already names them (see above)
-XLA_CPU_FLAGS = {"xla_cpu_enable_concurrency_optimized_scheduler": "false", "xla_cpu_use_fusion_emitters": "false"}
+XLA_CPU_FLAGS = {"xla_cpu_enable_concurrency_optimized_scheduler": "false",
+                 "xla_cpu_use_fusion_emitters": "false"}
 
 
 def with_package_flags(flags: str) -> str:
