@@ -27,7 +27,7 @@ longitudinal turbulence u_eta = sum_j a_j cos(nu_j t + phi_j), each component th
 C at its own k (u_r1) and at k(nu_j + Om) (u_r2), as the paper writes.
 
 The loads are linear in the kinematics, theta0 and alpha_G, so their Jacobian
-(:func:`section_jacobian`, by ``jax.jacfwd``) is exact: each section load is
+(:func:`section_jacobian`, by :func:`linear_jacobian`) is exact: each section load is
 -A2 [wdd, phidd] - A1 [wd, phid] - A0 [w, phi] + forcing (2x2 matrices, uniform in
 span), and Galerkin over the span (the Gram matrices of
 :func:`jaxblade.systems.strip.span_gram`) gives
@@ -72,7 +72,7 @@ theta(psi) a rigid rotation of the section, as phi), plus the uniform inflow
 -lambda Omega_R R_tip (steady: C(0) = 1). With the collective only this is the paper's
 (u0 + u_r1) theta0 at the station. The gust is body-fixed, w_G = U_ref alpha_G (the
 ONERA forward flight's). Linear in the kinematics and the inputs, so the section
-Jacobian (:func:`rotor_section_jacobian`, by ``jax.jacfwd``) is exact, and Galerkin over
+Jacobian (:func:`rotor_section_jacobian`, by :func:`linear_jacobian`) is exact, and Galerkin over
 the span (the quadrature rows of w, phi and w') gives the same system.
 
 Reversed flow (docs/model.md "The classical blade in reversed flow"): where U_s < 0 (inside
@@ -196,6 +196,14 @@ class UEta:
         return u, ud, r1, r2
 
 
+def linear_jacobian(f, n: int):
+    """d f / d v of an f affine in v (n,): f at the unit vectors less f at 0, by one vmapped
+    evaluation (the input axis last). Exact for such an f: ``jax.jacfwd``'s numbers, by a
+    smaller program to trace and lower (no tangent pass)."""
+    y = jax.vmap(f, out_axes=-1)(jnp.eye(n + 1, n, k=-1))  # row 0 zero, row i the unit e_(i-1)
+    return y[..., 1:] - y[..., :1]
+
+
 def section_jacobian(b, a, rho, u0, U, Udot, u_r1, u_r2, C, omega, S_g=1.0, omega_g=0.0, gust_force="u-u0",
                      lift_slope=2.0 * math.pi):
     """d[L, M_ea] / d[SECTION_INPUTS], shape (2, 9): the classical section loads of
@@ -214,7 +222,7 @@ def section_jacobian(b, a, rho, u0, U, Udot, u_r1, u_r2, C, omega, S_g=1.0, omeg
                                          w_dot, w_ddot, C, omega, alpha_g, alpha_g_dot, S_g, omega_g,
                                          gust_force, lift_slope))
 
-    return jax.jacfwd(loads)(jnp.zeros(len(SECTION_INPUTS)))
+    return linear_jacobian(loads, len(SECTION_INPUTS))
 
 
 
@@ -242,7 +250,7 @@ def rotor_section_jacobian(b, a, rho, lift_slope, a_s, u_ref, us, omega_r, U, Ud
         l_c, m_c = circulatory_loads(b, a, rho, U_s, q, lift_slope, sign)
         return jnp.stack([l_nc + l_c, m_nc + m_c])
 
-    return jax.jacfwd(loads)(jnp.zeros(len(ROTOR_SECTION_INPUTS)))
+    return linear_jacobian(loads, len(ROTOR_SECTION_INPUTS))
 
 
 def _harmonic(C, A, B, n, psi):
@@ -729,11 +737,11 @@ def u_eta_components(case: Case, key, r) -> UEta:
 def _taylor_in_u(f):
     """(f(0), f'(0), f''(0)/2) of a function f(U) of the stream speed U: f itself where
     f is a polynomial of degree <= 2 in U (forward-mode derivatives, exact)."""
-    def d(g):
-        return lambda u: jax.jvp(g, (u,), (jnp.ones_like(u),))[1]
+    def value_and_slope(u):
+        return jax.jvp(f, (u,), (jnp.ones_like(u),))
 
-    zero = jnp.zeros(())
-    return f(zero), d(f)(zero), 0.5 * d(d(f))(zero)
+    (f0, f1), (_, f2) = jax.jvp(value_and_slope, (jnp.zeros(()),), (jnp.ones(()),))  # one nested pass
+    return f0, f1, 0.5 * f2
 
 
 def stage_tables(sys, bins: BinAero, ts):
@@ -795,10 +803,11 @@ def bin_table(sys, bins: BinAero, ts):
         return jnp.stack(_taylor_in_u(f))
 
     one_c, one_s = jnp.ones_like(zc), jnp.ones_like(zs)
-    units = [(one_c, zs), (1j * one_c, zs), (zc, one_s), (zc, 1j * one_s)]  # F, G/omega of C, of S
-    D = [part(*u) for u in units]
+    # F, G/omega of C, of S: the four unit transfer values, one vmapped pass
+    units = (jnp.stack([one_c, 1j * one_c, zc, zc]), jnp.stack([zs, zs, one_s, 1j * one_s]))
+    D = jax.vmap(part)(*units)  # (4, 3, 2, [nq,] ncols)
     if sys.stream.REVERSES:
-        E = [sign_part(*u) for u in units]
+        E = jax.vmap(sign_part)(*units)
         rev = jax.vmap(sys.stream.reversal)(st)  # (n_t, nq): s_q(t) - 1
 
     def transfer(h, omega):  # apply_transfer's coefficients (F, G/omega), G/omega dropped at omega = 0
