@@ -802,7 +802,7 @@ def sensitivity(case: Case, method: str = "onera-exact", *, n_azimuth: int = 100
     case adds the rotor's leaves (its flow's u0, mu, omega, theta0 then have zero
     derivatives: the stream is the rotor's). Checks stability first. See :mod:`jaxblade.analysis.sensitivity`.
     progress: None or progress(done, total), called after each stage (the stability
-    check, the values, the gradients)."""
+    check, the values with their gradients)."""
     checks.choice("method", method, ("onera-exact", "classical-exact"))
     checks.integer("n_azimuth", n_azimuth, lo=4, hi=100_000)
     return sensitivities(_case(case), method, n_azimuth=n_azimuth, progress=_optional_callable("progress", progress))

@@ -97,10 +97,17 @@ def _float_case(case):
     return jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), case)
 
 
+def _value_and_jacrev(f, case):
+    """(f(case) (4,), d f / d case: a Case-shaped pytree of (4, ...) arrays), one reverse
+    pass: ``jax.jacrev``'s Jacobian, with the values its forward pass computes anyway."""
+    y, pullback = jax.vjp(f, case)
+    return y, jax.vmap(pullback)(jnp.eye(y.shape[0], dtype=y.dtype))[0]
+
+
 def _summary_jacobian(case, method: str = "onera-exact", *, n_azimuth: int = 100, hill_bins: tuple = ()):
-    """d :func:`variance_summary` / d case: a Case-shaped pytree of (4,) arrays (reverse mode)."""
-    return jax.jacrev(functools.partial(variance_summary, method=method, n_azimuth=n_azimuth,
-                                        hill_bins=hill_bins))(case)
+    """(:func:`variance_summary`, its derivative w.r.t. the case) (``_value_and_jacrev``)."""
+    return _value_and_jacrev(functools.partial(variance_summary, method=method, n_azimuth=n_azimuth,
+                                               hill_bins=hill_bins), case)
 
 
 def _summary(v):
@@ -115,15 +122,15 @@ def _rotational_summary(case, H, dH, **kw):
 
 
 def rotational_summary_program(plan, n_azimuth: int, steps_per_azimuth: int):
-    """The compiled summary of the rotationally sampled field that :func:`sensitivities`
-    runs for its values, ``(case, H, dH) -> (4,)`` (one program per plan and grid; the
-    case, float64 leaves, an argument): a caller's central differences rerun it and
-    compile nothing."""
+    """The compiled summary of the rotationally sampled field on the plan and grid of
+    :func:`sensitivities`' values, ``(case, H, dH) -> (4,)`` (one program per plan and
+    grid; the case, float64 leaves, an argument): for a caller's central differences
+    (the variance itself replans the field's shells at each case)."""
     return jitted(_rotational_summary, plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)
 
 
 def _rotational_jacobian(case, H, dH, **kw):
-    return jax.jacrev(lambda c: _rotational_summary(c, H, dH, **kw))(case)
+    return _value_and_jacrev(lambda c: _rotational_summary(c, H, dH, **kw), case)
 
 
 def hill_bins(case, method: str, n_azimuth: int) -> tuple:
@@ -137,9 +144,9 @@ def hill_bins(case, method: str, n_azimuth: int) -> tuple:
 
 
 def summary_program(method: str, n_azimuth: int, hill: tuple = ()):
-    """The compiled :func:`variance_summary` that :func:`sensitivities` runs for its values
-    (one program per (method, n_azimuth, hill); the case, float64 leaves, an argument):
-    a caller's central differences rerun it and compile nothing."""
+    """The compiled :func:`variance_summary` (one program per (method, n_azimuth, hill);
+    the case, float64 leaves, an argument). :func:`sensitivities` takes its values from
+    its Jacobian's program; this one is for a caller's central differences."""
     return jitted(variance_summary, method=method, n_azimuth=n_azimuth, hill_bins=hill)
 
 
@@ -152,15 +159,13 @@ def _gust_bins_path(case, method, n_azimuth, say):
     periodic_grid(rotor_case(case), n_azimuth, derivatives=DERIVATIVE_FACTOR,
                   state_size=2 * case.sizes.n_dof if method == "classical-exact" else None)
     _method(method)[1](case, n_azimuth=n_azimuth)
-    say(1, 3)
+    say(1, 2)
     fc = _float_case(case)
     hill = hill_bins(case, method, n_azimuth)
-    vals = np.asarray(summary_program(method, n_azimuth, hill)(fc))
-    say(2, 3)
-    jac = jax.block_until_ready(jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth,
-                                       hill_bins=hill)(fc))
-    say(3, 3)
-    return fc, vals, jac
+    vals, jac = jax.block_until_ready(jitted(_summary_jacobian, method=method, n_azimuth=n_azimuth,
+                                             hill_bins=hill)(fc))
+    say(2, 2)
+    return fc, np.asarray(vals), jac
 
 
 def _field_path(case, method, n_azimuth, say):
@@ -184,8 +189,8 @@ def _rotational(case, n_azimuth):
     kw = dict(plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=r.info["steps_per_cycle"] // n_azimuth)
     check_rotational_resources(rc, plan, n_azimuth, kw["steps_per_azimuth"], DEFAULT_BATCH, reverse=True)
     H, dH = jnp.asarray(plan.H), jnp.asarray(plan.dH)
-    return (rc, np.asarray(rotational_summary_program(**kw)(rc, H, dH)),
-            jitted(_rotational_jacobian, **kw)(rc, H, dH))
+    vals, jac = jitted(_rotational_jacobian, **kw)(rc, H, dH)
+    return rc, np.asarray(vals), jac
 
 
 def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100, progress=None):
@@ -194,8 +199,8 @@ def sensitivities(case, method: str = "onera-exact", *, n_azimuth: int = 100, pr
     Returns dict(values={name: float}, parameters={leaf: float},
     derivatives={summary: {leaf: d/dp}}, elasticities={summary: {leaf: dln/dln p}}).
     Checks stability first (UnstableSystemError if the system has no variance).
-    progress: None or progress(done, total), called after each of the three stages
-    (the checked variance, the values, the gradients; one for the rotational field).
+    progress: None or progress(done, total), called after each of the two stages
+    (the checked variance, the values with their gradients; one for the rotational field).
     """
     say = progress or (lambda done, total: None)
     fc, vals, jac = excitation(case).choose(bins=_gust_bins_path, field=_field_path)(case, method, n_azimuth, say)

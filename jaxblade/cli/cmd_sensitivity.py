@@ -43,7 +43,7 @@ def run(args) -> int:
                   allowed="a PSD level > 0 (deg^2/Hz; elasticities divide by it)")
     case = case_from_args(args, alpha_psd=deg2_per_hz_to_rad2_per_hz(args.psd_deg2_hz), n_bins=args.bins)
     check_case(args, case, getattr(args, "_given", ()))  # the flow options a rotor replaces
-    with progress_bar(args, f"sensitivity {args.method}", 3) as progress:
+    with progress_bar(args, f"sensitivity {args.method}", 2) as progress:
         s = api.sensitivity(case, args.method, n_azimuth=args.azimuth_bins, progress=progress)
     payload = dict(method=args.method)
     for k, v in s["values"].items():  # SI, and the paper's units beside

@@ -9,7 +9,8 @@ import pytest
 
 from jaxblade.errors import InputError
 from jaxblade.params import Case, Gust, Sizes
-from jaxblade.analysis.sensitivity import hill_bins, sensitivities, summary_program
+from jaxblade.analysis.sensitivity import sensitivities
+from jaxblade.periodic.exact import classical_exact_variance, onera_exact_variance
 from jaxblade.structure.calibrate import default_blade
 
 from ..compiles import compiles
@@ -23,23 +24,29 @@ def case():
     return Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=6), sizes=SIZES)
 
 
-def summary_as_compiled_by_sensitivities(case, method, n_azimuth):
-    """variance_summary as ``sensitivities`` compiles it for its values (one jitted
-    program per (method, n_azimuth, harmonic-balance bins), the case's leaves as float64
-    arrays): the central differences run that program again and compile nothing of their own."""
-    run = summary_program(method, n_azimuth, hill_bins(case, method, n_azimuth))
-    return lambda c: run(jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), c))
+def summary_of_the_checked_variance(method, n_azimuth):
+    """The four summaries written here from the checked variance ``sensitivities`` runs
+    first (peak and cycle mean of var_w, var_phi on its azimuth grid): the central
+    differences rerun that variance's programs and compile nothing of their own."""
+    variance = {"classical-exact": classical_exact_variance, "onera-exact": onera_exact_variance}[method]
+
+    def f(c):
+        r = variance(c, n_azimuth=n_azimuth)
+        vw, vp = np.asarray(r.var_w), np.asarray(r.var_phi)
+        return np.array([vw.max(), vw.mean(), vp.max(), vp.mean()])
+
+    return f
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["classical-exact", "onera-exact"])
 def test_gradients_match_central_differences(case, method):
     """Reverse-mode derivatives of the four summaries against central differences of the
-    values' own program. Over 60 s on 2 cores for classical-exact: its reverse-mode
+    checked variance. Over 60 s on 2 cores for classical-exact: its reverse-mode
     Jacobian through the periodic solve compiles once, at sizes already the smallest that
     couple flap and torsion (2 + 1 modes, 2 elements, 6 bins, 20 azimuth bins)."""
     s = sensitivities(case, method, n_azimuth=20)
-    f = summary_as_compiled_by_sensitivities(case, method, 20)
+    f = summary_of_the_checked_variance(method, 20)
     checks = [("blade", "EI"), ("blade", "e"), ("flow", "u0"), ("flow", "mu"), ("blade", "K_phi")]
     if method == "onera-exact":
         checks.append(("onera", "lam"))
@@ -50,7 +57,7 @@ def test_gradients_match_central_differences(case, method):
         at = lambda x: replace(case, **{grp: replace(obj, **{name: x})})  # noqa: E731
         with compiles() as n:
             fd = (np.asarray(f(at(p + h))) - np.asarray(f(at(p - h)))) / (2 * h)
-        assert n() == 0, f"{n()} compilation(s): the differences rerun the values' program"
+        assert n() == 0, f"{n()} compilation(s): the differences rerun the checked variance's programs"
         ad = np.array([s["derivatives"][k][f"{grp}.{name}"] for k in s["derivatives"]])
         # central difference error ~ h^2 f''' ~ 1e-10 relative; the peak's arg-max is fixed
         np.testing.assert_allclose(ad, fd, rtol=1e-5, atol=1e-7 * np.max(np.abs(fd)))
@@ -94,13 +101,13 @@ def test_rotor_case_sensitivities_against_central_differences():
                 collective=math.radians(4.0))
     c = replace(Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=6, f_hi_hz=12.0), sizes=SIZES), rotor=rot)
     s = sensitivities(c, "onera-exact", n_azimuth=20)
-    f = summary_as_compiled_by_sensitivities(c, "onera-exact", 20)
+    f = summary_of_the_checked_variance("onera-exact", 20)
     for name, h in (("hub_radius", 1e-6),):
         p = float(getattr(rot, name))
         at = lambda x: replace(c, rotor=replace(rot, **{name: x}))  # noqa: E731
         with compiles() as n:
             fd = (np.asarray(f(at(p + h))) - np.asarray(f(at(p - h)))) / (2 * h)
-        assert n() == 0, f"{n()} compilation(s): the differences rerun the values' program"
+        assert n() == 0, f"{n()} compilation(s): the differences rerun the checked variance's programs"
         ad = np.array([s["derivatives"][k][f"rotor.{name}"] for k in s["derivatives"]])
         np.testing.assert_allclose(ad, fd, rtol=1e-5, atol=1e-7 * np.max(np.abs(fd)))
     assert s["derivatives"]["peak_var_w"]["flow.u0"] == 0.0
@@ -129,8 +136,8 @@ def test_rotational_field_sensitivities_against_central_differences():
         assert s["derivatives"][k]["rotor.sigma_w"] == pytest.approx(2 * v / 1.0, rel=1e-9)
         assert s["elasticities"][k]["rotor.sigma_w"] == pytest.approx(2.0, rel=1e-9)
     # the length scale: the same grid geometry on both sides (the plan's shells are fixed;
-    # the table's radial term H + dH (r - r0) is zero in value), by the program that
-    # ``sensitivities`` compiled for its values (summary index 0: the peak var_w)
+    # the table's radial term H + dH (r - r0) is zero in value), by the summary's program
+    # on the plan and grid of ``sensitivities`` (index 0: the peak var_w), compiled once
     from jaxblade.analysis.sensitivity import rotational_summary_program
     from jaxblade.systems.build import rotor_case
     from jaxblade.periodic.rotational import rotational_plan
@@ -142,9 +149,10 @@ def test_rotational_field_sensitivities_against_central_differences():
     f = lambda cc: np.asarray(run(jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), cc), H, dH))[0]  # noqa: E731
     h = 1e-4
     at = lambda L: rotor_case(replace(c, rotor=replace(rot, length_scale=L)))  # noqa: E731
+    assert float(f(at(10.0))) == pytest.approx(s["values"]["peak_var_w"], rel=1e-12)
     with compiles() as n:
         fd = (float(f(at(10.0 + h))) - float(f(at(10.0 - h)))) / (2 * h)
-    assert n() == 0, f"{n()} compilation(s): the differences rerun the values' program"
+    assert n() == 0, f"{n()} compilation(s): the differences rerun the summary's program"
     assert s["derivatives"]["peak_var_w"]["rotor.length_scale"] == pytest.approx(fd, rel=1e-5)
 
 

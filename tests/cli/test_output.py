@@ -50,12 +50,12 @@ SLOW_RUNS = [
     ("variance", ["variance", "--method", "onera-mc", "--single-record", *SMALL, *MC]),
     ("variance", ["variance", "--method", "onera-superposed", *SMALL, *MC]),
     # the stall MC's JSON: the nonrotating blade's on a lift table (below), a break point's echo on the rotor
-    ("variance", ["variance", "--method", "onera-mc", "--distribution", *SMALL, *MC]),  # the RK4 records (30 s)
+    ("variance", ["variance", "--method", "onera-mc", "--distribution", *SMALL, *MC]),  # the RK4 records
     ("variance", ["variance", "--case", "examples/rotor_blade.toml", "--method", "onera-mc", "--stall",
                   "--alpha-stall-deg", "12", "--post-stall-slope", "0", "--dt", "3.125e-5", *SMALL,
-                  "--realizations", "4", "--duration", "0.48"]),  # slow: the rotor through stall (90 s)
+                  "--realizations", "4", "--duration", "0.48"]),  # slow: the rotor through stall
     ("variance", ["variance", "--method", "onera-mc", "--stall", "--stall-table", "examples/stall_lift_table.csv",
-                  "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # slow: a stall RK4 on a table (70 s)
+                  "--theta0-deg", "10", "--dt", "0.0003125", *SMALL, *MC]),  # a stall RK4 on a table
 ]
 #: the subcommands that run packaged cases (run_paper): run on the cheapest case (a lift
 #: sweep); paper's JSON is held to the list in tests/report/test_paper.py, on the whole
@@ -167,8 +167,9 @@ def test_every_quick_subcommand_json_follows_the_one_list(capsys):
 @pytest.mark.slow
 def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys, tmp_path):
     """Over 60 s on 2 cores: each subcommand and variance method's JSON has to be seen once
-    (SLOW_RUNS and CASE_RUNS, in this process), each at its smallest sizes; sensitivity's
-    forward derivatives of the exact variance alone take about 50 s of it."""
+    (SLOW_RUNS and CASE_RUNS, in this process), each at its smallest sizes. Timed one by
+    one on an idle machine (96 s in all): the rotor's stall Monte Carlo 21 s, sensitivity's
+    reverse-mode derivatives 18 s, the Dryden auto bins 14 s, classical-tf with u_eta 10 s."""
     from jaxblade.casefile import paper_case_paths
 
     seen = _run_all(capsys, SLOW_RUNS)
