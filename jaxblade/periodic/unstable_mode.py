@@ -19,7 +19,8 @@ import numpy as np
 from ..analysis.flutter import energy_shares, structural_labels, structural_modes
 from ..errors import UnstableSystemError
 
-__all__ = ["ONERA_CAUSE", "unstable_modes", "onera_q_index", "unstable_mode_clause", "with_unstable_modes"]
+__all__ = ["ONERA_CAUSE", "unstable_modes", "rounding_modulus", "onera_q_index", "unstable_mode_clause",
+           "with_unstable_modes"]
 
 #: What changes an unstable verdict of the ONERA system, in its message: zero structural
 #: damping, the apparent-mass placement.
@@ -36,7 +37,11 @@ def unstable_modes(mono, T, M, K, n_flap: int, q_index) -> list[dict]:
     """The unstable Floquet modes of a periodic system, largest |rho| first, one per
     complex-conjugate pair: dicts of mode (the structural mode's name), share (its
     fraction of the eigenvector's modal energy), growth_rate_per_s (ln|rho| / T; inf
-    where rho is not finite) and multiplier (complex).
+    where rho is not finite) and multiplier (complex). Only the multipliers the
+    eigenvalues resolve: |rho| above their rounding, n eps ||mono||_2 of the balanced
+    monodromy (``rounding_modulus``).
+    Beside a largest |rho| of 1e16 that is |rho| of order 10: a smaller multiplier there
+    is not told apart from zero, and neither its growth nor its mode is a fact.
 
     mono (n, n): the monodromy (or the step maps' product) over the period T (s); M, K
     (N, N): the structural mass and stiffness over [W, Phi] (kg m^2, N m), the first
@@ -46,6 +51,7 @@ def unstable_modes(mono, T, M, K, n_flap: int, q_index) -> list[dict]:
     if not np.all(np.isfinite(mono)):
         return []
     rho, vec = np.linalg.eig(mono)
+    floor = rounding_modulus(mono)
     _, phi_modes = structural_modes(M, K)
     Ms = np.asarray(M)
     labels = structural_labels(Ms, phi_modes, n_flap)
@@ -53,7 +59,7 @@ def unstable_modes(mono, T, M, K, n_flap: int, q_index) -> list[dict]:
     out = []
     for k in np.argsort(-np.abs(rho)):
         r = complex(rho[k])
-        if not abs(r) >= UNSTABLE_MODULUS:
+        if not abs(r) >= UNSTABLE_MODULUS or abs(r) <= floor:
             break
         if r.imag < -1e-12 * abs(r):
             continue  # the conjugate of one listed
@@ -63,6 +69,16 @@ def unstable_modes(mono, T, M, K, n_flap: int, q_index) -> list[dict]:
         out.append(dict(mode=mode, share=shares[mode], growth_rate_per_s=math.log(abs(r)) / float(T),
                         multiplier=r))
     return out
+
+
+def rounding_modulus(mono) -> float:
+    """n eps ||B||_2, B the monodromy (n, n) balanced as LAPACK's eigensolver balances it
+    before its QR iterations (``scipy.linalg.matrix_balance``): the backward error of the
+    eigenvalues, under which a multiplier is at the level of their rounding."""
+    import scipy.linalg  # here, not at import (issue 17: `import jaxblade` stays light)
+
+    mono = np.asarray(mono)
+    return float(mono.shape[0] * np.finfo(float).eps * np.linalg.norm(scipy.linalg.matrix_balance(mono)[0], 2))
 
 
 def onera_q_index(layout) -> np.ndarray:
