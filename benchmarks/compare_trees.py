@@ -14,13 +14,16 @@ after / before for each job:
   + 1 torsion modes and 2 ONERA elements, 12 azimuths, warm;
 - **every command's second call**: ``python -m jaxblade <command>`` as a subprocess, the
   second of two calls with one cache directory per tree (what a user waits for the second
-  time).
+  time);
+- **first calls** (``--only first``, not in the default): the commands of ``FIRST`` as a
+  subprocess on a fresh, empty cache each time (what a user waits for the first time:
+  the compiles).
 
 Each number is the minimum over ``--repeat`` alternations (the least disturbed run).
 Results go to benchmarks/results/compare_trees.json, or ``--out`` (both trees' commits, the
 load average before and after, every time and ratio).
 
-    python benchmarks/compare_trees.py BEFORE_TREE AFTER_TREE [--repeat 3] [--only exact,cli] [--out FILE]
+    python benchmarks/compare_trees.py BEFORE_TREE AFTER_TREE [--repeat 3] [--only exact,cli,first] [--out FILE]
 
 One tree given twice with ``--before-env NAME=VALUE`` / ``--after-env NAME=VALUE`` compares a
 setting instead (e.g. an ``XLA_FLAGS`` value) on the same code.
@@ -31,6 +34,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -90,6 +94,16 @@ CLI = {
 }
 
 
+#: first-call jobs (group "first"): name -> the command's arguments, each run on an empty cache
+FIRST = {
+    "sensitivity classical-exact (my_wing)": ["sensitivity", "--method", "classical-exact", "--case",
+                                              "examples/my_wing.toml", "--bins", "2", "--azimuth-bins", "8"],
+    "sensitivity onera-exact (paper)": ["sensitivity", "--method", "onera-exact", "--bins", "8",
+                                        "--azimuth-bins", "20"],
+    "variance classical-exact (paper)": ["variance", "--method", "classical-exact"],
+}
+
+
 def _env(tree: Path, cache: Path, extra: dict) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree), XDG_CACHE_HOME=str(cache))
     for k in ("JAXBLADE_NO_CACHE", "JAX_COMPILATION_CACHE_DIR", "JAXBLADE_NO_PROGRAM_CACHE"):
@@ -116,7 +130,8 @@ def main(argv=None) -> int:
     p.add_argument("before", type=Path)
     p.add_argument("after", type=Path)
     p.add_argument("--repeat", type=int, default=3)
-    p.add_argument("--only", default="exact,cli", help="comma list of job groups: exact (in-process), cli")
+    p.add_argument("--only", default="exact,cli",
+                   help="comma list of job groups: exact (in-process), cli (second calls), first (first calls)")
     p.add_argument("--out", type=Path, default=OUT, help=f"the results file (default {OUT.relative_to(OUT.parents[2])})")
     for side in ("before", "after"):
         p.add_argument(f"--{side}-env", action="append", default=[], metavar="NAME=VALUE",
@@ -146,6 +161,13 @@ def main(argv=None) -> int:
                     _run(cmd, tree, caches[k], envs[k])  # the first call fills this side's caches
                     rows.setdefault(f"second call: jaxblade {name}", {}).setdefault(k, []).append(
                         _run(cmd, tree, caches[k], envs[k])[0])
+        if "first" in groups:
+            for name, args in FIRST.items():
+                for k, tree in trees.items():
+                    fresh = Path(tempfile.mkdtemp(prefix=f"cmp_{k}_first_"))
+                    rows.setdefault(f"first call: jaxblade {name}", {}).setdefault(k, []).append(
+                        _run([sys.executable, "-m", "jaxblade", *args], tree, fresh, envs[k])[0])
+                    shutil.rmtree(fresh, ignore_errors=True)
     result = {"trees": {k: {"path": str(t), "commit": _commit(t), "env": envs[k]} for k, t in trees.items()},
               "load_average_before": load0, "load_average_after": os.getloadavg(), "repeat": a.repeat,
               "jobs": {n: {"before_s": min(r["before"]), "after_s": min(r["after"]),
