@@ -54,7 +54,7 @@ from ..periodic.rotational import (
     rotational_variance_curves,
 )
 
-__all__ = ["METHODS", "variance_summary", "summary_program", "hill_bins", "sensitivities", "leaf_names"]
+__all__ = ["METHODS", "variance_summary", "hill_bins", "sensitivities", "leaf_names"]
 
 
 #: Memory and work of the reverse-mode Jacobian over the variance's own estimate
@@ -141,13 +141,6 @@ def hill_bins(case, method: str, n_azimuth: int) -> tuple:
         return ()
     plan = classical_bin_plan(case, n_azimuth=n_azimuth)
     return (plan["hill_bins"], plan["n_harmonics"]) if plan["hill_bins"] else ()
-
-
-def summary_program(method: str, n_azimuth: int, hill: tuple = ()):
-    """The compiled :func:`variance_summary` (one program per (method, n_azimuth, hill);
-    the case, float64 leaves, an argument). :func:`sensitivities` takes its values from
-    its Jacobian's program; this one is for a caller's central differences."""
-    return jitted(variance_summary, method=method, n_azimuth=n_azimuth, hill_bins=hill)
 
 
 def _gust_bins_path(case, method, n_azimuth, say):
