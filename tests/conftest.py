@@ -15,7 +15,7 @@ import tempfile  # noqa: E402
 
 def _share_compiled_programs():
     """One XLA compilation cache for the whole run, empty at its start: the two xdist
-    workers, the modules after each one's ``jax.clear_caches()`` and the ``jaxblade``
+    workers, the modules after a worker's ``jax.clear_caches()`` and the ``jaxblade``
     processes the tests start (they inherit JAX_COMPILATION_CACHE_DIR) load a program
     another one compiled instead of compiling it again. A hit is the same executable, so
     results are the same bits; it still counts as a backend compile in tests/compiles.py.
@@ -62,20 +62,33 @@ def _maps_and_rss():
         return None, None
 
 
+#: memory maps past which a worker drops its compiled programs (see below)
+MAPS_LIMIT = 30000
+
+
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_programs(request):
-    """Drop JAX's compiled programs after each test module. One xdist worker runs half
-    the suite's modules in one process; kept, their executables' memory maps grow
-    past the kernel's vm.max_map_count (65530) and LLVM aborts the worker ("out of
-    memory") in a later module (CI, 2026-12-18, in tests/test_output.py after 50 min).
-    Six quick modules in one process: 14259 maps kept, 965 released.
-    JAXBLADE_TEST_MAPS=file appends the worker's map count and resident memory (MiB)
-    after each module."""
+    """Drop JAX's compiled programs after a test module that leaves the worker with more
+    than MAPS_LIMIT memory maps. One xdist worker runs half the suite's modules in one
+    process; kept for good, their executables' maps grow past the kernel's
+    vm.max_map_count (65530) and LLVM aborts the worker ("out of memory") in a later
+    module (CI, 2026-12-18, in tests/test_output.py after 50 min). Kept below the limit,
+    a later module reuses the traced and compiled programs of an earlier one (the shared
+    disk cache saves only XLA's compile, and no program under 0.3 s): the quick tier
+    96.8 and 99.2 s with a release after every module, 90.6 and 86.7 s with this
+    (alternated, 2 cores). The most one module added in the full suite: 14294 maps
+    (tests/cli/test_output.py); a release past MAPS_LIMIT leaves 35530, over twice that.
+    JAXBLADE_TEST_MAPS=file appends the worker's map count ("before->after" where
+    released) and resident memory (MiB) after each module."""
     yield
-    jax.clear_caches()
-    gc.collect()
+    maps, rss = _maps_and_rss()
+    released = maps is None or maps > MAPS_LIMIT
+    if released:
+        jax.clear_caches()
+        gc.collect()
     log = os.environ.get("JAXBLADE_TEST_MAPS")
     if log:
-        maps, rss = _maps_and_rss()
+        if released and maps is not None:
+            maps = f"{maps}->{_maps_and_rss()[0]}"
         with open(log, "a") as fh:
             fh.write(f"{os.environ.get('PYTEST_XDIST_WORKER', 'main')} {request.module.__name__} maps={maps} rss_mib={rss}\n")
