@@ -634,11 +634,15 @@ def rotational_spectrum(rotor, radius, f_hz, *, tip_radius):
 # --- harmonics for the exact periodic method ----------------------------------------------
 
 
-def _bessel_table(nmax, x):
-    """J_n(x) for n = 0..nmax (scipy, host side): shape (nmax + 1,) + x.shape."""
+#: the Bessel orders :func:`harmonic_order` tabulates first (doubled until N fits)
+FIRST_ORDERS = 16
+
+
+def _bessel_table(nmax, x, nmin=0):
+    """J_n(x) for n = nmin..nmax (scipy, host side): shape (nmax + 1 - nmin,) + x.shape."""
     from scipy.special import jv
 
-    return jv(np.arange(nmax + 1).reshape((-1,) + (1,) * np.ndim(x)), x)
+    return jv(np.arange(nmin, nmax + 1).reshape((-1,) + (1,) * np.ndim(x)), x)
 
 
 def _dropped(grid, radii, n_max, table=None):
@@ -659,13 +663,24 @@ def harmonic_order(grid: FieldGrid, radii, tol=1e-3, n_limit=400):
     r = numbers("radii", radii, lo=0.0, allowed="radii >= 0 (m)")
     number("tol", tol, lo=0.0, lo_open=True, hi=1.0)
     G = np.asarray(grid.weight)
-    lo, hi = 0, int(n_limit)
-    drop, table = _dropped(grid, r, hi)
-    if np.max(G @ drop) > tol * G.sum():
-        raise InputError("tol", tol, f"a tolerance reachable with N <= n_limit = {n_limit} harmonics")
+    x = np.asarray(grid.kappa)[:, None] * r[None, :]
+
+    def fits(n, table):
+        return np.max(G @ _dropped(grid, r, n, table)[0]) <= tol * G.sum()
+
+    # the dropped variance falls as N grows: the table's orders doubled until N fits
+    # (each time only the new ones), then bisected in it. J_n is elementwise, so this is
+    # the N of one table of n_limit orders, which took seconds where N is a few tens
+    lo, hi = 0, min(FIRST_ORDERS, int(n_limit))
+    table = _bessel_table(hi, x)
+    while not fits(hi, table):
+        if hi >= n_limit:
+            raise InputError("tol", tol, f"a tolerance reachable with N <= n_limit = {n_limit} harmonics")
+        lo, hi = hi + 1, min(2 * hi, int(n_limit))
+        table = np.concatenate([table, _bessel_table(hi, x, lo)])
     while lo < hi:
         mid = (lo + hi) // 2
-        if np.max(G @ _dropped(grid, r, mid, table)[0]) <= tol * G.sum():
+        if fits(mid, table):
             hi = mid
         else:
             lo = mid + 1
@@ -690,8 +705,8 @@ def element_harmonics(grid: FieldGrid, radii, omega, speed, n_harmonics: int, ps
     A radius 0 gives the hub's body-fixed gust (H = 1 at n = 0 only)."""
     r = numbers("radii", radii, lo=0.0, allowed="radii >= 0 (m)")
     N = integer("n_harmonics", n_harmonics, lo=0, hi=2000)
-    drop, J = _dropped(grid, r, N)  # J: (N + 1, n, NN)
     J1 = _bessel_table(N + 1, np.asarray(grid.kappa)[:, None] * r[None, :])
+    drop, J = _dropped(grid, r, N, J1)  # J: (N + 1, n, NN)
     kap = np.asarray(grid.kappa)[None, :, None]
     # d/dr J_n(kappa r) = kappa (J_{n-1} - J_{n+1}) / 2, and -kappa J_1 for n = 0
     dJ = np.concatenate([-kap * J1[1:2], 0.5 * kap * (J1[0:N] - J1[2:N + 2])], axis=0)

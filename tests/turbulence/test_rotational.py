@@ -280,6 +280,29 @@ def test_forward_flight_correlation_synthesis_against_exact():
     assert np.ptp(exact[:, 2, 0, 1]) > 0.01 * SIGMA**2
 
 
+def test_harmonic_order_is_the_smallest_that_keeps_the_tolerance():
+    """harmonic_order against a scan written here: the smallest N whose worst element
+    drops sum_m G_m (1 - J_0^2 - 2 sum_{n=1..N} J_n^2 (kappa_m r)) <= tol sigma_grid^2
+    (Neumann's identity), for an N inside the first table of orders, past a few
+    doublings of it and at n_limit; beyond n_limit a refusal that names tol."""
+    grid = R.field_grid(SIGMA, L, max_separation=12.0, kappa_max=3.0)
+    radii = np.array([0.0, 2.0, 6.0, 8.0])
+    G, x = np.asarray(grid.weight), np.asarray(grid.kappa)[:, None] * radii[None, :]
+    J2 = sp.jv(np.arange(61)[:, None, None], x[None]) ** 2
+    kept = J2[0] + 2.0 * np.concatenate([np.zeros_like(x)[None], np.cumsum(J2[1:], axis=0)])
+    worst = np.max(np.einsum("m,nmj->nj", G, 1.0 - kept), axis=1)  # N = 0..60
+    seen = set()
+    for tol in (1e-2, 1e-4, 1e-8, 1e-12):
+        N = int(np.argmax(worst <= tol * G.sum()))
+        assert worst[N] <= tol * G.sum() < worst[N - 1] and N < 60
+        assert R.harmonic_order(grid, radii, tol) == N, tol
+        assert R.harmonic_order(grid, radii, tol, n_limit=N) == N
+        with pytest.raises(InputError, match="tol"):
+            R.harmonic_order(grid, radii, tol, n_limit=N - 1)
+        seen.add(N > R.FIRST_ORDERS)
+    assert seen == {False, True}
+
+
 @pytest.mark.slow
 def test_harmonics_sum_to_the_synthesized_gusts():
     V, radii, psi0 = 10.0, np.array([2.0, 6.0]), 0.3
