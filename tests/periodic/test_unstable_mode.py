@@ -36,6 +36,6 @@ def test_a_multiplier_at_the_rounding_of_a_huge_one_is_not_named():
     modes = unstable_modes(mono, T, M, K, 1, np.arange(2))
     assert len(modes) == 2
     assert abs(abs(modes[0]["multiplier"]) / 1e16 - 1) < 1e-12
-    assert abs(abs(modes[1]["multiplier"]) - 1e3) < 10 * floor
+    assert abs(abs(modes[1]["multiplier"]) - 1e3) < floor  # a normal matrix: the error is under the backward error
     clause = unstable_mode_clause(modes)
     assert "1 more unstable" in clause and clause.count("1/s") == 2
