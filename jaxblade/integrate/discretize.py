@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..aero.stream import pulsating_stream
-from .magnus import GAUSS_POINTS, magnus4_exponent
+from .magnus import GAUSS_POINTS, balanced_expm, balancing, magnus4_exponent
 from ..params import Flow, pytree_dataclass
 from ..systems.onera import OneraSystem
 
@@ -49,8 +49,9 @@ __all__ = [
 MAGNUS_SUBSTEPS = 8
 #: Largest h omega_model (rad) of a Magnus-4 substep. Beyond h |lambda| ~ 1 the substep's
 #: Magnus series is outside its convergence and the map is wrong (3 % at lambda = 2e3 with 8
-#: substeps of 1/800 s) or NaN (expm's 16 squarings); at 0.5 it agrees with 8x the substeps
-#: to ~1e-6. Every Nyquist-checked dt (dt omega_model <= pi) keeps the 8 substeps.
+#: substeps of 1/800 s) or NaN (expm's 16 squarings); at 0.5 the stiff maps agree with an
+#: independent stiff integrator to 3e-10 (tests/integrate/test_integrate.py). Every
+#: Nyquist-checked dt (dt omega_model <= pi) keeps the 8 substeps.
 H_MAGNUS = 0.5
 
 
@@ -117,6 +118,18 @@ def _aug(system: OneraSystem, flow: Flow, t, dt):
     return G.at[n, n + 1].set(-1.0 / dt).at[n, n + 2].set(1.0 / dt)
 
 
+def _substep_expm(generator, h, substeps: int):
+    """The expm of the substeps' exponents: plain within the Nyquist limit (the
+    MAGNUS_SUBSTEPS of every ordinary run, whose maps stay as they were), balanced
+    (:func:`jaxblade.integrate.magnus.balancing`, once from ``generator`` h) for a
+    stiff model's extra substeps, whose tens of thousands of products would accumulate
+    the plain expm's error on its far-from-normal exponent."""
+    if substeps <= MAGNUS_SUBSTEPS:
+        return jax.scipy.linalg.expm
+    d = balancing(generator * h)
+    return lambda Omega: balanced_expm(Omega, d)
+
+
 def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
                         substeps: int = MAGNUS_SUBSTEPS) -> PeriodicMap:
     """The exact (to the Magnus error) step maps for the P steps of one cycle, with u
@@ -125,6 +138,7 @@ def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
     n = system.layout.n
     h = dt / substeps
     c = jnp.array(GAUSS_POINTS)
+    expm = _substep_expm(_aug(system, flow, 0.0, dt), h, substeps)
 
     def one_step(k):
         t0 = k * dt
@@ -133,7 +147,7 @@ def discretize_periodic(system: OneraSystem, flow: Flow, dt: float, P: int,
             s1, s2 = (j + c) * h
             A1 = _aug(system, flow, t0 + s1, dt)
             A2 = _aug(system, flow, t0 + s2, dt)
-            return jax.scipy.linalg.expm(magnus4_exponent(A1, A2, h)) @ E, None
+            return expm(magnus4_exponent(A1, A2, h)) @ E, None
 
         E, _ = jax.lax.scan(sub, jnp.eye(n + 3), jnp.arange(substeps, dtype=jnp.float64))
         # z(0) = v0: the x-response to v0 is E[:n, n] + E[:n, n+1]
@@ -179,12 +193,14 @@ def discretize_periodic_inputs(system: OneraSystem, flow: Flow, dt: float, P: in
         G = G.at[:n, :n].set(A).at[:n, n: n + m].set(B)
         return G.at[n: n + m, n + m: n + 2 * m].set(-eye / dt).at[n: n + m, n + 2 * m:].set(eye / dt)
 
+    expm = _substep_expm(aug(0.0), h, substeps)
+
     def one_step(k):
         t0 = k * dt
 
         def sub(E, j):
             s1, s2 = (j + c) * h
-            return jax.scipy.linalg.expm(magnus4_exponent(aug(t0 + s1), aug(t0 + s2), h)) @ E, None
+            return expm(magnus4_exponent(aug(t0 + s1), aug(t0 + s2), h)) @ E, None
 
         E, _ = jax.lax.scan(sub, jnp.eye(n + 3 * m), jnp.arange(substeps, dtype=jnp.float64))
         # z(0) = v0: the x-response to v0 is E[:n, z] + E[:n, v0]

@@ -240,8 +240,10 @@ def _radau_step_map(system, flow, dt):
 def test_stiff_step_maps_are_finite_and_right(lam, mu):
     """A stiff ONERA lag (lambda U/b up to 1.5e7 1/s, dt omega up to 1.9e4 at 1/800 s):
     with the substeps chosen from the rate the step map is finite and agrees with an
-    independent stiff integrator to 1e-6; the fixed 8 substeps were NaN (expm's 16
-    squarings) or wrong by > 1 %. Slow (about a minute each on 2 shared cores): the
+    independent stiff integrator to 1e-8 (measured 1e-12 to 3e-10, the last the Magnus
+    error at H_MAGNUS; unbalanced substep exponentials were 4e-6 off in Gamma_0 at
+    lambda = 2e4, mu = 0); the fixed 8 substeps were NaN (expm's 16 squarings) or wrong
+    by > 1 %. Slow (about a minute each on 2 shared cores): the
     stiffness is the point, so the Radau reference takes thousands of steps and the
     map 4096 to 65536 substeps."""
     from jaxblade.integrate.discretize import MAGNUS_SUBSTEPS, magnus_substeps
@@ -258,7 +260,7 @@ def test_stiff_step_maps_are_finite_and_right(lam, mu):
         return max(float(np.max(np.abs(np.asarray(a)[0] - r)) / np.max(np.abs(r))) for a, r in
                    zip((pm.Phi, pm.G0, pm.G1), ref))
 
-    assert err(_disc(system, case.flow, DT, 1, sub)) < 1e-6
+    assert err(_disc(system, case.flow, DT, 1, sub)) < 1e-8
     old = err(_disc(system, case.flow, DT, 1, MAGNUS_SUBSTEPS))
     assert not old < 1e-2, old  # NaN or far off: what the fixed count gave
 
