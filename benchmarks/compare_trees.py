@@ -15,6 +15,9 @@ after / before for each job:
 - **every command's second call**: ``python -m jaxblade <command>`` as a subprocess, the
   second of two calls with one cache directory per tree (what a user waits for the second
   time);
+- **stiff step maps** (``--only stiff``, not in the default): the Magnus-4 maps of 4 steps
+  of 1/800 s (``integrate.discretize.discretize_periodic``) of the paper's blade with a
+  stiff ONERA lag (Onera.lam 2e3 and 2e4: 4096 and 65536 substeps a step), warm;
 - **first calls** (``--only first``, not in the default): the commands of ``FIRST`` as a
   subprocess on a fresh, empty cache each time (what a user waits for the first time:
   the compiles).
@@ -69,6 +72,18 @@ elif job.startswith("rotor:"):
     case = jb.load_case(path)
     case = dataclasses.replace(case, sizes=dataclasses.replace(case.sizes, n_flap=2, n_torsion=1, n_elements=2))
     print(json.dumps({"s": warm(lambda: jb.variance(case, "onera-exact", n_azimuth=12))}))
+elif job.startswith("stiff:"):
+    import jax, math
+    from jaxblade.integrate.discretize import discretize_periodic, magnus_substeps
+    from jaxblade.integrate.timegrid import highest_frequency_hz
+    from jaxblade.systems.build import onera_system
+    case = jb.default_case()
+    case = dataclasses.replace(case, onera=dataclasses.replace(case.onera, lam=float(job.split(":", 1)[1])))
+    system, dt = onera_system(case), 1 / 800
+    sub = magnus_substeps(dt, 2 * math.pi * highest_frequency_hz(case)[0])
+    disc = jax.jit(discretize_periodic, static_argnums=(3, 4))
+    print(json.dumps({"s": warm(lambda: jax.block_until_ready(disc(system, case.flow, dt, 4, sub))),
+                      "substeps": sub}))
 """
 
 IN_PROCESS = {
@@ -78,6 +93,11 @@ IN_PROCESS = {
     "onera-mc per realization-step": "mc",
     "warm onera-exact (rotor_blade.toml)": "rotor:examples/rotor_blade.toml",
     "warm onera-exact (rotor_rotational.toml)": "rotor:examples/rotor_rotational.toml",
+}
+#: the stiff step maps (group "stiff"): name -> job
+STIFF = {
+    "warm stiff step maps (lam 2e3)": "stiff:2e3",
+    "warm stiff step maps (lam 2e4)": "stiff:2e4",
 }
 CLI = {
     "modes": ["modes"],
@@ -131,7 +151,8 @@ def main(argv=None) -> int:
     p.add_argument("after", type=Path)
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--only", default="exact,cli",
-                   help="comma list of job groups: exact (in-process), cli (second calls), first (first calls)")
+                   help="comma list of job groups: exact (in-process), cli (second calls), first (first calls), "
+                        "stiff (stiff step maps)")
     p.add_argument("--out", type=Path, default=OUT, help=f"the results file (default {OUT.relative_to(OUT.parents[2])})")
     for side in ("before", "after"):
         p.add_argument(f"--{side}-env", action="append", default=[], metavar="NAME=VALUE",
@@ -146,8 +167,9 @@ def main(argv=None) -> int:
     extra: dict[str, dict] = {}
     load0 = os.getloadavg()
     for _ in range(a.repeat):
-        if "exact" in groups:
-            for name, job in IN_PROCESS.items():
+        jobs = {**(IN_PROCESS if "exact" in groups else {}), **(STIFF if "stiff" in groups else {})}
+        if jobs:
+            for name, job in jobs.items():
                 for k, tree in trees.items():
                     _, out = _run([sys.executable, "-c", _CHILD, job], tree, caches[k], envs[k])
                     d = json.loads(out.strip().splitlines()[-1])

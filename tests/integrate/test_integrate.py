@@ -199,6 +199,35 @@ def test_magnus_step_map_of_a_stiff_step_is_finite_and_exact():
 
 # ------------------------------------------------------------ stiff step maps (issue 32)
 
+def test_balancing_rescales_by_powers_of_two_and_keeps_the_exponential():
+    """A matrix D0 M0 D0^-1 with D0 spanning 1e-6..1e6 (states of very different units):
+    balancing gives powers of two (exact rescalings) that bring each index's
+    off-diagonal row and column 1-norms within a factor 2 of each other (the rounding of
+    the exponent to an integer power of two, after the other indices' updates: 4;
+    measured 1.98), and balanced_expm is D0 expm(M0) D0^-1 (scipy, on the well-scaled
+    M0) to 1e-13 entrywise (measured 1e-14), where the plain expm's norm-based scaling
+    gives NaN."""
+    import scipy.linalg
+
+    from jaxblade.integrate.magnus import balanced_expm, balancing
+
+    rng = np.random.default_rng(5)
+    M0 = rng.normal(size=(6, 6)) - 2.0 * np.eye(6)
+    d0 = 10.0 ** np.array([-6.0, -3.0, 0.0, 2.0, 4.0, 6.0])
+    M = d0[:, None] * M0 / d0[None, :]
+    d = np.asarray(balancing(jnp.asarray(M)))
+    m, e = np.frexp(d)
+    assert np.all(m == 0.5)  # powers of two
+    B = np.abs(M * d[None, :] / d[:, None])
+    np.fill_diagonal(B, 0.0)
+    assert np.all(np.abs(np.log2(B.sum(axis=0) / B.sum(axis=1))) <= 2.0)
+    ref = d0[:, None] * scipy.linalg.expm(M0) / d0[None, :]
+    E = np.asarray(balanced_expm(jnp.asarray(M), jnp.asarray(d)))
+    np.testing.assert_allclose(E, ref, rtol=1e-13, atol=0)
+    assert np.isnan(np.asarray(jax.scipy.linalg.expm(jnp.asarray(M)))).any()
+
+
+
 def test_magnus_substeps_keep_the_substep_rate_bounded():
     """The substeps of a step: 8 for every step within the Nyquist limit of the model
     (dt omega <= pi: every Monte Carlo run keeps its maps), else the fewest
