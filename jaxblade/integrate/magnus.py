@@ -59,14 +59,14 @@ def balancing(M, sweeps: int = BALANCING_SWEEPS):
     1-norms about equal: Osborne's balancing (Parlett & Reinsch 1969; LAPACK's gebal
     without permutations), a constant of the computation (no gradient flows through
     it). The ONERA system's states differ in scale by many orders, so its generator is
-    far from normal: ||M||_1 ~ 1e9 1/s beside an eigenvalue of 1e7 1/s at lambda = 2e4.
-    expm then scales and squares far beyond the spectrum's need and loses digits that
-    a long product of substeps accumulates (a stiff map's Gamma_0, 4e-6 relative);
-    balanced, the same product is right to 1e-10. Powers of two scale exactly."""
+    far from normal: ||A||_1 ~ 6e9 1/s beside a fastest eigenvalue of 1.2e7 1/s at
+    lambda = 2e4. expm then scales and squares far beyond the spectrum's need and loses
+    digits that a long product of substeps accumulates (a stiff map's Gamma_0, 4e-6
+    relative); balanced, the same product is right to 1e-10. Powers of two scale
+    exactly."""
     A = jnp.abs(jax.lax.stop_gradient(M))
     n = A.shape[0]
     A = A * (1.0 - jnp.eye(n, dtype=A.dtype))
-
     one = jnp.ones(n, A.dtype)
 
     def sweep_one(i, logd):  # logd: integer exponents (exp2 of a float is not exact)
