@@ -76,8 +76,9 @@ def _release_compiled_programs(request):
     a later module reuses the traced and compiled programs of an earlier one (the shared
     disk cache saves only XLA's compile, and no program under 0.3 s): the quick tier
     96.8 and 99.2 s with a release after every module, 90.6 and 86.7 s with this
-    (alternated, 2 cores). The most one module added in the full suite: 14294 maps
-    (tests/cli/test_output.py); a release past MAPS_LIMIT leaves 35530, over twice that.
+    (alternated, 2 cores). The most one module added in the full suite: 14294 and 14973
+    maps on two machines (tests/cli/test_output.py); a release past MAPS_LIMIT leaves
+    35530, over twice that.
     JAXBLADE_TEST_MAPS=file appends the worker's map count ("before->after" where
     released) and resident memory (MiB) after each module."""
     yield
