@@ -168,14 +168,13 @@ def main(argv=None) -> int:
     load0 = os.getloadavg()
     for _ in range(a.repeat):
         jobs = {**(IN_PROCESS if "exact" in groups else {}), **(STIFF if "stiff" in groups else {})}
-        if jobs:
-            for name, job in jobs.items():
-                for k, tree in trees.items():
-                    _, out = _run([sys.executable, "-c", _CHILD, job], tree, caches[k], envs[k])
-                    d = json.loads(out.strip().splitlines()[-1])
-                    rows.setdefault(name, {}).setdefault(k, []).append(d["s"])
-                    if "ns_per_realization_step" in d:
-                        extra.setdefault(name, {}).setdefault(k, []).append(d["ns_per_realization_step"])
+        for name, job in jobs.items():
+            for k, tree in trees.items():
+                _, out = _run([sys.executable, "-c", _CHILD, job], tree, caches[k], envs[k])
+                d = json.loads(out.strip().splitlines()[-1])
+                rows.setdefault(name, {}).setdefault(k, []).append(d["s"])
+                if "ns_per_realization_step" in d:
+                    extra.setdefault(name, {}).setdefault(k, []).append(d["ns_per_realization_step"])
         if "cli" in groups:
             for name, args in CLI.items():
                 for k, tree in trees.items():

@@ -216,8 +216,7 @@ def test_balancing_rescales_by_powers_of_two_and_keeps_the_exponential():
     d0 = 10.0 ** np.array([-6.0, -3.0, 0.0, 2.0, 4.0, 6.0])
     M = d0[:, None] * M0 / d0[None, :]
     d = np.asarray(balancing(jnp.asarray(M)))
-    m, e = np.frexp(d)
-    assert np.all(m == 0.5)  # powers of two
+    assert np.all(np.frexp(d)[0] == 0.5)  # powers of two
     B = np.abs(M * d[None, :] / d[:, None])
     np.fill_diagonal(B, 0.0)
     assert np.all(np.abs(np.log2(B.sum(axis=0) / B.sum(axis=1))) <= 2.0)
@@ -225,7 +224,6 @@ def test_balancing_rescales_by_powers_of_two_and_keeps_the_exponential():
     E = np.asarray(balanced_expm(jnp.asarray(M), jnp.asarray(d)))
     np.testing.assert_allclose(E, ref, rtol=1e-13, atol=0)
     assert np.isnan(np.asarray(jax.scipy.linalg.expm(jnp.asarray(M)))).any()
-
 
 
 def test_magnus_substeps_keep_the_substep_rate_bounded():
