@@ -121,6 +121,8 @@ FIRST = {
     "sensitivity onera-exact (paper)": ["sensitivity", "--method", "onera-exact", "--bins", "8",
                                         "--azimuth-bins", "20"],
     "variance classical-exact (paper)": ["variance", "--method", "classical-exact"],
+    "variance onera-exact (paper)": ["variance", "--method", "onera-exact"],
+    "variance classical-tf (paper)": ["variance", "--method", "classical-tf"],
 }
 
 

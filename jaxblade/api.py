@@ -199,9 +199,11 @@ def _traced_result(name, case, v, psi, mean, info):
                                      note="traced call: no stability check (check it with a concrete call)"))
 
 
-def _curves(case, *, curves, **opts):
-    """The dict of ``curves(case, **opts)`` without its host-side parts (multipliers, settled)."""
-    v = curves(case, **opts)
+def _curves(case, *parts, curves, **opts):
+    """The dict of ``curves(case, *parts, **opts)`` without its host-side parts (multipliers,
+    settled); parts: the case's assembly (``systems.build.classical_parts`` or
+    ``onera_parts``) where ``curves`` takes it."""
+    v = curves(case, *parts, **opts)
     return {k: x for k, x in v.items() if k not in ("multipliers", "settled")}
 
 
@@ -249,8 +251,9 @@ def _classical_exact_traced(case, *, integrator="rk4", **opts):
     # the concrete path's per-bin choice (period map or harmonic balance), made from the trace's values
     plan = exact.classical_bin_plan(case, method=integrator, **opts)
     planned = plan.pop("planned")
-    v = jitted(_curves, curves=exact.classical_variance_curves, method=integrator, **plan, **opts)(case)
-    mean = jitted(exact.classical_mean_response, n_azimuth=n)(case)
+    parts = build.classical_parts(case)  # one assembly for the curves and the mean
+    v = jitted(_curves, curves=exact.classical_variance_curves, method=integrator, **plan, **opts)(case, parts)
+    mean = jitted(exact.classical_mean_response, n_azimuth=n)(case, parts)
     info = dict(integrator=integrator, harmonic_balance_bins=len(plan["hill_bins"]) if planned else None)
     return _traced_result("classical-exact", case, v, sample_grid_over_pi(n), mean, info)
 
@@ -280,6 +283,7 @@ def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
     _periodic(case, "onera-exact")
     _discrete_unused(dict(opts, discrete_dt=discrete_dt), integrator)
     integrator = integrator or "rk4"
+    system = build.onera_parts(case)  # one assembly for the curves and the mean
     if discrete_dt is not None:
         if checks.traced(case.flow.omega):
             raise InputError("discrete_dt", discrete_dt, "None when flow.omega is traced (the steps per cycle "
@@ -293,9 +297,9 @@ def _onera_exact_traced(case, *, integrator=None, discrete_dt=None, **opts):
                                                                             f"{sub} Magnus substeps")
     else:
         n = opts.get("n_azimuth", _default(exact.onera_variance_curves, "n_azimuth"))
-        v = jitted(_curves, curves=exact.onera_variance_curves, method=integrator, **opts)(case)
+        v = jitted(_curves, curves=exact.onera_variance_curves, method=integrator, **opts)(case, system)
         name, info = "onera-exact", dict(integrator=integrator)
-    mean = jitted(exact.onera_mean_response, n_azimuth=n)(case)
+    mean = jitted(exact.onera_mean_response, n_azimuth=n)(case, system)
     return _traced_result(name, case, v, sample_grid_over_pi(n), mean, info)
 
 
@@ -307,8 +311,9 @@ def _classical_tf_traced(case, *, n_realizations=None, seed=None, **opts):
                          "no value when the case is traced (the traced classical-tf is the u_eta = 0 method)")
     _periodic(case, "classical-tf")
     n = opts.get("n_azimuth", _default(timefreq.classical_tf_curves, "n_azimuth"))
-    v = jitted(_curves, curves=timefreq.classical_tf_curves, **opts)(case)
-    mean = jitted(exact.classical_mean_response, n_azimuth=n)(case)
+    parts = build.classical_parts(case)  # one assembly for the curves and the mean
+    v = jitted(_curves, curves=timefreq.classical_tf_curves, **opts)(case, parts)
+    mean = jitted(exact.classical_mean_response, n_azimuth=n)(case, parts)
     return _traced_result("classical-tf", case, v, sample_grid_over_pi(n), mean, dict(integrator="rk4 from rest"))
 
 

@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from ..compiled import jitted
-from ..systems.build import check_rotor, require_rotor, rotor_case
+from ..systems.build import check_rotor, onera_parts, require_rotor, rotor_case
 from ..checks import integer, number
 from ..errors import InputError
 from ..integrate.timegrid import highest_frequency_hz
@@ -97,7 +97,8 @@ def _steps(speed, h_max) -> int:
 def _rate(case, speed, h_max):
     """(sigma 1/s, max |rho|, the least stable multiplier) at Omega_R = speed."""
     n = _steps(speed, h_max)
-    mult = np.asarray(jitted(onera_multipliers, n_steps=n)(_at_speed(case, speed)))
+    at = _at_speed(case, speed)
+    mult = np.asarray(jitted(onera_multipliers, n_steps=n)(at, onera_parts(at)))
     T = 2 * math.pi / float(speed)
     if not np.all(np.isfinite(mult)):  # the monodromy overflowed: unbounded growth
         return math.inf, math.inf, complex(math.inf)

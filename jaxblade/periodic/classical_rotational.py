@@ -92,14 +92,13 @@ import numpy as np
 
 from ..compiled import jitted
 from ..aero.rotor import tip_radius
-from ..systems.build import rotor_case
 from ..checks import choice, integer, number
 from ..errors import InputError
 from ..integrate.maps import METHODS
 from ..integrate.timegrid import highest_frequency_hz
 from ..limits import DIRECT_TIME_BLOCK, blame, check_resources, classical_rotational_estimate
 from ..systems.classical import first_order, frequency_aero, station_radii
-from ..systems.build import check_classical_rotor, classical_system
+from ..systems.build import check_classical_rotor, classical_parts, classical_system, rotor_case
 from ..turbulence.rotational import field_grid
 from .exact import check_periodic, classical_mean_response, classical_multipliers
 from .floquet import confirmed_stable, floquet_multipliers, growth_rate, monodromy_stages
@@ -538,7 +537,8 @@ def classical_rotational_variance(case, method: str = "classical-exact", *, n_az
 
     # stability first: the body-fixed route's verdict (C at the case's gust bins, which
     # span the blade's modes); the pairs' own frozen-frequency systems are reported
-    mult_at = lambda n: jitted(classical_multipliers, n_steps=n, method=integrator)(case)  # noqa: E731
+    parts = classical_parts(case)  # one assembly for the multipliers and the mean response
+    mult_at = lambda n: jitted(classical_multipliers, n_steps=n, method=integrator)(case, parts)  # noqa: E731
     rho_max, n_chk = confirmed_stable(mult_at(n_steps), T, "the classical system (Eq. 16) at the gust bins", n_steps,
                                       mult_at)
     if n_chk != n_steps:
@@ -595,7 +595,7 @@ def classical_rotational_variance(case, method: str = "classical-exact", *, n_az
     v = variance_from_responses(jnp.asarray(_component_responses(plan, y) if plan.n_pairs else
                                             np.zeros((plan.field.n_components, n_azimuth, 4), complex)),
                                 jnp.asarray(plan.field_weights))
-    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=spa)(case)
+    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=spa)(case, parts)
     unstable = np.flatnonzero(~(rho < 1.0))
     rinfo = _info(case, plan, rate, chunk)
     rinfo.update(pairs_unstable_realization=int(unstable.size),

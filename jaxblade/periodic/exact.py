@@ -49,7 +49,7 @@ from ..limits import check_resources, step_map_estimate
 from ..integrate.maps import METHODS
 from ..systems.classical import bin_table, mean_system
 from ..systems.onera import StateLayout
-from ..systems.build import bin_aero, check_classical_rotor, classical_system, onera_mean_input, onera_system
+from ..systems.build import bin_aero, check_classical_rotor, classical_parts, onera_mean_input, onera_parts
 from .floquet import (check_stable, confirmed_stable, floquet_multipliers, growth_rate, maps_monodromy, monodromy,
                       monodromy_of_maps, monodromy_stages, periodic_start)
 from .responses import (
@@ -109,33 +109,34 @@ def check_periodic(case, method_name, instead):
 # ---------------------------------------------------------------- classical (Eq. 16)
 
 
-def classical_multipliers(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
+def classical_multipliers(case, parts=None, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """Floquet multipliers (n_bins, 2N) of every gust bin's homogeneous system (with C
-    at the bin's frequency the homogeneous system differs from bin to bin). Pure."""
-    mono, bins = _classical_bin_monodromy(case, n_steps, method)
+    at the bin's frequency the homogeneous system differs from bin to bin). parts: the
+    case's ``systems.build.classical_parts`` where already assembled (else assembled
+    here; the same values). Pure."""
+    mono, bins = _classical_bin_monodromy(case, n_steps, method, parts)
     return jax.lax.map(lambda bi: floquet_multipliers(mono(bi)), bins, batch_size=BIN_BATCH)
 
 
-def classical_monodromies(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
+def classical_monodromies(case, parts=None, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD,
+                          method: str = DEFAULT_METHOD):
     """The monodromy matrices (n_bins, 2N, 2N) of every gust bin's homogeneous system
     (state [q, qd], q = [W, Phi]), the matrices whose eigenvalues
-    :func:`classical_multipliers` gives. Pure."""
-    mono, bins = _classical_bin_monodromy(case, n_steps, method)
+    :func:`classical_multipliers` gives (parts as there). Pure."""
+    mono, bins = _classical_bin_monodromy(case, n_steps, method, parts)
     return jax.lax.map(mono, bins, batch_size=BIN_BATCH)
 
 
-def _classical_bin_monodromy(case, n_steps, method):
+def _classical_bin_monodromy(case, n_steps, method, parts):
     # (bin -> its monodromy, the bins) of the classical system of a case
-    case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
-    sys = classical_system(case)
-    bins = bin_aero(case)
+    sys, bins = classical_parts(case) if parts is None else parts
     table = bin_table(sys, bins, stage_times(0.0, sys.T, n_steps, method))
     return (lambda bi: monodromy_stages(table(bi)[0], sys.T, method)), bins
 
 
 def _classical_structure(case):
     # the structural matrices of the classical system (for naming its modes)
-    sys = classical_system(rotor_case(case))
+    sys = classical_parts(case)[0]
     return sys.Ms, sys.Ks
 
 
@@ -146,7 +147,7 @@ def classical_named_instability(exc, case, n_steps: int, method: str = DEFAULT_M
     blade: docs/model.md section 9) from the monodromies at the verdict's step count.
     Host side."""
     n = exc.n_steps or n_steps
-    mono = np.asarray(jitted(classical_monodromies, n_steps=n, method=method)(case))
+    mono = np.asarray(jitted(classical_monodromies, n_steps=n, method=method)(case, classical_parts(case)))
     if not np.all(np.isfinite(mono)):
         return exc
     rho = np.array([np.max(np.abs(np.linalg.eigvals(m))) for m in mono])
@@ -167,21 +168,24 @@ def classical_named_instability(exc, case, n_steps: int, method: str = DEFAULT_M
 def classical_floquet(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """:func:`classical_multipliers` (jitted) and the period T (s), host side."""
     case = rotor_case(case)
-    return jitted(classical_multipliers, n_steps=n_steps, method=method)(case), 2 * np.pi / float(case.flow.omega)
+    rho = jitted(classical_multipliers, n_steps=n_steps, method=method)(case, classical_parts(case))
+    return rho, 2 * np.pi / float(case.flow.omega)
 
 
-def classical_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
-                              method: str = DEFAULT_METHOD, f_hz=None):
+def classical_exact_responses(case, parts=None, *, n_azimuth: int = 100,
+                              steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH, method: str = DEFAULT_METHOD,
+                              f_hz=None):
     """Per-bin tip responses y = H_c + i H_s (n_bins, n_azimuth, 4) of the periodic
     steady state at psi_k = 2 pi k / n (the one azimuth grid, :func:`sample_grid_over_pi`),
     and the multipliers (n_bins, 2N); at the bins f_hz (Hz, > 0) instead of the case's
-    gust bins where given. Traceable (no checks on values)."""
+    gust bins where given. parts as :func:`classical_multipliers`. Traceable (no checks
+    on values)."""
+    sys, bins = classical_parts(case) if parts is None else parts
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    sys = classical_system(case)
     T = sys.T
     t0 = 0.0  # the one azimuth grid: t_k = k T / n (docs/model.md, section 9)
-    bins = bin_aero(case, f_hz)
+    bins = bins if f_hz is None else bin_aero(case, f_hz)
     # each bin's A(t), b(t) at every stage time at once, out of the sequential loop
     table = bin_table(sys, bins, stage_times(t0, T, n_azimuth * steps_per_azimuth, method))
 
@@ -210,7 +214,8 @@ HILL_COND_MAX = 1e8
 HILL_TAIL_MAX = 1e-10
 
 
-def classical_hill_responses(case, *, n_azimuth: int = 100, n_harmonics: int = HILL_HARMONICS, f_hz=None):
+def classical_hill_responses(case, parts=None, *, n_azimuth: int = 100, n_harmonics: int = HILL_HARMONICS,
+                             f_hz=None):
     """Per-bin tip responses y (n_bins, n_azimuth, 4) of the periodic steady state at
     psi_k = 2 pi k / n, as :func:`classical_exact_responses`, by harmonic balance
     instead of the period map: p(t) = sum_{|k| <= K} P_k e^{i k Omega t} solves
@@ -225,13 +230,15 @@ def classical_hill_responses(case, *, n_azimuth: int = 100, n_harmonics: int = H
     matrix is singular (omega + k Omega at an eigenvalue: resonance). At mu = 0 it is
     the frequency response (i omega - A)^{-1} b exactly. Returns (y, cond (n_bins,),
     the Hill matrix's 2-norm condition number, tail (n_bins,), max |P_{+-K}| / max
-    |P_k|). Traceable; at the bins f_hz (Hz) where given."""
+    |P_k|). Traceable; at the bins f_hz (Hz) where given; parts as
+    :func:`classical_multipliers`."""
+    sys, bins = classical_parts(case) if parts is None else parts
     case = rotor_case(case)
-    sys = classical_system(case)
+    bins = bins if f_hz is None else bin_aero(case, f_hz)
     T = sys.T
     K = int(n_harmonics)
     m = HILL_SAMPLES_PER_HARMONIC * K + 1
-    table = bin_table(sys, bin_aero(case, f_hz), T * jnp.arange(m) / m)
+    table = bin_table(sys, bins, T * jnp.arange(m) / m)
     ks = jnp.arange(-K, K + 1)
     Om = 2.0 * jnp.pi / T
     ts = T * jnp.arange(n_azimuth) / n_azimuth
@@ -251,7 +258,7 @@ def classical_hill_responses(case, *, n_azimuth: int = 100, n_harmonics: int = H
         tail = jnp.maximum(size[0], size[-1]) / jnp.maximum(jnp.max(size), 1e-300)
         return y, equilibrated_cond(jax.lax.stop_gradient(H)), jax.lax.stop_gradient(tail)
 
-    return jax.lax.map(one, bin_aero(case, f_hz), batch_size=BIN_BATCH)
+    return jax.lax.map(one, bins, batch_size=BIN_BATCH)
 
 
 def equilibrated_cond(H):
@@ -265,16 +272,16 @@ def equilibrated_cond(H):
     return jnp.linalg.cond(H)
 
 
-def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
-                            method: str = DEFAULT_METHOD):
+def classical_mean_response(case, parts=None, *, n_azimuth: int = 100,
+                            steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH, method: str = DEFAULT_METHOD):
     """The periodic mean response to theta0 (w_tip in m, phi_tip in rad, each
     (n_azimuth,)) at psi_k = 2 pi k / n, with Theodorsen's C on the motion taken
     at k_Omega (the forcing's fundamental). Zero when theta0 = 0 (linear model). A rotor
     case: the response to its pitch, pitch rates and inflow
-    (``systems.classical.ClassicalSystem.b_mean``). Pure."""
+    (``systems.classical.ClassicalSystem.b_mean``). parts as :func:`classical_multipliers`. Pure."""
+    sys = (classical_parts(case) if parts is None else parts)[0]
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    sys = classical_system(case)
     T = sys.T
     t0 = 0.0  # the one azimuth grid: t_k = k T / n (docs/model.md, section 9)
     A_tab, b_tab = jax.vmap(lambda t: mean_system(sys, t))(stage_times(t0, T, n_azimuth * steps_per_azimuth, method))
@@ -283,21 +290,23 @@ def classical_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: in
     return y[:, 0], y[:, 1]
 
 
-def classical_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH,
-                              method: str = DEFAULT_METHOD, hill_bins: tuple = (), n_harmonics: int = HILL_HARMONICS):
+def classical_variance_curves(case, parts=None, *, n_azimuth: int = 100,
+                              steps_per_azimuth: int = DEFAULT_STEPS_PER_AZIMUTH, method: str = DEFAULT_METHOD,
+                              hill_bins: tuple = (), n_harmonics: int = HILL_HARMONICS):
     """Exact classical variances against azimuth (dict of (n_azimuth,) jnp arrays, see
     :func:`jaxblade.periodic.responses.variance_from_responses`) plus 'multipliers'
     (n_bins, 2N). hill_bins (static): the bins (indices) solved by harmonic balance
     with n_harmonics (:func:`classical_hill_responses`) instead of the period map, the
-    choice :func:`classical_bin_plan` makes. Pure and differentiable (jax.grad,
-    jax.jacfwd); no stability check."""
-    y, mult = classical_exact_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
+    choice :func:`classical_bin_plan` makes; parts as :func:`classical_multipliers`. Pure
+    and differentiable (jax.grad, jax.jacfwd); no stability check."""
+    parts = classical_parts(case) if parts is None else parts
+    y, mult = classical_exact_responses(case, parts, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
                                         method=method)
     if hill_bins:
         idx = jnp.asarray(hill_bins)
         f_hz = (case.gust.f_lo_hz + (idx + 0.5) * case.gust.bin_width_hz  # as bin_centres_hz, traceable
                 if case.gust.bin_edges_hz is None else jnp.asarray(case.gust.bin_centres_hz())[idx])
-        yh = classical_hill_responses(case, n_azimuth=n_azimuth, n_harmonics=n_harmonics, f_hz=f_hz)[0]
+        yh = classical_hill_responses(case, parts, n_azimuth=n_azimuth, n_harmonics=n_harmonics, f_hz=f_hz)[0]
         y = y.at[idx].set(yh)
     v = variance_from_responses(y, bin_weights(case))
     v["multipliers"] = mult
@@ -331,29 +340,31 @@ def classical_exact_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: i
     T = 2 * np.pi / float(case.flow.omega)
     info = dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz, integrator=method)
     stability = classical_blade_verdict(case)
+    parts = classical_parts(case)  # one assembly for every program below
     if stability is None:  # the rotating blade: every bin's Floquet check
         def curves(spa):
-            return jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=spa, method=method)(case)
+            return jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=spa,
+                          method=method)(case, parts)
 
         try:
             v, rho_max, steps_per_azimuth = _confirmed_curves(
-                curves, lambda n: jitted(classical_multipliers, n_steps=n, method=method)(case),
+                curves, lambda n: jitted(classical_multipliers, n_steps=n, method=method)(case, parts),
                 T, "the classical system (Eq. 16)", n_azimuth, steps_per_azimuth,
                 bins_hz=bin_centres_hz(case.gust), cause=classical_cause(case))
         except UnstableSystemError as exc:
             raise classical_named_instability(exc, case, n_azimuth * steps_per_azimuth, method) from None
         info.update(floquet_max_modulus=float(rho_max), floquet_growth_rate_per_s=growth_rate(rho_max, T))
     else:
-        v, bins_info = _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T)
+        v, bins_info = _classical_bin_curves(case, parts, n_azimuth, steps_per_azimuth, method, T)
         info.update(bins_info, stability=stability)
-    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case)
+    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case, parts)
     info.update(steps_per_cycle=n_azimuth * steps_per_azimuth)
     return variance_result("classical-exact", v, sample_grid_over_pi(n_azimuth), mean_w=mw, mean_phi=mp, info=info)
 
 
-def _hill_at(case, f_hz, *, n_azimuth, n_harmonics):
+def _hill_at(case, parts, f_hz, *, n_azimuth, n_harmonics):
     # positional f_hz for jitted (its program cache takes positional arguments)
-    return classical_hill_responses(case, n_azimuth=n_azimuth, n_harmonics=n_harmonics, f_hz=f_hz)
+    return classical_hill_responses(case, parts, n_azimuth=n_azimuth, n_harmonics=n_harmonics, f_hz=f_hz)
 
 
 #: the p-k verdict once per case value: a warm call would otherwise sweep the p-k grid again
@@ -390,14 +401,14 @@ def _growing_bins(rho):
     return rho_bin, np.flatnonzero(~(rho_bin < 1.0 - 1e-12))
 
 
-def _hill_converged(case, f_hz, n_azimuth):
+def _hill_converged(case, parts, f_hz, n_azimuth):
     """The harmonic-balance responses at the bins f_hz (Hz) with the harmonics doubled
     from HILL_HARMONICS until the truncation is below HILL_TAIL_MAX (at most 8 times
     as many): (y, cond, tail, K), host side."""
     K = HILL_HARMONICS
     while True:
         yh, cond, tail = (np.asarray(a) for a in jitted(_hill_at, n_azimuth=n_azimuth, n_harmonics=K)(
-            case, jnp.asarray(f_hz)))
+            case, parts, jnp.asarray(f_hz)))
         if np.all(tail <= HILL_TAIL_MAX) or K >= 8 * HILL_HARMONICS:
             return yh, cond, tail, K
         K *= 2
@@ -416,15 +427,16 @@ def classical_bin_plan(case, *, n_azimuth: int = 100, steps_per_azimuth: int = D
     if values is None:
         return dict(hill_bins=(), n_harmonics=HILL_HARMONICS, planned=False)
     spa = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    rho = jitted(classical_multipliers, n_steps=n_azimuth * spa, method=method)(values)
+    parts = classical_parts(values)
+    rho = jitted(classical_multipliers, n_steps=n_azimuth * spa, method=method)(values, parts)
     matched = _growing_bins(rho)[1]
     if not matched.size:
         return dict(hill_bins=(), n_harmonics=HILL_HARMONICS, planned=True)
-    K = _hill_converged(values, bin_centres_hz(values.gust)[matched], n_azimuth)[3]
+    K = _hill_converged(values, parts, bin_centres_hz(values.gust)[matched], n_azimuth)[3]
     return dict(hill_bins=tuple(int(i) for i in matched), n_harmonics=K, planned=True)
 
 
-def _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T):
+def _classical_bin_curves(case, parts, n_azimuth, steps_per_azimuth, method, T):
     """The classical variance curves of every bin (dict of (n_azimuth,) arrays) and their
     info: the period map's solve where its multipliers are inside the unit circle
     (the paper's cases: :func:`classical_variance_curves` unchanged, bit for bit), the
@@ -432,7 +444,7 @@ def _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T):
     is below HILL_TAIL_MAX); UnstableSystemError at a resonance, InputError naming
     Flow.mu where the harmonics do not converge. Host side."""
     v = jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
-               method=method)(case)
+               method=method)(case, parts)
     rho_bin, matched = _growing_bins(v.pop("multipliers"))
     f = bin_centres_hz(case.gust)
     info = dict(period_map_bins=int(f.size - matched.size), harmonic_balance_bins=int(matched.size))
@@ -440,8 +452,8 @@ def _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T):
         rho_max = float(rho_bin.max())
         return v, dict(info, floquet_max_modulus=rho_max, floquet_growth_rate_per_s=growth_rate(rho_max, T))
     y, _ = jitted(classical_exact_responses, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
-                  method=method)(case)
-    yh, cond, tail, K = _hill_converged(case, f[matched], n_azimuth)
+                  method=method)(case, parts)
+    yh, cond, tail, K = _hill_converged(case, parts, f[matched], n_azimuth)
     bad = np.flatnonzero(~(cond <= HILL_COND_MAX))
     if bad.size:
         i = int(bad[np.argmax(np.nan_to_num(cond[bad], nan=np.inf))])
@@ -469,8 +481,7 @@ def _classical_bin_curves(case, n_azimuth, steps_per_azimuth, method, T):
 # the sample instants of the Monte Carlo solver (its default one azimuth bin per step).
 
 
-def _onera_AB_fn(case):
-    system = onera_system(case)
+def _onera_AB_fn(case, system):
 
     def AB(t):
         U, Ud = pulsating_stream(case.flow, t)
@@ -479,15 +490,19 @@ def _onera_AB_fn(case):
     return system, AB
 
 
-def onera_exact_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
-                          method: str = DEFAULT_METHOD, f_hz=None):
+def onera_exact_responses(case, system=None, *, n_azimuth: int = 100,
+                          steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH, method: str = DEFAULT_METHOD,
+                          f_hz=None):
     """Continuous-time periodic steady state of the ONERA system for alpha_G =
     Re[e^{i omega_i t}] at each gust bin (alpha_G enters undifferentiated, as in the
     paper): tip responses y (n_bins, n_azimuth, 4) complex at t_k = k T/n_azimuth, and
-    the multipliers (n_bins, n) (the same for every bin). Traceable."""
+    the multipliers (n_bins, n) (the same for every bin). system: the case's
+    ``systems.build.onera_parts`` where already assembled (else assembled here; the same
+    values). Traceable."""
+    system = onera_parts(case) if system is None else system
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    system, AB = _onera_AB_fn(case)
+    system, AB = _onera_AB_fn(case, system)
     T = 2.0 * jnp.pi / case.flow.omega
     f_hz = case.gust.bin_centres_hz() if f_hz is None else f_hz
     omegas = 2.0 * jnp.pi * jnp.asarray(f_hz)
@@ -516,23 +531,25 @@ def _in_groups(fn, x, size: int):
     return jax.tree_util.tree_map(lambda y: y.reshape((n_groups * size,) + y.shape[2:])[:k], out)
 
 
-def onera_multipliers(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
+def onera_multipliers(case, system=None, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """Floquet multipliers (n,) of the homogeneous ONERA system over one period, by
-    ``n_steps`` steps of ``method`` (largest modulus first). Pure."""
-    return floquet_multipliers(onera_monodromy(case, n_steps=n_steps, method=method))
+    ``n_steps`` steps of ``method`` (largest modulus first); system as
+    :func:`onera_exact_responses`. Pure."""
+    return floquet_multipliers(onera_monodromy(case, system, n_steps=n_steps, method=method))
 
 
-def onera_monodromy(case, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
+def onera_monodromy(case, system=None, *, n_steps: int = DEFAULT_STEPS_PER_PERIOD, method: str = DEFAULT_METHOD):
     """The monodromy matrix (n, n) of the homogeneous ONERA system over one period, by
-    ``n_steps`` steps of ``method``. Pure."""
+    ``n_steps`` steps of ``method``; system as :func:`onera_exact_responses`. Pure."""
+    system = onera_parts(case) if system is None else system
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
-    _, AB = _onera_AB_fn(case)
+    _, AB = _onera_AB_fn(case, system)
     return monodromy(lambda t: AB(t)[0], 2.0 * jnp.pi / case.flow.omega, n_steps, method)
 
 
 def _onera_structure(case):
     # the structural matrices of the ONERA system (for naming its modes)
-    system = onera_system(rotor_case(case))
+    system = onera_parts(case)
     return system.M, system.K
 
 
@@ -541,7 +558,7 @@ def onera_named_instability(exc, case, n_steps: int, method: str = DEFAULT_METHO
     (:func:`jaxblade.periodic.unstable_mode.unstable_modes`) from the monodromy at the
     verdict's step count (its ``n_steps``, else ``n_steps``). Host side."""
     n = exc.n_steps or n_steps
-    mono = np.asarray(jitted(onera_monodromy, n_steps=n, method=method)(case))
+    mono = np.asarray(jitted(onera_monodromy, n_steps=n, method=method)(case, onera_parts(case)))
     M, K = (np.asarray(a) for a in jitted(_onera_structure)(case))
     T = 2 * np.pi / float(rotor_case(case).flow.omega)
     return with_unstable_modes(exc, unstable_modes(mono, T, M, K, case.sizes.n_flap, _q_index(case)))
@@ -552,13 +569,13 @@ def _q_index(case) -> np.ndarray:
     return onera_q_index(StateLayout(case.sizes.n_flap, case.sizes.n_torsion, case.sizes.n_elements))
 
 
-def onera_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
-                        method: str = DEFAULT_METHOD):
+def onera_mean_response(case, system=None, *, n_azimuth: int = 100,
+                        steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH, method: str = DEFAULT_METHOD):
     """Periodic mean response to theta0 of the ONERA system: (w_tip m, phi_tip rad), each
-    (n_azimuth,) at t_k = k T / n_azimuth. Pure."""
+    (n_azimuth,) at t_k = k T / n_azimuth; system as :func:`onera_exact_responses`. Pure."""
+    system = onera_parts(case) if system is None else system
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    system = onera_system(case)
     T = 2.0 * jnp.pi / case.flow.omega
     Ab = onera_mean_input(case, system)  # theta0, or a rotor's pitch and inflow
     A_tab, b_tab = jax.vmap(Ab)(stage_times(0.0, T, n_azimuth * steps_per_azimuth, method))
@@ -567,27 +584,30 @@ def onera_mean_response(case, *, n_azimuth: int = 100, steps_per_azimuth: int | 
     return y[:, 0], y[:, 1]
 
 
-def onera_variance_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH,
-                          method: str = DEFAULT_METHOD):
+def onera_variance_curves(case, system=None, *, n_azimuth: int = 100,
+                          steps_per_azimuth: int | None = DEFAULT_STEPS_PER_AZIMUTH, method: str = DEFAULT_METHOD):
     """Exact continuous-time ONERA variances against azimuth (dict of (n_azimuth,)
     arrays as :func:`jaxblade.periodic.responses.variance_from_responses`, plus 'multipliers').
     Pure and differentiable in every leaf (blade, flow, onera, gust.alpha_psd), by
-    jax.grad and jax.jacfwd alike."""
-    y, mult = onera_exact_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, method=method)
+    jax.grad and jax.jacfwd alike; system as :func:`onera_exact_responses`."""
+    y, mult = onera_exact_responses(case, system, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
+                                    method=method)
     v = variance_from_responses(y, bin_weights(case))
     v["multipliers"] = mult[0]
     return v
 
 
-def onera_discrete_maps(case, *, dt, P, substeps: int = MAGNUS_SUBSTEPS):
+def onera_discrete_maps(case, system=None, *, dt, P, substeps: int = MAGNUS_SUBSTEPS):
     """The Monte Carlo solver's per-step maps of one cycle (P = T/dt steps of dt s):
-    :func:`jaxblade.integrate.discretize.discretize_periodic` of the ONERA system. Pure."""
+    :func:`jaxblade.integrate.discretize.discretize_periodic` of the ONERA system; system
+    as :func:`onera_exact_responses`. Pure."""
+    system = onera_parts(case) if system is None else system
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
-    return discretize_periodic(onera_system(case), case.flow, dt, P, substeps)
+    return discretize_periodic(system, case.flow, dt, P, substeps)
 
 
 def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | None = None,
-                                   substeps: int | None = None, pm=None):
+                                   substeps: int | None = None, pm=None, system=None):
     """The exact variance of the Monte Carlo solver's discrete-time system: the
     per-step maps of :func:`jaxblade.integrate.discretize.discretize_periodic` (Magnus-4, alpha_G
     sampled and held first-order between samples, x_{k+1} = Phi_k x_k + G0_k u_k +
@@ -597,11 +617,12 @@ def onera_discrete_variance_curves(case, dt: float = 1.0 / 800.0, *, P: int | No
 
     Returns the dict of :func:`onera_variance_curves` at the P sample instants
     t_k = k dt (and 'multipliers'). dt must divide T (host-side check; under jit pass
-    P = T/dt, static). pm: the step maps if already computed (:func:`onera_discrete_maps`).
+    P = T/dt, static). pm: the step maps if already computed (:func:`onera_discrete_maps`);
+    system as :func:`onera_exact_responses`.
     """
+    system = onera_parts(case) if system is None else system
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     P = steps_per_cycle(case.flow, dt) if P is None else P
-    system = onera_system(case)
     if pm is None:
         pm = discretize_periodic(system, case.flow, dt, P, substeps or MAGNUS_SUBSTEPS)
     n = pm.Phi.shape[-1]
@@ -660,16 +681,17 @@ def onera_exact_variance(case, *, n_azimuth: int | None = None,
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     check_periodic(case, "onera-exact", "onera-mc")
     T = 2 * np.pi / float(case.flow.omega)
+    system = onera_parts(case)  # one assembly for every program below
     if discrete_dt is not None:
         P = steps_per_cycle(case.flow, discrete_dt)
         stride = discrete_stride(P, n_azimuth)
         # the step maps by the MC solver's own (jitted) route, then the periodic solve
         sub, setting = discrete_substeps(case, discrete_dt, P)
-        pm = jitted(onera_discrete_maps, dt=discrete_dt, P=P, substeps=sub)(case)
+        pm = jitted(onera_discrete_maps, dt=discrete_dt, P=P, substeps=sub)(case, system)
         check_finite_map(pm, what=f"onera-exact --discrete's Magnus-4 step map (dt = {discrete_dt:g} s, {sub} "
                          "substeps)", name=setting[0], value=setting[1],
                          remedy="a smaller discrete_dt, or onera-exact without discrete_dt (RK4 at its own step count)")
-        v = jitted(_discrete_curves, dt=discrete_dt, P=P)(case, pm)
+        v = jitted(_discrete_curves, dt=discrete_dt, P=P)(case, pm, system)
         n_az, name, integ = P // stride, "onera-exact-discrete", (f"discrete maps of the MC solver, dt = "
                                                                   f"{discrete_dt:g} s, {sub} Magnus substeps")
         try:
@@ -686,17 +708,18 @@ def onera_exact_variance(case, *, n_azimuth: int | None = None,
         steps_per_azimuth = periodic_grid(case, n_azimuth, steps_per_azimuth)
 
         def curves(spa):
-            return jitted(onera_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=spa, method=method)(case)
+            return jitted(onera_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=spa,
+                          method=method)(case, system)
 
         try:
             v, rho_max, steps_per_azimuth = _confirmed_curves(
-                curves, lambda n: jitted(onera_multipliers, n_steps=n, method=method)(case),
+                curves, lambda n: jitted(onera_multipliers, n_steps=n, method=method)(case, system),
                 T, "the ONERA system (Eq. 17)", n_azimuth, steps_per_azimuth, cause=ONERA_CAUSE)
         except UnstableSystemError as exc:
             raise onera_named_instability(exc, case, n_azimuth * steps_per_azimuth, method) from None
         n_az, name, integ = n_azimuth, "onera-exact", method
         mean_opts = dict(steps_per_azimuth=steps_per_azimuth)
-    mw, mp = jitted(onera_mean_response, n_azimuth=n_az, **mean_opts)(case)
+    mw, mp = jitted(onera_mean_response, n_azimuth=n_az, **mean_opts)(case, system)
     return variance_result(name, v, sample_grid_over_pi(n_az), mean_w=mw, mean_phi=mp,
                            info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
                                      integrator=integ, floquet_max_modulus=float(rho_max),
@@ -734,9 +757,9 @@ def traced_discrete_substeps(case, dt, P) -> int:
     return discrete_substeps(replace(case, blade=blade, onera=onera, flow=flow, rotor=rot), dt, P)[0]
 
 
-def _discrete_curves(case, pm, *, dt, P):
-    # positional pm for jitted (the maps are an argument, dt and P static)
-    return onera_discrete_variance_curves(case, dt, P=P, pm=pm)
+def _discrete_curves(case, pm, system, *, dt, P):
+    # positional pm and system for jitted (arguments; dt and P static)
+    return onera_discrete_variance_curves(case, dt, P=P, pm=pm, system=system)
 
 
 def classical_cause(case) -> str:

@@ -71,7 +71,7 @@ from ..checks import integer, number
 from ..errors import InputError
 from ..integrate.maps import per_stage
 from ..integrate.rk4 import rk4_step
-from ..systems.build import check_rotor, onera_system, rotor_case
+from ..systems.build import check_rotor, onera_parts, rotor_case
 from ..systems.onera import FF_UPWASH
 from ..turbulence.rotational import (element_harmonics, field_grid, grid_correlation, harmonic_order, radial_cdf,
                                      transverse_correlation, wavenumber_shells)
@@ -231,21 +231,22 @@ def _stages(x):
     return jnp.stack(per_stage(x), axis=1)
 
 
-def rotational_variance_curves(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: int = 100,
+def rotational_variance_curves(case, H, dH=None, system=None, *, plan: RotationalPlan, n_azimuth: int = 100,
                                steps_per_azimuth: int = 8, batch: int = DEFAULT_BATCH):
     """The variance curves (dict of (n_azimuth,) arrays as
     :func:`jaxblade.periodic.responses.variance_from_responses`, plus 'multipliers' (n,))
     at t_k = k T / n_azimuth of the rotationally sampled field of ``plan`` (H: plan.H;
-    dH: plan.dH, or None to hold the field sampling's radii). Pure, jit-able and
+    dH: plan.dH, or None to hold the field sampling's radii; system: the case's
+    ``systems.build.onera_parts`` where already assembled). Pure, jit-able and
     differentiable (module docstring); no stability check."""
-    y, G, mult = rotational_responses(case, H, dH, plan=plan, n_azimuth=n_azimuth,
+    y, G, mult = rotational_responses(case, H, dH, system, plan=plan, n_azimuth=n_azimuth,
                                       steps_per_azimuth=steps_per_azimuth, batch=batch)
     v = variance_from_responses(y, G)
     v["multipliers"] = mult
     return v
 
 
-def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: int = 100,
+def rotational_responses(case, H, dH=None, system=None, *, plan: RotationalPlan, n_azimuth: int = 100,
                          steps_per_azimuth: int = 8, batch: int = DEFAULT_BATCH):
     """Per component m the steady tip responses y_m(t_k) = c z_m(t_k) (n, n_azimuth, 4)
     complex (rows w_tip m, phi_tip rad, their rates; per m/s of the component's
@@ -258,13 +259,13 @@ def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: i
     radii of the field sampling move with Blade.R and Rotor.hub_radius to first order: H is
     used as H + dH (r - r0), r the case's element radii and r0 = r with its derivative
     stopped (the value is H's; first derivatives exact, second ones not). None: the radii
-    held at those H was built at."""
+    held at those H was built at. system: as :func:`rotational_variance_curves`."""
+    system = onera_parts(case) if system is None else system
     case = rotor_case(case)
     if dH is not None:
         r = element_radii(case)
         H = H + dH * (r - jax.lax.stop_gradient(r))[None, None, :]
     rot = case.rotor
-    system = onera_system(case)
     NN = case.sizes.n_elements
     Om = case.flow.omega
     T = 2.0 * jnp.pi / Om
@@ -337,8 +338,8 @@ def rotational_responses(case, H, dH=None, *, plan: RotationalPlan, n_azimuth: i
     return y, G, floquet_multipliers(Phi_T)
 
 
-def _curves(case, H, dH, **kw):  # H, dH positional for jitted (the plan static)
-    return rotational_variance_curves(case, H, dH, **kw)
+def _curves(case, H, dH, system, **kw):  # positional for jitted (the plan static)
+    return rotational_variance_curves(case, H, dH, system, **kw)
 
 
 def onera_rotational_variance(case, *, n_azimuth: int | None = None, steps_per_azimuth: int | None = None,
@@ -367,7 +368,8 @@ def onera_rotational_variance(case, *, n_azimuth: int | None = None, steps_per_a
     T = 2 * math.pi / float(case.flow.omega)
     # the Floquet check first, on the body-fixed route's grid
     n0 = n_azimuth * -(-steps_per_period(case) // n_azimuth)
-    mult = lambda n: jitted(onera_multipliers, n_steps=n)(case)  # noqa: E731
+    system = onera_parts(case)  # one assembly for every program below
+    mult = lambda n: jitted(onera_multipliers, n_steps=n)(case, system)  # noqa: E731
     rho_max, n_chk = confirmed_stable(mult(n0), T, "the ONERA forward-flight system", n0, mult)
     rate = growth_rate(rho_max, T)
     tau_mem = math.log(MEMORY_DECAY) / abs(rate) if rate < 0 else 0.0
@@ -378,10 +380,10 @@ def onera_rotational_variance(case, *, n_azimuth: int | None = None, steps_per_a
         steps_per_azimuth = -(-need // n_azimuth)
     check_rotational_resources(case, plan, n_azimuth, steps_per_azimuth, batch)
     v = jitted(_curves, plan=plan, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, batch=batch)(
-        case, jnp.asarray(plan.H), jnp.asarray(plan.dH))
+        case, jnp.asarray(plan.H), jnp.asarray(plan.dH), system)
     v.pop("multipliers")
     n_steps = n_azimuth * steps_per_azimuth
-    mw, mp = jitted(onera_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case)
+    mw, mp = jitted(onera_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case, system)
     sw2 = plan.sigma_w2
     rel = (lambda x: float(x) / sw2) if sw2 > 0 else (lambda x: 0.0)
     info = dict(integrator=method, steps_per_cycle=n_steps, floquet_max_modulus=float(rho_max),

@@ -32,6 +32,7 @@ import numpy as np
 from ..compiled import jitted
 from ..checks import integer, number, seed as check_seed
 from ..errors import InputError
+from ..systems.build import onera_parts
 from ..turbulence.spectra import bins_from_gust
 from ..turbulence.synthesis import STREAM_ALPHA_G, realization_phases
 from .exact import onera_exact_responses
@@ -82,7 +83,7 @@ def single_record_statistics(case, *, records: int = 1000, duration: float = 15.
     n_cycles = int(np.floor(duration / T + 1e-9))
     if n_cycles < 2:
         raise InputError("duration", duration, f"a record of at least 2 cycles (T = {T:g} s)")
-    y, mult = jitted(onera_exact_responses, n_azimuth=n_azimuth)(case)
+    y, mult = jitted(onera_exact_responses, n_azimuth=n_azimuth)(case, onera_parts(case))
     check_stable(np.asarray(mult[0]), T, "the ONERA system (Eq. 17)")
     y = y[:, :, :2]  # w_tip, phi_tip
     bins, _ = bins_from_gust(case.gust)

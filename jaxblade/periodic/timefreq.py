@@ -31,11 +31,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..compiled import jitted
-from ..systems.build import rotor_case
 from ..checks import integer, number, optional_integer, seed as check_seed
 from ..errors import InputError, UnstableSystemError
 from ..integrate.rk4 import harmonic_rk4_cycle
-from ..systems.build import bin_aero, check_classical_rotor, classical_system
+from ..systems.build import check_classical_rotor, classical_parts, rotor_case
 from ..systems.classical import bin_table, u_eta_components
 from .exact import (BIN_BATCH, classical_cause, bin_centres_hz, classical_blade_verdict, classical_floquet,
                     classical_mean_response, classical_multipliers)
@@ -72,24 +71,24 @@ def check_settling(tol, max_cycles):
     integer("max_cycles", max_cycles, lo=1, hi=1_000_000)
 
 
-def classical_tf_responses(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = None, tol: float = 1e-8,
-                           max_cycles: int = 2000, u_eta=None):
+def classical_tf_responses(case, parts=None, *, n_azimuth: int = 100, steps_per_azimuth: int | None = None,
+                           tol: float = 1e-8, max_cycles: int = 2000, u_eta=None):
     """Per-bin tip responses y = H_c + i H_s (n_bins, n_azimuth, 4) on the last settled
     cycle, from rest (the paper's way), at psi_k of :func:`sample_grid_over_pi`.
 
     Returns (y, info) with info = dict(cycles (n_bins,), error_estimate (n_bins,),
     settled (n_bins,)). RK4 in real time, n_azimuth * steps_per_azimuth steps a period;
-    u_eta: a :class:`jaxblade.systems.classical.UEta` realization or None. Pure
-    (traceable; forward-mode differentiable only, see the module docstring).
+    u_eta: a :class:`jaxblade.systems.classical.UEta` realization or None; parts: the
+    case's ``systems.build.classical_parts`` where already assembled. Pure (traceable;
+    forward-mode differentiable only, see the module docstring).
     """
+    sys, bins = classical_parts(case) if parts is None else parts
     case = rotor_case(case)  # a rotor case: the rotor's period and reference stream
     steps_per_azimuth = resolve_steps_per_azimuth(n_azimuth, steps_per_azimuth)
-    sys = classical_system(case)
     T = sys.T
     t0 = 0.0  # the one azimuth grid: t_k = k T / n (docs/model.md, section 9)
     out = sys.outputs
     n_steps = n_azimuth * steps_per_azimuth
-    bins = bin_aero(case)
     # periodic coefficients (u_eta = 0): each bin's A(t), b(t) once, read every cycle
     table = bin_table(sys, bins, stage_times(t0, T, n_steps)) if u_eta is None else None
 
@@ -137,27 +136,29 @@ def _tf_grid(case, n_azimuth, steps_per_azimuth, what, *, n_systems=None, cycles
     return n // n_azimuth, rho_max, T
 
 
-def _settled_curves(case, *, n_azimuth, steps_per_azimuth, tol, max_cycles):
+def _settled_curves(case, parts=None, *, n_azimuth, steps_per_azimuth, tol, max_cycles):
     """Eqs. 27-29 of the responses from rest, and the settling info. Pure."""
-    y, info = classical_tf_responses(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
+    y, info = classical_tf_responses(case, parts, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
                                      max_cycles=max_cycles)
     return variance_from_responses(y, bin_weights(case)), info
 
 
-def classical_tf_curves(case, *, n_azimuth: int = 100, steps_per_azimuth: int | None = None, tol: float = 1e-8,
-                        max_cycles: int = 2000):
+def classical_tf_curves(case, parts=None, *, n_azimuth: int = 100, steps_per_azimuth: int | None = None,
+                        tol: float = 1e-8, max_cycles: int = 2000):
     """The time-frequency variances against azimuth (u_eta = 0): the dict of
     :func:`jaxblade.periodic.exact.classical_variance_curves` ((n_azimuth,) arrays at the
     azimuth bin centres, 'multipliers' (n_bins, 2N)) plus 'settled' (n_bins,) bool,
-    whether every bin's response settled to ``tol`` within ``max_cycles``.
+    whether every bin's response settled to ``tol`` within ``max_cycles``; parts as
+    :func:`classical_tf_responses`.
 
     Pure, no checks (neither stability nor settling: the caller reads 'multipliers'
     and 'settled'). Differentiable in forward mode only (``jax.jacfwd``, ``jax.jvp``):
     the settling loop is a ``lax.while_loop``, which reverse mode cannot pass.
     """
-    v, info = _settled_curves(case, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
+    parts = classical_parts(case) if parts is None else parts
+    v, info = _settled_curves(case, parts, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
                               max_cycles=max_cycles)
-    v["multipliers"] = classical_multipliers(case)
+    v["multipliers"] = classical_multipliers(case, parts)
     v["settled"] = info["settled"]
     return v
 
@@ -193,12 +194,13 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
                          "each bin's frequency-matched system from rest and needs it to decay, while the blade "
                          f"is stable (p-k: {stability['mode']} Re p = {stability['growth_rate_per_s']:.4g} 1/s); "
                          f"{exc}. classical-exact solves such bins by harmonic balance") from None
+    parts = classical_parts(case)  # one assembly for the curves and the mean response
     v, info = jitted(_settled_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
-                     max_cycles=max_cycles)(case)
+                     max_cycles=max_cycles)(case, parts)
     if not bool(np.all(np.asarray(info["settled"]))):
         raise UnstableSystemError(f"the response from rest did not settle to {tol:g} in {max_cycles} cycles "
                                   f"(largest Floquet multiplier modulus {rho_max:.6g})")
-    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case)
+    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case, parts)
     return variance_result(
         "classical-tf", v, sample_grid_over_pi(n_azimuth), mean_w=mw, mean_phi=mp,
         info=dict(n_bins=case.gust.n_bins, bin_width_hz=case.gust.bin_width_hz,
@@ -209,16 +211,17 @@ def classical_tf_variance(case, *, n_azimuth: int = 100, steps_per_azimuth: int 
                   **({} if stability is None else dict(stability=stability))))
 
 
-def _u_eta_curves(case, key, *, n_realizations, n_azimuth, steps_per_azimuth, settle_cycles, record_cycles):
+def _u_eta_curves(case, key, parts, *, n_realizations, n_azimuth, steps_per_azimuth, settle_cycles,
+                  record_cycles):
     """Eqs. 27-29 per u_eta realization r = 0..n_realizations-1 (dict of
     (n_realizations, n_azimuth) arrays), each from rest: settle_cycles cycles, then the
-    moments averaged over record_cycles cycles. Pure."""
-    sys = classical_system(case)
+    moments averaged over record_cycles cycles; parts: the case's
+    ``systems.build.classical_parts``. Pure."""
+    sys, ba = parts
     T = sys.T
     n_steps = n_azimuth * steps_per_azimuth
     t0 = 0.0  # the one azimuth grid: t_k = k T / n (docs/model.md, section 9)
     out = sys.outputs
-    ba = bin_aero(case)
     w = bin_weights(case)
 
     def per_bin(bi, ue):
@@ -264,10 +267,11 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
     key = jax.random.PRNGKey(seed) if key is None else key
     v = jitted(_u_eta_curves, n_realizations=n_realizations, n_azimuth=n_azimuth,
                steps_per_azimuth=steps_per_azimuth, settle_cycles=settle_cycles,
-               record_cycles=record_cycles)(case, key)
+               record_cycles=record_cycles)(case, key, classical_parts(case))
     v = {k: np.asarray(x) for k, x in v.items()}
     se = tuple(v[k].std(0, ddof=1) / math.sqrt(n_realizations) for k in ("var_w", "var_phi"))
-    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case0)
+    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth,
+                    steps_per_azimuth=steps_per_azimuth)(case0, classical_parts(case0))
     return variance_result(
         "classical-tf", {k: x.mean(0) for k, x in v.items()}, sample_grid_over_pi(n_azimuth),
         mean_w=mw, mean_phi=mp, stderr=se,

@@ -13,6 +13,11 @@ they return, with no rotor test of its own:
 - :func:`classical_stream`, :func:`classical_system`, :func:`bin_aero`: the classical
   section's stream (``PulsatingStream`` / ``RotorStream``), its system and the gust
   bins' C and S at the speed each station meets;
+- :func:`classical_parts`, :func:`onera_parts`: a case's assembly (the classical system
+  and its bins' C and S, the ONERA system), each one compiled program, that the concrete
+  methods pass to theirs as an argument: a method's program then compiles without the
+  mode shapes, the strip and the Bessel functions, and one assembly serves every program
+  of a case (multipliers, curves, mean response);
 - :func:`onera_system`: the ONERA system (``assemble_onera`` at u0, or
   ``forward_flight_system``); :func:`onera_mean_input`: t -> (A(t), b(t)) of its
   deterministic inputs (theta0, or the pitch and the inflow); :func:`lifted_theta0`: the
@@ -45,7 +50,8 @@ from .onera import OneraSystem, assemble_onera, forward_flight_system
 from .strip import blade_strip, section_stations
 
 __all__ = ["NONROTATING", "FORWARD_FLIGHT", "flight", "rotor_case", "spin", "classical_stream", "classical_system",
-           "bin_aero", "onera_system", "onera_mean_input", "lifted_theta0", "excitation", "check_rotor", "check_attached", "check_classical_rotor",
+           "bin_aero", "onera_system", "classical_parts", "onera_parts", "onera_mean_input", "lifted_theta0",
+           "excitation", "check_rotor", "check_attached", "check_classical_rotor",
            "not_for_rotor", "require_rotor", "frozen_stream_verdict", "onera_lag_rate", "stream_max_speed"]
 
 
@@ -246,6 +252,23 @@ def onera_system(case: Case) -> OneraSystem:
     (t_T = b/u0; mu, omega, theta0 define U(t) and the input, later), or with a rotor
     ``forward_flight_system`` (on :func:`rotor_case`)."""
     return flight(case).onera_system(case)
+
+
+@program
+def classical_parts(case: Case) -> tuple[ClassicalSystem, BinAero]:
+    """(:func:`classical_system`, :func:`bin_aero`) of ``case`` on its own stream
+    (:func:`rotor_case`), as one compiled program: a method's program that takes them
+    as arguments compiles without the assembly, and one assembly serves every method
+    of a case (the multipliers, the curves, the mean response). Differentiable."""
+    case = rotor_case(case)
+    return classical_system(case), bin_aero(case)
+
+
+@program
+def onera_parts(case: Case) -> OneraSystem:
+    """:func:`onera_system` of ``case`` on its own stream (:func:`rotor_case`), as its
+    own compiled program (as :func:`classical_parts`). Differentiable."""
+    return onera_system(rotor_case(case))
 
 
 def onera_mean_input(case: Case, system: OneraSystem):

@@ -20,7 +20,7 @@ from jaxblade.periodic.exact import (
 from jaxblade.params import Case, Flow, Gust, Rotor, Sizes
 from jaxblade.periodic.timefreq import classical_tf_variance
 from jaxblade.structure.calibrate import default_blade
-from jaxblade.systems.build import excitation
+from jaxblade.systems.build import classical_parts, excitation, onera_parts
 
 #: the CLI's blade at --n-flap 2 --n-torsion 1 --n-elements 2 (n_quad its default): the
 #: CLI test below shares the module's compiled programs
@@ -42,17 +42,45 @@ def test_classical_exact_converges_under_step_doubling(case):
     """Defaults (RK4, 200 steps a period) are accurate to ~1e-6 relative: the change on
     doubling the steps of a fourth-order scheme is 15/16 of the error."""
     # jitted as classical_exact_variance(case, n_azimuth=N_AZ) takes them (10 steps an azimuth
-    # bin: the default there), so the later tests reuse the first program
-    v1 = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case)
-    v2 = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=20, method="rk4")(case)
+    # bin: the default there; the case's assembly an argument), so the later tests reuse the first program
+    parts = classical_parts(case)
+    v1 = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case, parts)
+    v2 = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=20, method="rk4")(case, parts)
     for k in ("var_w", "var_phi", "var_wdot", "var_phidot"):
         assert _rel(v1[k], v2[k]) < 1e-6, k
 
 
+def test_a_method_takes_the_cases_assembly_and_gives_what_it_assembles_itself(case):
+    """The concrete methods pass the case's assembly (systems.build.classical_parts,
+    onera_parts) to their programs as an argument, so that a program compiles without the
+    mode shapes, the strip and Theodorsen's and Sears' functions, and one assembly serves the
+    multipliers, the curves and the mean. Their values are the self-assembling program's:
+    the ONERA curves bit for bit; the classical ones to rounding (C and S at the bins
+    evaluated in another program differ in the last bit; the relative difference is 1e-15 in
+    var_w and up to 6e-14 in the small covariances). The given assembly is the one used:
+    a blade changed in the case alone changes nothing."""
+    opts = dict(n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")
+    system = onera_parts(case)
+    given = jitted(onera_variance_curves, **opts)(case, system)
+    onera_own = jitted(onera_variance_curves, **opts)(case)
+    for k in onera_own:
+        np.testing.assert_array_equal(given[k], onera_own[k], err_msg=k)
+    parts = classical_parts(case)
+    given = jitted(classical_variance_curves, **opts)(case, parts)
+    own = jitted(classical_variance_curves, **opts)(case)
+    for k in own:
+        scale = float(np.max(np.abs(np.asarray(own[k]))))
+        np.testing.assert_allclose(given[k], own[k], rtol=0, atol=1e-12 * scale, err_msg=k)
+    stiffer = replace(case, blade=replace(case.blade, EI=2.0 * case.blade.EI))
+    np.testing.assert_array_equal(jitted(onera_variance_curves, **opts)(stiffer, system)["var_w"], onera_own["var_w"])
+    assert not np.allclose(jitted(onera_variance_curves, **opts)(stiffer)["var_w"], onera_own["var_w"], rtol=1e-3)
+
+
 @pytest.mark.slow
 def test_onera_exact_converges_and_discrete_differs_little(case):
-    v1 = jitted(onera_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case)
-    v2 = jitted(onera_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=20, method="rk4")(case)
+    system = onera_parts(case)  # as onera_exact_variance passes it
+    v1 = jitted(onera_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case, system)
+    v2 = jitted(onera_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=20, method="rk4")(case, system)
     assert _rel(v1["var_w"], v2["var_w"]) < 1e-6
     # the MC's discretization (dt = 1/800 s, first-order hold) against the harmonic input:
     # a small O(dt^2) difference (measured 7e-4 on w, 1.6e-3 on phi at the full size)

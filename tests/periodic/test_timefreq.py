@@ -15,6 +15,7 @@ from jaxblade.errors import InputError
 from jaxblade.periodic.exact import classical_exact_variance, classical_variance_curves
 from jaxblade.params import Case, Gust, Sizes
 from jaxblade.structure.calibrate import default_blade
+from jaxblade.systems.build import classical_parts
 from jaxblade.periodic.timefreq import classical_tf_curves, classical_tf_u_eta, classical_tf_variance, contraction_cycles
 
 #: the CLI's blade at --n-flap 2 --n-torsion 1 --n-elements 2 (n_quad its default): the
@@ -114,7 +115,8 @@ def test_tf_curves_hold_the_checks_results(case):
     assert bool(np.all(np.asarray(v["settled"])))
     assert float(np.max(np.abs(np.asarray(v["multipliers"])))) < 1
     # the program classical_exact_variance(case, n_azimuth=N_AZ) runs (10 steps an azimuth bin there)
-    ex = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(case)
+    ex = jitted(classical_variance_curves, n_azimuth=N_AZ, steps_per_azimuth=10, method="rk4")(
+        case, classical_parts(case))
     np.testing.assert_allclose(v["var_w"], ex["var_w"], rtol=0, atol=1e-6 * float(np.max(ex["var_w"])))
 
 
