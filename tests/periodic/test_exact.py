@@ -50,6 +50,7 @@ def test_classical_exact_converges_under_step_doubling(case):
         assert _rel(v1[k], v2[k]) < 1e-6, k
 
 
+@pytest.mark.slow
 def test_a_method_takes_the_cases_assembly_and_gives_what_it_assembles_itself(case):
     """The concrete methods pass the case's assembly (systems.build.classical_parts,
     onera_parts) to their programs as an argument, so that a program compiles without the
