@@ -136,7 +136,7 @@ def _tf_grid(case, n_azimuth, steps_per_azimuth, what, *, n_systems=None, cycles
     return n // n_azimuth, rho_max, T
 
 
-def _settled_curves(case, parts=None, *, n_azimuth, steps_per_azimuth, tol, max_cycles):
+def _settled_curves(case, parts, *, n_azimuth, steps_per_azimuth, tol, max_cycles):
     """Eqs. 27-29 of the responses from rest, and the settling info. Pure."""
     y, info = classical_tf_responses(case, parts, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth, tol=tol,
                                      max_cycles=max_cycles)
@@ -265,13 +265,13 @@ def classical_tf_u_eta(case, *, n_realizations: int = 16, key=None, n_azimuth: i
     if settle_cycles is None:
         settle_cycles = int(min(max_cycles, contraction_cycles(rho_max, tol) + 2))
     key = jax.random.PRNGKey(seed) if key is None else key
+    parts = classical_parts(case)  # u_eta is not in the assembly: the mean's too
     v = jitted(_u_eta_curves, n_realizations=n_realizations, n_azimuth=n_azimuth,
                steps_per_azimuth=steps_per_azimuth, settle_cycles=settle_cycles,
-               record_cycles=record_cycles)(case, key, classical_parts(case))
+               record_cycles=record_cycles)(case, key, parts)
     v = {k: np.asarray(x) for k, x in v.items()}
     se = tuple(v[k].std(0, ddof=1) / math.sqrt(n_realizations) for k in ("var_w", "var_phi"))
-    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth,
-                    steps_per_azimuth=steps_per_azimuth)(case0, classical_parts(case0))
+    mw, mp = jitted(classical_mean_response, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth)(case0, parts)
     return variance_result(
         "classical-tf", {k: x.mean(0) for k, x in v.items()}, sample_grid_over_pi(n_azimuth),
         mean_w=mw, mean_phi=mp, stderr=se,
