@@ -268,6 +268,10 @@ def kussner_sears_sparks(s, coeffs=KUSSNER_SEARS_SPARKS):
     return _two_exp(s, coeffs)
 
 
+#: s values per block of the indicial quadrature (host memory about 33 MB for Kussner's)
+_S_ROWS = 16
+
+
 def _indicial_exact(s, transfer, n_per_unit=400, k_max=None):
     """(2/pi) int_0^inf Re(H(k)) sin(k s)/k dk for s > 0 (host-side, NumPy).
 
@@ -300,8 +304,11 @@ def _indicial_exact(s, transfer, n_per_unit=400, k_max=None):
     lo, hi = edges[:-1], edges[1:]
     kk = (0.5 * (hi - lo)[:, None] * xg[None, :] + 0.5 * (hi + lo)[:, None]).ravel()
     ww = (0.5 * (hi - lo)[:, None] * wg[None, :]).ravel()
-    g = (re_h(kk) - h_inf) / kk
-    out = (2.0 / math.pi) * (np.sin(np.outer(s, kk)) * (g * ww)).sum(axis=1) + h_inf
+    gw = (re_h(kk) - h_inf) / kk * ww
+    # rows of 16 s values: each row's sum is the same, without the (n_s, 256k) temporaries
+    # (800 MB at n_s = 401) whose memory traffic made it four times slower
+    rows = [(np.sin(np.outer(s[i:i + _S_ROWS], kk)) * gw).sum(axis=1) for i in range(0, s.size, _S_ROWS)]
+    out = (2.0 / math.pi) * np.concatenate(rows) + h_inf
     # [0, 1e-9]: Re H - h_inf ~ H(0) - h_inf, sin(ks)/k ~ s: negligible (< 1e-8 s)
     return out
 

@@ -439,20 +439,21 @@ def classical_bin_plan(case, *, n_azimuth: int = 100, steps_per_azimuth: int = D
 def _classical_bin_curves(case, parts, n_azimuth, steps_per_azimuth, method, T):
     """The classical variance curves of every bin (dict of (n_azimuth,) arrays) and their
     info: the period map's solve where its multipliers are inside the unit circle
-    (the paper's cases: :func:`classical_variance_curves` unchanged, bit for bit), the
+    (the paper's cases: the bits of :func:`classical_variance_curves`), the
     harmonic-balance solve at the other bins (harmonics doubled until the truncation
     is below HILL_TAIL_MAX); UnstableSystemError at a resonance, InputError naming
-    Flow.mu where the harmonics do not converge. Host side."""
-    v = jitted(classical_variance_curves, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
-               method=method)(case, parts)
-    rho_bin, matched = _growing_bins(v.pop("multipliers"))
+    Flow.mu where the harmonics do not converge. Host side. The responses and their
+    variances are two programs, so that the bins' period maps are solved once whether
+    or not some bins then take the harmonic balance."""
+    y, mult = jitted(classical_exact_responses, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
+                     method=method)(case, parts)
+    rho_bin, matched = _growing_bins(mult)
     f = bin_centres_hz(case.gust)
     info = dict(period_map_bins=int(f.size - matched.size), harmonic_balance_bins=int(matched.size))
     if not matched.size:
         rho_max = float(rho_bin.max())
+        v = jitted(variance_from_responses)(y, bin_weights(case))
         return v, dict(info, floquet_max_modulus=rho_max, floquet_growth_rate_per_s=growth_rate(rho_max, T))
-    y, _ = jitted(classical_exact_responses, n_azimuth=n_azimuth, steps_per_azimuth=steps_per_azimuth,
-                  method=method)(case, parts)
     yh, cond, tail, K = _hill_converged(case, parts, f[matched], n_azimuth)
     bad = np.flatnonzero(~(cond <= HILL_COND_MAX))
     if bad.size:

@@ -26,6 +26,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..compiled import jitted
 from ..errors import InputError
 from ..params import Blade, Rotor, Sizes, pytree_dataclass
 from .rotation import rotation_stiffness, tail_integral
@@ -140,8 +141,13 @@ def flap_energy_fraction(blade: Blade, sizes: Sizes, v):
 def mode_labels(blade: Blade, sizes: Sizes, rotor: Rotor | None = None) -> list[str]:
     """'flap k' or 'torsion k' for each coupled mode (ascending frequency), named by
     where its kinetic energy lies (the flap-flap or the torsion-torsion block)."""
-    _, v = natural_frequencies(blade, sizes, rotor)
-    return labels_from_flap_fraction(np.asarray(flap_energy_fraction(blade, sizes, v)))
+    # one compiled program: op by op it compiled about a hundred kernels per new size
+    return labels_from_flap_fraction(np.asarray(jitted(_flap_fractions)(blade, sizes, rotor)))
+
+
+def _flap_fractions(blade: Blade, sizes: Sizes, rotor: Rotor | None = None):
+    """:func:`flap_energy_fraction` of each coupled mode of :func:`natural_frequencies`."""
+    return flap_energy_fraction(blade, sizes, natural_frequencies(blade, sizes, rotor)[1])
 
 
 def labels_from_flap_fraction(frac) -> list[str]:
