@@ -8,6 +8,7 @@ jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_cpu_enable_async_dispatch", False)  # jax-ml/jax#25861: CPU hangs
 
 import atexit  # noqa: E402
+import collections  # noqa: E402
 import gc  # noqa: E402
 import shutil  # noqa: E402
 import tempfile  # noqa: E402
@@ -93,3 +94,21 @@ def _release_compiled_programs(request):
             maps = f"{maps}->{_maps_and_rss()[0]}"
         with open(log, "a") as fh:
             fh.write(f"{os.environ.get('PYTEST_XDIST_WORKER', 'main')} {request.module.__name__} maps={maps} rss_mib={rss}\n")
+
+
+#: A slow-marked test's weight against a quick one's in the module order below (their
+#: mean times in the full suite: about 3.4 s and 0.15 s)
+SLOW_WEIGHT = 20
+
+
+def pytest_collection_modifyitems(config, items):
+    """The heaviest modules first (weight: a slow test SLOW_WEIGHT, another 1), each
+    module's tests in their own order. With ``--dist loadfile`` a worker takes the next
+    module when it is free, so the run ends on small modules and both workers finish
+    together; xdist's own order (by test count, switched off in pyproject's addopts)
+    put modules of few long tests last (tests/test_notebook.py: 44 s alone at the end of
+    one worker, 2026-12-25)."""
+    weight = collections.Counter()
+    for item in items:
+        weight[item.path] += SLOW_WEIGHT if item.get_closest_marker("slow") else 1
+    items.sort(key=lambda item: -weight[item.path])  # stable: each module stays contiguous
