@@ -270,8 +270,10 @@ def test_cli_json_same_bytes_with_and_without(tmp_path):
     nothing there, and its options echo says --no-cache. Three processes, on the variance
     at small sizes (the default case's took 60 s for the same fact). JAXBLADE_NO_CACHE=1
     turns off the same two switches (test_off_switches); modes' program from the cache in
-    a new process: test_new_process_loads_the_same_bits."""
-    argv = ["variance", "--method", "classical-exact", "--bins", "4", "--azimuth-bins", "20", "--n-flap", "2",
+    a new process: test_new_process_loads_the_same_bits. onera-exact: its programs took
+    3.7 s to compile in one process against classical-exact's 8.9 s (that one adds the p-k
+    verdict's), about 1.5 s less over the three processes."""
+    argv = ["variance", "--method", "onera-exact", "--bins", "4", "--azimuth-bins", "20", "--n-flap", "2",
             "--n-torsion", "1", "--n-elements", "2"]
     uncached = _cli(["--no-cache", *argv], tmp_path / "off")
     first = _cli(argv, tmp_path / "on")

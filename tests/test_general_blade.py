@@ -6,9 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import jax.numpy as jnp
@@ -248,25 +245,23 @@ def test_case_file_refuses(tmp_path, text, key):
     assert key in str(e.value) and str(p) in str(e.value)
 
 
-def _cli(*args):
-    env = dict(os.environ, PYTHONPATH=str(ROOT), JAXBLADE_NO_CACHE="1")
-    return subprocess.run([sys.executable, "-m", "jaxblade", *args], cwd=ROOT, env=env, capture_output=True,
-                          text=True, timeout=600)
-
-
-@pytest.mark.slow
-def test_cli_case_bad_file_one_line(tmp_path):
+def test_cli_case_bad_file_one_line(tmp_path, capsys):
+    """In this process (the command's exit code and stderr line; a bad case file's exit 2
+    and one stderr line as a separate process: tests/cli/test_bad_input.py's
+    test_bad_input_subprocess[case-wrong-type])."""
     p = _write(tmp_path, OWN + "stiffness = 3.0\n")
-    r = _cli("modes", "--case", str(p))
-    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
-    assert "blade.stiffness" in r.stderr and str(p) in r.stderr
+    capsys.readouterr()
+    assert main(["modes", "--case", str(p)]) == 2
+    cap = capsys.readouterr()
+    assert cap.out == "" and len(cap.err.strip().splitlines()) == 1
+    assert "blade.stiffness" in cap.err and str(p) in cap.err
 
 
 @pytest.mark.slow
 def test_cli_modes_case_and_override(capsys):
     """modes --case: the file's blade and mode counts; --n-flap / --n-torsion given on
-    the command line override the file. (In this process: what the command prints; its
-    exit and stderr as a process: test_cli_case_bad_file_one_line.)"""
+    the command line override the file. (In this process: what the command prints; a bad
+    case file's exit and stderr as a process: tests/cli/test_bad_input.py.)"""
     import json
 
     capsys.readouterr()

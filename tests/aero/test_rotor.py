@@ -38,6 +38,9 @@ from jaxblade.turbulence.spectra import alpha_spectrum_fields
 
 OMEGA_R = 2 * math.pi * 8.0  # rad/s: the paper's 8 Hz pulsation as a rotation
 HUB = 0.25  # m: R_tip = 0.75 m for the paper's 0.5 m blade
+#: the smallest blade that couples flap and torsion, for the checks whose fact is not
+#: about the mode count (2 + 1 modes, 2 elements)
+SMALL = dict(n_flap=2, n_torsion=1, n_elements=2)
 
 
 def rotor_case_of(mu=0.2, **kw):
@@ -139,7 +142,7 @@ def test_reversed_flow_section_closed_form():
 @pytest.mark.slow
 def test_hover_variance_independent_of_azimuth():
     # mu_R = 0, body-fixed turbulence: the system is time-invariant, the variance constant
-    rc = rotor_case_of(mu=0.0, case=dict(n_bins=4, f_hi_hz=20.0))
+    rc = rotor_case_of(mu=0.0, case=dict(n_bins=4, f_hi_hz=20.0, **SMALL))
     r = jb.variance(rc, "onera-exact", n_azimuth=8)
     for v in (r.var_w, r.var_phi):
         assert np.all(v > 0)
@@ -219,7 +222,7 @@ def test_forward_flight_floquet_two_integrators():
 def test_mc_within_standard_error_of_exact():
     # forward flight, mu_R = 0.25: the Monte Carlo (exact step maps) against the exact
     # periodic variance of its own discretization, per azimuth bin, within 3 sigma
-    rc = rotor_case_of(mu=0.25, cyclic_sin=math.radians(-2), case=dict(n_bins=10, f_hi_hz=20.0))
+    rc = rotor_case_of(mu=0.25, cyclic_sin=math.radians(-2), case=dict(n_bins=10, f_hi_hz=20.0, **SMALL))
     ex = jb.variance(rc, "onera-exact", discrete_dt=1.0 / 800)
     mc = jb.variance(rc, "onera-mc", realizations=128, duration=5.0, azimuth_bins=5)
     for k in ("var_w", "var_phi"):
@@ -238,8 +241,9 @@ def test_mc_within_standard_error_of_exact():
 @pytest.mark.slow
 def test_gradients_against_finite_differences():
     # d(peak var_w)/d(Rotor.speed) and /d(Rotor.advance_ratio) by jax.grad through
-    # api.variance, against central differences
-    assert_rotor_gradients(rotor_case_of(mu=0.2, case=dict(n_bins=6, f_hi_hz=12.0)), "onera-exact")
+    # api.variance, against central differences; the smallest blade that couples flap and
+    # torsion (2 + 1 modes, 2 elements: the sizes do not enter the fact)
+    assert_rotor_gradients(rotor_case_of(mu=0.2, case=dict(n_bins=6, f_hi_hz=12.0, **SMALL)), "onera-exact")
 
 
 def assert_rotor_gradients(c, method):

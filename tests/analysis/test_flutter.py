@@ -114,12 +114,13 @@ def test_bracket_refinement_hits_a_zero_of_the_damping(section, hp_classical):
     assert lo < uf < hi and hi - lo == pytest.approx(3.95 / (len(r.grid_u_m_s) - 1))
     # Re p of the converged branch changes sign across u_F, and is ~0 at u_F
     du = 1e-4
-    re = [float(jnp.real(pk_branch(section, u, pf)[0])) for u in (uf - du, uf, uf + du)]
+    branch = jax.jit(pk_branch)  # one program each (eagerly, each operation compiles alone)
+    re = [float(jnp.real(branch(section, u, pf)[0])) for u in (uf - du, uf, uf + du)]
     assert re[0] < 0 < re[2]
     slope = (re[2] - re[0]) / (2 * du)
     assert abs(re[1]) < abs(slope) * 1e-6  # a zero to ~1e-6 m/s
     # and p is the eigenvalue of the aerodynamic matrices at k = Im(p) b / u0 (the fixed point)
-    M, C, K = (np.asarray(m) for m in classical_matrices(section, uf, pf.imag))
+    M, C, K = (np.asarray(m) for m in jax.jit(classical_matrices)(section, uf, pf.imag))
     p = pf
     assert abs(np.linalg.det(M * p**2 + C * p + K)) < 1e-8 * np.linalg.norm(K) ** 2
 
@@ -134,7 +135,7 @@ def test_onera_section_against_theodorsen(section, hp_classical):
     r = flutter_search("onera", system=section, onera=Onera(a0=2 * math.pi, s=math.pi),
                        u_min=0.05, u_max=4.0, n_grid=40)
     assert abs(r.flutter_speed_m_s / hp_classical.flutter_speed_m_s - 1) < 0.20
-    lam, _ = onera_section_eigenvalues(section, Onera(a0=2 * math.pi, s=math.pi), r.flutter_speed_m_s)
+    lam, _ = jax.jit(onera_section_eigenvalues)(section, Onera(a0=2 * math.pi, s=math.pi), r.flutter_speed_m_s)
     assert abs(float(np.max(np.real(lam)))) < 1e-7
 
 
@@ -147,15 +148,17 @@ def _blade_case(raw=False, side=1.0, e=None):
 
 @pytest.fixture(scope="module")
 def blade_results():
-    """Both models, calibrated and raw, centroid aft; and e = 0 / ahead, calibrated."""
+    """Both models, calibrated and raw, centroid aft; and e = 0 / ahead, calibrated. One
+    grid size (40 speeds, refined alike) for every search: each model's programs compile
+    once (e = 0 / ahead on 50 speeds gave the same speeds to 1e-10 relative)."""
     out = {}
     for raw in (False, True):
         for model in ("classical", "onera"):
             out[(model, raw, "aft")] = flutter_speed(_blade_case(raw, -1.0), model, u_min=0.5, u_max=40.0,
                                                      n_grid=40)
     for model in ("classical", "onera"):
-        out[(model, False, "e0")] = flutter_speed(_blade_case(e=0.0), model, u_min=0.5, u_max=100.0, n_grid=50)
-        out[(model, False, "ahead")] = flutter_speed(_blade_case(), model, u_min=0.5, u_max=100.0, n_grid=50)
+        out[(model, False, "e0")] = flutter_speed(_blade_case(e=0.0), model, u_min=0.5, u_max=100.0, n_grid=40)
+        out[(model, False, "ahead")] = flutter_speed(_blade_case(), model, u_min=0.5, u_max=100.0, n_grid=40)
     return out
 
 
@@ -212,7 +215,8 @@ def test_onera_blade_refinement_is_a_zero_of_the_direct_eigenvalues(blade_result
     r = blade_results[("onera", False, "aft")]
     case = _blade_case(side=-1.0)
     du = 1e-4
-    lam_lo, lam_hi = (np.asarray(onera_eigenvalues(case, r.flutter_speed_m_s + s * du)[0]) for s in (-1, 1))
+    eig = jax.jit(onera_eigenvalues)  # one program (eagerly, each operation compiles alone)
+    lam_lo, lam_hi = (np.asarray(eig(case, r.flutter_speed_m_s + s * du)[0]) for s in (-1, 1))
     near = lambda lam: lam[np.argmin(np.abs(lam - r.eigenvalue))]  # noqa: E731
     assert near(lam_lo).real < 0 < near(lam_hi).real
     assert abs(near(lam_hi) - r.eigenvalue) < 1e-2
@@ -258,17 +262,21 @@ def test_cli_bad_input_one_line_exit_2(capsys, argv, name):
 def test_flutter_speed_gradient_matches_finite_differences(model):
     """d u_F / d x_theta of the typical section by the implicit Newton step, against
     central differences of the full search (brentq to 1e-10, step 1e-4: FD error
-    ~1e-6 relative)."""
+    ~1e-6 relative). The value and the derivative in one compiled program (evaluated
+    eagerly, their operations compiled one by one: 9 s of CPU against 1.4 s, classical);
+    the searches on the grid and ONERA coefficients of the module's other searches of
+    this section (hp_classical, test_onera_section_against_theodorsen): their programs."""
     on = Onera(a0=2 * math.pi, s=math.pi)
-    kw = dict(onera=on, u_min=1.0, u_max=3.0, n_grid=5, xtol=1e-11)
+    kw = dict(onera=on, u_min=0.05, u_max=4.0, n_grid=40, xtol=1e-11)
 
     def search(xt):
         return flutter_search(model, system=typical_section(**{**HP, "x_theta": xt}), **kw)
 
     r = search(HP["x_theta"])
     f = lambda xt: flutter_speed_value(r, system=typical_section(**{**HP, "x_theta": xt}), onera=on)  # noqa: E731
-    assert float(f(HP["x_theta"])) == pytest.approx(r.flutter_speed_m_s, abs=1e-9)
-    g = float(jax.grad(f)(HP["x_theta"]))
+    v, g = jax.jit(jax.value_and_grad(f))(HP["x_theta"])
+    assert float(v) == pytest.approx(r.flutter_speed_m_s, abs=1e-9)
+    g = float(g)
     h = 1e-4
     fd = (search(HP["x_theta"] + h).flutter_speed_m_s - search(HP["x_theta"] - h).flutter_speed_m_s) / (2 * h)
     assert g == pytest.approx(fd, rel=1e-5)
@@ -278,10 +286,11 @@ def test_flutter_speed_gradient_matches_finite_differences(model):
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["classical", "onera"])
 def test_a_second_search_with_new_values_compiles_nothing(model):
-    # the strip and the coefficients are arguments of module-level jitted functions
+    # the strip and the coefficients are arguments of module-level jitted functions (the
+    # grid of the module's other searches of the section: the first run may compile nothing too)
     def run(xt):
         return flutter_search(model, system=typical_section(**{**HP, "x_theta": xt}), onera=Onera(lam=xt),
-                              u_min=0.05, u_max=4.0, n_grid=8)
+                              u_min=0.05, u_max=4.0, n_grid=40)
 
     first = run(0.1)
     with compiles() as n:

@@ -116,9 +116,11 @@ def test_rotor_case_sensitivities_against_central_differences():
 
 @pytest.mark.slow
 def test_rotational_field_sensitivities_against_central_differences():
-    """Over 60 s on 2 cores: the reverse-mode Jacobian through the rotationally sampled
-    field's plan compiles once, at sizes already the smallest (2 flap + 1 torsion modes,
-    2 elements, 8 azimuth bins, 6 bins); the plan's shells are what it is about."""
+    """The reverse-mode Jacobian through the rotationally sampled field's plan compiles
+    once, at sizes already the smallest (2 flap + 1 torsion modes, 2 elements, 8 azimuth
+    bins, 6 bins); the plan's shells are what it is about. Length scale 100 m: 1200
+    components, 11 harmonics, 200 steps a period (at 10 m: 1508, 113 and 2000, 52 s of
+    CPU against 25 s; the checks agree to 3e-9 at either)."""
     # the rotationally sampled field: d/d sigma_w is exactly 2 var / sigma_w (the variance
     # is quadratic in it); d/d length_scale against a central difference through the same plan
     import math
@@ -126,8 +128,9 @@ def test_rotational_field_sensitivities_against_central_differences():
     from jaxblade.params import Rotor
     from jaxblade.periodic.rotational import onera_rotational_variance
 
+    L = 100.0
     rot = Rotor(speed=2 * math.pi * 8.0, hub_radius=0.25, advance_ratio=0.2, inflow_ratio=0.03, sigma_w=1.0,
-                length_scale=10.0, turbulence="rotational")
+                length_scale=L, turbulence="rotational")
     c = replace(Case(blade=default_blade(sizes=SIZES), gust=Gust(n_bins=6, f_hi_hz=12.0), sizes=SIZES), rotor=rot)
     s = sensitivities(c, "onera-exact", n_azimuth=8)
     direct = onera_rotational_variance(c, n_azimuth=8)
@@ -147,11 +150,11 @@ def test_rotational_field_sensitivities_against_central_differences():
     run = rotational_summary_program(plan, 8, spa)
     H, dH = jnp.asarray(plan.H), jnp.asarray(plan.dH)
     f = lambda cc: np.asarray(run(jax.tree.map(lambda x: jnp.asarray(x, dtype=jnp.float64), cc), H, dH))[0]  # noqa: E731
-    h = 1e-4
-    at = lambda L: rotor_case(replace(c, rotor=replace(rot, length_scale=L)))  # noqa: E731
-    assert float(f(at(10.0))) == pytest.approx(s["values"]["peak_var_w"], rel=1e-12)
+    h = 1e-5 * L
+    at = lambda x: rotor_case(replace(c, rotor=replace(rot, length_scale=x)))  # noqa: E731
+    assert float(f(at(L))) == pytest.approx(s["values"]["peak_var_w"], rel=1e-12)
     with compiles() as n:
-        fd = (float(f(at(10.0 + h))) - float(f(at(10.0 - h)))) / (2 * h)
+        fd = (float(f(at(L + h))) - float(f(at(L - h)))) / (2 * h)
     assert n() == 0, f"{n()} compilation(s): the differences rerun the summary's program"
     assert s["derivatives"]["peak_var_w"]["rotor.length_scale"] == pytest.approx(fd, rel=1e-5)
 

@@ -35,8 +35,10 @@ RUNS = [
 SLOW_RUNS = [
     ("flutter", ["flutter", "--model", "classical", "--grid", "8", "--u-max", "40", "--n-flap", "2",
                  "--n-torsion", "1"]),
-    # sensitivity has no --n-flap: the tutorial's wing has 2 flap + 1 torsion modes (the smallest)
-    ("sensitivity", ["sensitivity", "--method", "classical-exact", "--case", "examples/my_wing.toml", "--bins", "2",
+    # sensitivity has no --n-flap: the tutorial's wing has 2 flap + 1 torsion modes (the smallest);
+    # its default method, onera-exact: the same keys as classical-exact's (values, derivatives and
+    # elasticities by summary), in 10 s of CPU against 17 s
+    ("sensitivity", ["sensitivity", "--method", "onera-exact", "--case", "examples/my_wing.toml", "--bins", "2",
                      "--azimuth-bins", "8"]),
     ("fit-onera", ["fit-onera", "--target", "theodorsen", "--max-iter", "2"]),
     ("variance", ["variance", "--method", "classical-tf", *SMALL]),
@@ -167,9 +169,11 @@ def test_every_quick_subcommand_json_follows_the_one_list(capsys):
 @pytest.mark.slow
 def test_every_other_subcommand_and_method_json_follows_the_one_list(capsys, tmp_path):
     """Over 60 s on 2 cores: each subcommand and variance method's JSON has to be seen once
-    (SLOW_RUNS and CASE_RUNS, in this process), each at its smallest sizes. Timed one by
-    one on an idle machine (96 s in all): the rotor's stall Monte Carlo 21 s, sensitivity's
-    reverse-mode derivatives 18 s, the Dryden auto bins 14 s, classical-tf with u_eta 10 s."""
+    (SLOW_RUNS and CASE_RUNS, in this process), each at its smallest sizes. CPU seconds
+    one by one (2026-12-25, 86 s in all before the case run): the rotor's stall Monte Carlo 18.6 s (15 of them
+    its compile), classical-tf with u_eta 12.9 s, the Dryden auto bins 11.7 s (a bin
+    count of its own: about 4.5 s whatever the count, 42 or 67), sensitivity's reverse-mode
+    derivatives 10.1 s, classical-tf 8 s."""
     from jaxblade.casefile import paper_case_paths
 
     seen = _run_all(capsys, SLOW_RUNS)

@@ -281,7 +281,9 @@ def test_cli_json(capsys):
 @pytest.mark.slow
 def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, capsys):
     """A CLI run killed (SIGKILL) after its first checkpoint, then resumed, prints
-    exactly what an uninterrupted run prints."""
+    exactly what an uninterrupted run prints. The kill needs a process of its own; the
+    resume and the uninterrupted run are in this one (the checkpoint is the fact, not the
+    process that reads it; test_cli_json above compiled their kernel, chunk 4)."""
     import os
     import signal
     import subprocess
@@ -306,10 +308,9 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, capsys):
     assert os.path.exists(ck)
     with np.load(ck) as st:
         assert 0 < int(st["count"]) <= 24
-    q = subprocess.run([sys.executable, "-m", "jaxblade", *args, "--checkpoint", ck, "--resume"], env=env,
-                       capture_output=True, text=True, timeout=600)
-    assert q.returncode == 0, q.stderr
-    resumed = json.loads(q.stdout)
+    capsys.readouterr()
+    assert main([*args, "--checkpoint", ck, "--resume"]) == 0
+    resumed = json.loads(capsys.readouterr().out)
     assert main(args) == 0
     full = json.loads(capsys.readouterr().out)
     for k in ("sigma_w_tip_in", "sigma_phi_tip_deg", "stderr_sigma_w_tip_in", "stderr_sigma_phi_tip_deg", "peak_sigma_w_tip_in"):

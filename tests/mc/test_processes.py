@@ -1,7 +1,7 @@
 """The Monte Carlo across processes (jax.distributed, jaxblade.mc.processes; issue 19).
 
 3 real processes on 127.0.0.1 (CPU, one device each) give the bits of one process
-with one device; a worker killed mid-run stops the others with a one-line
+with one device (the test's own); a worker killed mid-run stops the others with a one-line
 error (bounded by the lost-peer timeout), and the checkpoint that process 0 wrote
 resumes in one process to the uninterrupted result. The CLI's joining errors (an
 unreachable coordinator, a count that does not match) exit 2 with one line.
@@ -9,6 +9,8 @@ unreachable coordinator, a count that does not match) exit 2 with one line.
 Small sizes: an 8-state blade, 1 s records, 300 realizations = 3 lane batches.
 """
 
+import contextlib
+import io
 import json
 import os
 import signal
@@ -29,10 +31,9 @@ from jaxblade.structure.calibrate import default_blade
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 FIELDS = ("var_w", "var_phi", "stderr_var_w", "stderr_var_phi", "var_wdot", "var_phidot", "mean_w", "mean_phi")
 
-SCRIPT = textwrap.dedent("""
+#: the run (``grp``: this process's Group, None for one process); prints process 0's result
+BODY = textwrap.dedent("""
     import json, sys
-    from jaxblade.mc import processes
-    grp = processes.connect()  # from JAXBLADE_COORDINATOR / _NUM_PROCESSES / _PROCESS_ID
     import jax
     from dataclasses import replace
     from jaxblade.params import Case, Sizes, raw_blade
@@ -47,6 +48,11 @@ SCRIPT = textwrap.dedent("""
         out.update(processes=jax.process_count(), local_devices=len(jax.local_devices()), info=r.info)
         json.dump(out, sys.stdout)
 """ % (FIELDS,))
+SCRIPT = textwrap.dedent("""
+    import json, sys
+    from jaxblade.mc import processes
+    grp = processes.connect()  # from JAXBLADE_COORDINATOR / _NUM_PROCESSES / _PROCESS_ID
+""") + BODY
 
 
 def _calibration():
@@ -92,10 +98,16 @@ def _finish(procs, timeout=900):
 
 
 def _one(kw):
-    p = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps(kw), _calibration()], cwd=ROOT, env=_env(),
-                       capture_output=True, text=True, timeout=900)
-    assert p.returncode == 0, p.stderr[-3000:]
-    return json.loads(p.stdout)
+    """The run in this process (one process, one device): its programs compile once here
+    for every call, where a new process would start JAX and trace them again."""
+    buf, argv = io.StringIO(), sys.argv
+    sys.argv = ["-c", json.dumps(kw), _calibration()]
+    try:
+        with contextlib.redirect_stdout(buf):
+            exec(compile(BODY, "<BODY>", "exec"), {"grp": None})
+    finally:
+        sys.argv = argv
+    return json.loads(buf.getvalue())
 
 
 def _same(a, b):
@@ -145,7 +157,7 @@ def test_a_killed_worker_stops_the_run_and_its_checkpoint_resumes(tmp_path):
     with np.load(ck, allow_pickle=False) as st:
         done = int(st["count"])
     assert 128 <= done < total and done % 128 == 0
-    # another process count: one process resumes it, and gets the uninterrupted bits
+    # another process count: one process (this one) resumes it, and gets the uninterrupted bits
     resumed = _one(dict(kw, resume=True))
     fresh = _one(dict(realizations=total, chunk=512))
     _same(fresh, resumed)

@@ -155,28 +155,32 @@ def test_cli_variance_rotational_case(tmp_path, capsys):
     assert len(d["var_w_tip_m2"]) == 10 and min(d["var_w_tip_m2"]) > 0
 
 
-DEVICE_SCRIPT = """
-import json, sys
-sys.path.insert(0, ".")
+#: the run, here (one device) and in a process with two; prints its outputs
+DEVICE_RUN = """
 import jax
 from tests.mc.test_rotational import small_case, DT
 from jaxblade.mc.superposed import superposed_variance
 r = superposed_variance(small_case(), realizations=300, seed=3, dt=DT, duration=0.5, settle_time=0.25, groups=30)
-json.dump(dict(n=len(jax.devices()), v=[r.var_w.tolist(), r.var_phi.tolist(), r.stderr_var_w.tolist()]), sys.stdout)
+out = dict(n=len(jax.devices()), v=[r.var_w.tolist(), r.var_phi.tolist(), r.stderr_var_w.tolist()])
 """
+DEVICE_SCRIPT = "import json, sys\nsys.path.insert(0, '.')\n" + DEVICE_RUN + "json.dump(out, sys.stdout)\n"
 
 
 @pytest.mark.slow
 def test_bit_identical_on_one_and_two_devices():
     # the lane batches spread over the devices as onera-mc's (3 lane batches, padded to
-    # 4 on 2 devices), the groups summed on the host in realization order: the same bits
+    # 4 on 2 devices), the groups summed on the host in realization order: the same bits.
+    # One device: this process (its own JAX start and traces would be a new process's
+    # cost); two: a new one (the count is fixed when JAX starts)
     import os
     import subprocess
     import sys
 
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    outs = []
-    for nd in (1, 2):
+    here = {}
+    exec(compile(DEVICE_RUN, "<DEVICE_RUN>", "exec"), here)
+    outs = [json.loads(json.dumps(here["out"]))]  # as the other's: through JSON
+    for nd in (2,):
         env = dict(os.environ, JAX_PLATFORMS="cpu", OPENBLAS_NUM_THREADS="1")
         flags = " ".join(f for f in env.get("XLA_FLAGS", "").split() if "force_host_platform_device_count" not in f)
         env["XLA_FLAGS"] = (flags + (f" --xla_force_host_platform_device_count={nd}" if nd > 1 else "")).strip()

@@ -1,9 +1,9 @@
 """Realizations sharded over devices (jaxblade.mc.sharding): identical bits to one device.
 
 The multi-device runs need XLA's forced host devices, which must be set before JAX
-starts, so they run in subprocesses (small sizes: an 8-state blade, 1 s, 300
-realizations = 3 lane batches for onera-mc, linear and through stall (issue 31), 22 in 11
-groups for onera-superposed).
+starts, so they run in a subprocess; the one-device runs in this process (small sizes:
+an 8-state blade, 1 s, 300 realizations = 3 lane batches for onera-mc, linear and
+through stall (issue 31), 22 in 11 groups for onera-superposed).
 """
 
 import json
@@ -16,8 +16,8 @@ import jax
 import numpy as np
 import pytest
 
-# two subprocesses (1 and 4 forced host devices) compiling the kernels afresh: ~25 s, and the
-# stall kernel (0.5 s at 1/3200 s) about as much again
+# a subprocess (4 forced host devices) and this process compiling the kernels afresh: ~25 s,
+# and the stall kernel (0.5 s at 1/3200 s) about as much again
 pytestmark = pytest.mark.slow
 
 from jaxblade.errors import InputError
@@ -27,8 +27,9 @@ from jaxblade.structure.calibrate import default_blade
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-SCRIPT = textwrap.dedent("""
-    import json, sys
+#: the runs (EI, K_phi given: the test process's calibration, the same bits, not compiled
+#: again) into ``out``; here (one device) and in a new process with 4 forced host devices
+BODY = textwrap.dedent("""
     import numpy as np
     import jax
     import jaxblade
@@ -38,7 +39,6 @@ SCRIPT = textwrap.dedent("""
     from jaxblade.mc.superposed import superposed_variance
 
     sizes = Sizes(n_flap=2, n_torsion=1, n_elements=2)
-    EI, K_phi = json.loads(sys.argv[1])  # the test process's calibration: the same bits, not compiled again
     case = Case(blade=replace(raw_blade(), EI=EI, K_phi=K_phi), sizes=sizes)
     out = dict(n_devices=len(jax.devices()))
 
@@ -61,8 +61,13 @@ SCRIPT = textwrap.dedent("""
                                              duration=0.5, settle_time=0.25, devices=devs))
     out["superposed"] = fields(superposed_variance(case, realizations=22, seed=3, duration=1.0, settle_time=0.25,
                                                    groups=11))
-    json.dump(out, sys.stdout)
 """)
+SCRIPT = "import json, sys\nEI, K_phi = json.loads(sys.argv[1])\n" + BODY + "json.dump(out, sys.stdout)\n"
+
+
+def _calibration():
+    b = default_blade(sizes=Sizes(n_flap=2, n_torsion=1, n_elements=2))
+    return b.EI, b.K_phi
 
 
 def _run(n_devices):
@@ -76,19 +81,27 @@ def _run(n_devices):
     # one OpenBLAS thread: its pool was seen to deadlock in np.linalg.eigvals (the
     # Floquet check) after XLA work in a fresh process
     env["OPENBLAS_NUM_THREADS"] = "1"
-    b = default_blade(sizes=Sizes(n_flap=2, n_torsion=1, n_elements=2))
-    p = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps([b.EI, b.K_phi])], capture_output=True, text=True,
-                       env=env, cwd=ROOT, timeout=600)
+    p = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps(list(_calibration()))], capture_output=True,
+                       text=True, env=env, cwd=ROOT, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
+def _here():
+    """The runs in this process (one device): what a new process would give, without its
+    JAX start and traces."""
+    EI, K_phi = _calibration()
+    ns = dict(EI=EI, K_phi=K_phi)
+    exec(compile(BODY, "<BODY>", "exec"), ns)
+    return json.loads(json.dumps(ns["out"]))  # as the other's: through JSON
+
+
 @pytest.fixture(scope="module")
 def runs():
-    """The script in two new processes, 4 forced host devices and 1 (about 75 s on 2
-    cores: each starts JAX and compiles onera-mc, its stall kernel and onera-superposed;
-    the device count is fixed when JAX starts, so it cannot run in this process)."""
-    return _run(4), _run(1)
+    """The runs in a new process with 4 forced host devices (the device count is fixed
+    when JAX starts, so it cannot run in this process) and in this one, with 1: each
+    compiles onera-mc, its stall kernel and onera-superposed."""
+    return _run(4), _here()
 
 
 def test_four_devices_are_used(runs):

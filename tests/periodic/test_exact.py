@@ -149,11 +149,13 @@ def test_exact_curves_differentiate_in_both_modes_like_central_differences(case,
     f = _peak_var_w(curves, small, leaf, n_azimuth=8)
     p = float(getattr(small.blade, leaf))
     h = 1e-5 * abs(p)
-    fj = jax.jit(f)
-    fd = (float(fj(p + h)) - float(fj(p - h))) / (2 * h)
+    # f and its forward-mode derivative in one program (one compile for both; the central
+    # difference reads its f), reverse mode in another
+    fwd = jax.jit(lambda x: (f(x), jax.jacfwd(f)(x)))
+    fd = (float(fwd(p + h)[0]) - float(fwd(p - h)[0])) / (2 * h)
     # central difference error ~ h^2 f''' / 6, ~1e-10 relative (measured 5e-10 to 2e-9)
     assert float(jax.jit(jax.grad(f))(p)) == pytest.approx(fd, rel=1e-7)
-    assert float(jax.jit(jax.jacfwd(f))(p)) == pytest.approx(fd, rel=1e-7)
+    assert float(fwd(p)[1]) == pytest.approx(fd, rel=1e-7)
 
 
 def test_bad_input_is_refused_before_any_work(case):

@@ -1,7 +1,6 @@
 """The paper's time-frequency method (jaxblade.periodic.timefreq): from rest against the exact
 steady state, convergence in bin width, random parametric excitation, the CLI."""
 
-import functools
 import json
 from dataclasses import replace
 
@@ -12,9 +11,10 @@ import pytest
 
 from jaxblade.compiled import jitted
 from jaxblade.errors import InputError
-from jaxblade.periodic.exact import classical_exact_variance, classical_variance_curves
+from jaxblade.periodic.exact import classical_exact_responses, classical_exact_variance, classical_variance_curves
 from jaxblade.params import Case, Gust, Sizes
 from jaxblade.structure.calibrate import default_blade
+from jaxblade.periodic.responses import bin_weights, variance_from_responses
 from jaxblade.systems.build import classical_parts
 from jaxblade.periodic.timefreq import classical_tf_curves, classical_tf_u_eta, classical_tf_variance, contraction_cycles
 
@@ -45,14 +45,20 @@ def test_from_rest_agrees_with_the_exact_periodic_steady_state(case):
 def test_variance_converges_in_bin_width(case):
     """Midpoint sums over 0-40 Hz with 10, 20, 40, 80 bins: the successive changes of
     the peak and mean tip variances shrink (second order once the bins resolve the
-    aerodynamically damped resonances). Over 60 s on 2 cores: three successive changes
-    need four bin counts, and the second order shows only once 40-80 bins resolve the
-    resonances."""
-    vals = []
-    curves = jax.jit(functools.partial(classical_variance_curves, n_azimuth=20))  # one program per n, not op by op
-    for n in (10, 20, 40, 80):
-        c = replace(case, gust=Gust(n_bins=n))
-        v = curves(c)
+    aerodynamically damped resonances). Three successive changes need four bin counts,
+    and the second order shows only once 40-80 bins resolve the resonances. The
+    responses at all 150 bin centres come from one program (classical_exact_responses
+    at f_hz), each grid's curves from its own bins' and weights as
+    classical_variance_curves forms them (variance_from_responses, bin_weights): one
+    compile, not one per bin count (measured changes d: 1.5e-1, 9.2e-3, 3.3e-4 in the
+    peak var_w)."""
+    grids = [replace(case, gust=Gust(n_bins=n)) for n in (10, 20, 40, 80)]
+    f_hz = np.concatenate([c.gust.bin_centres_hz() for c in grids])
+    y, _ = jitted(classical_exact_responses, n_azimuth=20)(case, f_hz=jnp.asarray(f_hz))
+    vals, i = [], 0
+    for c in grids:
+        v = variance_from_responses(y[i:i + c.gust.n_bins], bin_weights(c))
+        i += c.gust.n_bins
         vals.append([float(np.max(v["var_w"])), float(np.mean(v["var_w"])), float(np.max(v["var_phi"]))])
     vals = np.array(vals)
     d = np.abs(np.diff(vals, axis=0)) / vals[-1]
@@ -60,18 +66,26 @@ def test_variance_converges_in_bin_width(case):
     assert np.all(d[2] < 2e-2)
 
 
-@pytest.mark.slow
-def test_random_parametric_excitation_raises_variance_a_little_with_a_standard_error(case):
+@pytest.fixture(scope="module")
+def u_eta_run(case):
+    """classical_tf_u_eta of the case with u_eta rms 2 % of u0 (U_ETA, seed 5, 20 record
+    cycles: classical_tf_variance's), run once for the module's tests."""
     c = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
-    r = classical_tf_u_eta(c, record_cycles=20, **U_ETA)  # classical_tf_variance's record_cycles
+    return c, classical_tf_u_eta(c, record_cycles=20, seed=5, **U_ETA)
+
+
+@pytest.mark.slow
+def test_random_parametric_excitation_raises_variance_a_little_with_a_standard_error(case, u_eta_run):
+    _, r = u_eta_run
     ex = classical_exact_variance(case, n_azimuth=N_AZ)
     assert np.all(r.stderr_var_w > 0)
     ratio = np.mean(r.var_w) / np.mean(ex.var_w)
-    # the paper: "not very significant" (u_eta rms 2 % of u0)
+    # the paper: "not very significant" (u_eta rms 2 % of u0; measured 1.0006)
     assert 0.9 < ratio < 1.2
-    # u_eta -> 0 recovers the periodic result (the same from-rest integration)
+    # u_eta -> 0 recovers the periodic result (the same from-rest integration; the
+    # program of the run above: measured 8.4e-8 relative, as at tol 1e-9 and 2 x 2 cycles)
     c0 = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=1e-9))
-    r0 = classical_tf_u_eta(c0, n_realizations=2, n_azimuth=N_AZ, record_cycles=2, tol=1e-9)
+    r0 = classical_tf_u_eta(c0, record_cycles=20, **U_ETA)
     np.testing.assert_allclose(r0.var_w, ex.var_w, rtol=1e-5)
 
 
@@ -101,9 +115,9 @@ def test_tf_curves_differentiate_forward_like_central_differences_and_refuse_rev
 
     p = float(small.blade.e)
     h = 1e-5 * abs(p)
-    fj = jax.jit(f)
-    fd = (float(fj(p + h)) - float(fj(p - h))) / (2 * h)
-    assert float(jax.jit(jax.jacfwd(f))(p)) == pytest.approx(fd, rel=1e-7)  # measured 5e-10
+    fwd = jax.jit(lambda x: (f(x), jax.jacfwd(f)(x)))  # f and its derivative: one compile for both
+    fd = (float(fwd(p + h)[0]) - float(fwd(p - h)[0])) / (2 * h)
+    assert float(fwd(p)[1]) == pytest.approx(fd, rel=1e-7)  # measured 5e-10
     with pytest.raises(ValueError, match="Reverse-mode differentiation does not work for lax.while_loop"):
         jax.jit(jax.grad(f))(p)  # refused while tracing: nothing runs op by op
 
@@ -134,10 +148,9 @@ def test_bad_input_is_refused_before_any_work(case):
 
 
 @pytest.mark.slow
-def test_tf_variance_is_the_one_entry_for_u_eta(case):
-    c = replace(case, gust=Gust(n_bins=8, u_eta_rms_ratio=0.02))
+def test_tf_variance_is_the_one_entry_for_u_eta(u_eta_run):
+    c, b = u_eta_run  # classical_tf_u_eta(c, record_cycles=20, seed=5, **U_ETA)
     a = classical_tf_variance(c, seed=5, **U_ETA)
-    b = classical_tf_u_eta(c, record_cycles=20, seed=5, **U_ETA)
     assert a.info["u_eta"] and a.info["seed"] == 5 and a.info["realizations"] == U_ETA["n_realizations"]
     np.testing.assert_array_equal(a.var_w, b.var_w)
     np.testing.assert_array_equal(a.stderr_var_phi, b.stderr_var_phi)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from jaxblade import units
+from jaxblade.compiled import jitted
 from jaxblade.errors import InputError
 from jaxblade.params import Sizes, raw_blade
 from jaxblade.structure.calibrate import calibrate, calibrated_blade
@@ -100,7 +101,7 @@ def _no_gravity(b, **kw):
 def test_clamped_free_frequency_ratios_without_gravity_and_coupling():
     b = _no_gravity(raw_blade(), e=0.0)
     s = Sizes(n_flap=4, n_torsion=2)
-    f, _ = natural_frequencies(b, s)
+    f, _ = jitted(natural_frequencies)(b, s)
     labels = mode_labels(b, s)
     ff = np.array([fr for fr, lab in zip(np.asarray(f), labels) if lab.startswith("flap")])
     lam = flap_roots(4)  # checked against the table above
@@ -113,7 +114,7 @@ def test_clamped_free_frequency_ratios_without_gravity_and_coupling():
 def test_torsion_frequencies_match_closed_form():
     b = _no_gravity(raw_blade(), e=0.0)
     s = Sizes(n_flap=2, n_torsion=3)
-    f, _ = natural_frequencies(b, s)
+    f, _ = jitted(natural_frequencies)(b, s)
     labels = mode_labels(b, s)
     ft = np.array([fr for fr, lab in zip(np.asarray(f), labels) if lab.startswith("torsion")])
     z = np.asarray(torsion_roots(b.K_phi * b.R / b.GJ, 3))
@@ -124,17 +125,17 @@ def test_torsion_frequencies_match_closed_form():
 
 def test_zero_offset_decouples_flap_and_torsion():
     b = replace(raw_blade(), e=0.0)
-    s = structural_matrices(b, Sizes())
+    s = jitted(structural_matrices)(b, Sizes())
     nf = 3
     np.testing.assert_allclose(s.M[:nf, nf:], 0.0, atol=0)
     np.testing.assert_allclose(s.K[:nf, nf:], 0.0, atol=0)
     # with an offset the coupling is there, symmetric, and changes the frequencies
     b2 = raw_blade()
-    s2 = structural_matrices(b2, Sizes())
+    s2 = jitted(structural_matrices)(b2, Sizes())
     assert np.max(np.abs(np.asarray(s2.M[:nf, nf:]))) > 0
     np.testing.assert_allclose(s2.M, s2.M.T, atol=1e-15)
-    f0, _ = natural_frequencies(b, Sizes())
-    f1, _ = natural_frequencies(b2, Sizes())
+    f0, _ = jitted(natural_frequencies)(b, Sizes())
+    f1, _ = jitted(natural_frequencies)(b2, Sizes())
     assert not np.allclose(f0, f1, rtol=1e-4)
 
 
@@ -142,8 +143,8 @@ def test_offset_side_symmetry():
     """Mirroring the centroid (e -> -e) with the torsion coordinates flipped is the
     same structure: the frequencies cannot depend on the side."""
     b = raw_blade()
-    f1, _ = natural_frequencies(b, Sizes())
-    f2, _ = natural_frequencies(replace(b, e=-b.e), Sizes())
+    f1, _ = jitted(natural_frequencies)(b, Sizes())
+    f2, _ = jitted(natural_frequencies)(replace(b, e=-b.e), Sizes())
     np.testing.assert_allclose(f1, f2, rtol=1e-12)
 
 
@@ -151,8 +152,8 @@ def test_offset_side_symmetry():
 def test_gravity_softens_by_the_expected_amount():
     b = replace(raw_blade(), e=0.0)
     s = Sizes(n_flap=6, n_torsion=1)
-    f_g, _ = natural_frequencies(b, s)
-    f_0, _ = natural_frequencies(replace(b, g=0.0), s)
+    f_g, _ = jitted(natural_frequencies)(b, s)
+    f_0, _ = jitted(natural_frequencies)(replace(b, g=0.0), s)
     assert float(f_g[0]) < float(f_0[0])  # weight above a station compresses it
     # Rayleigh: omega^2 drops by m g R^2 int (1-x) psi1'^2 / (EI lam^4 / R)
     x, w = gauss_legendre(96)
@@ -169,7 +170,7 @@ def test_self_weight_buckling_load():
     s = Sizes(n_flap=8, n_torsion=1)
 
     def w2(g):
-        st = structural_matrices(replace(b, g=g), s)
+        st = jitted(structural_matrices)(replace(b, g=g), s)
         M, K = np.asarray(st.M[:8, :8]), np.asarray(st.K[:8, :8])
         return np.min(np.linalg.eigvals(np.linalg.solve(M, K)).real)
 
@@ -181,7 +182,7 @@ def test_self_weight_buckling_load():
 def test_calibration_hits_its_targets():
     s = Sizes()
     b = calibrated_blade(s)
-    f, _ = natural_frequencies(b, s)
+    f, _ = jitted(natural_frequencies)(b, s)
     labels = mode_labels(b, s)
     assert labels[:2] == ["flap 1", "torsion 1"]
     np.testing.assert_allclose(np.asarray(f[:2]), [10.0, 17.8], rtol=1e-10)
@@ -189,7 +190,7 @@ def test_calibration_hits_its_targets():
     assert b.K_phi < raw_blade().K_phi
     assert b.EI == pytest.approx(raw_blade().EI, rel=0.06)
     b2 = calibrate(raw_blade(), s, 9.0, 18.5)
-    f2, _ = natural_frequencies(b2, s)
+    f2, _ = jitted(natural_frequencies)(b2, s)
     np.testing.assert_allclose(np.asarray(f2[:2]), [9.0, 18.5], rtol=1e-10)
 
 
@@ -209,7 +210,7 @@ def test_calibration_refuses_bad_targets(f_flap, f_torsion, name):
 @pytest.mark.slow
 def test_first_frequencies_converge_as_modes_are_added():
     b = raw_blade()
-    fs = [np.asarray(natural_frequencies(b, Sizes(n_flap=n, n_torsion=n))[0][:2]) for n in (2, 3, 5, 8)]
+    fs = [np.asarray(jitted(natural_frequencies)(b, Sizes(n_flap=n, n_torsion=n))[0][:2]) for n in (2, 3, 5, 8)]
     d = [np.max(np.abs(fs[i] - fs[-1])) for i in range(3)]
     assert d[0] > d[1] > d[2]  # monotone convergence
     assert d[2] < 1e-3  # Hz
@@ -226,11 +227,12 @@ def test_tip_vectors():
 @pytest.mark.slow
 def test_frequencies_are_differentiable_in_every_parameter():
     b, s = raw_blade(), Sizes()
-    g = jax.grad(lambda b: natural_frequencies(b, s)[0][0])(b)
+    f1 = jax.jit(lambda b: natural_frequencies(b, s)[0][0])  # one program for the ten differences
+    g = jax.jit(jax.grad(f1))(b)
     for name in ("EI", "m", "R", "e", "g"):
         h = 1e-6 * max(abs(getattr(b, name)), 1e-3)
-        fp = natural_frequencies(replace(b, **{name: getattr(b, name) + h}), s)[0][0]
-        fm = natural_frequencies(replace(b, **{name: getattr(b, name) - h}), s)[0][0]
+        fp = f1(replace(b, **{name: getattr(b, name) + h}))
+        fm = f1(replace(b, **{name: getattr(b, name) - h}))
         assert getattr(g, name) == pytest.approx(float((fp - fm) / (2 * h)), rel=1e-5, abs=1e-9), name
 
 

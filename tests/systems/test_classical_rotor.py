@@ -373,14 +373,15 @@ def test_hover_mean_beside_onera_static():
     from jaxblade.periodic.exact import classical_mean_response, onera_mean_response
 
     jit = functools.partial(jax.jit, static_argnames=("n_azimuth", "steps_per_azimuth"))
-    d = []
+    d, wc = [], None
     for NN in (16, 32):
         c = jb.default_case(n_flap=2, n_torsion=1, n_elements=NN, lift_slope=5.9)
         bl = dataclasses.replace(c.blade, GJ=c.blade.GJ * 100, K_phi=c.blade.K_phi * 100, e=0.0)
         rc = rotor_case(dataclasses.replace(c, blade=bl, rotor=Rotor(speed=OMEGA_R, hub_radius=HUB, inflow_ratio=0.03,
                                                                       collective=math.radians(4.0))))
-        wc = np.asarray(jit(classical_mean_response)(rc, n_azimuth=4, steps_per_azimuth=50)[0])
+        if wc is None:  # the classical stations do not see NN: one run (seen: the same bits at NN = 16 and 32)
+            wc = np.asarray(jit(classical_mean_response)(rc, n_azimuth=4, steps_per_azimuth=50)[0])
+            assert np.ptp(wc) < 1e-12 * abs(wc[0]) and wc[0] > 0  # static, up
         wo = np.asarray(jit(onera_mean_response)(rc, n_azimuth=4, steps_per_azimuth=50)[0])
-        assert np.ptp(wc) < 1e-12 * abs(wc[0]) and wc[0] > 0  # static, up
         d.append(abs(wc[0] / wo[0] - 1))
     assert d[1] < 1e-3 and d[1] < d[0] / 3, d

@@ -13,6 +13,7 @@ import pytest
 
 from jaxblade.systems.build import rotor_case
 from jaxblade.casefile import load_case, to_case
+from jaxblade.compiled import jitted
 from jaxblade.params import Case, Classical, Gust, Sizes
 from jaxblade.periodic.steady import (
     periodic_steady_state,
@@ -27,6 +28,16 @@ SIZES = Sizes(n_flap=2, n_torsion=1, n_elements=2, n_quad=32)
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
+def _assembled(case):
+    """(classical_system, bin_aero) of the case, each one compiled program (called eagerly,
+    their operations compile one by one: most of each test's time)."""
+    return jitted(classical_system)(case), jitted(bin_aero)(case)
+
+
+#: the stage tables, one program for the tests below that share their sizes (64 steps)
+_tables = jax.jit(stage_tables)
+
+
 def _rel(a, b):
     return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / np.max(np.abs(np.asarray(b))))
 
@@ -37,8 +48,10 @@ def _paper(gust_force="u-u0"):
 
 
 def _example(name):
+    """An example's blade and stream at the paper case's sizes (SIZES, 6 bins): the
+    file's own section, tables and rotor, not its mode count, are what the tables test."""
     case = to_case(load_case(EXAMPLES / name, figure=False))
-    return replace(case, gust=replace(case.gust, n_bins=6))
+    return replace(case, gust=replace(case.gust, n_bins=6), sizes=SIZES)
 
 
 @pytest.mark.slow
@@ -47,11 +60,12 @@ def _example(name):
                          ids=["paper", "paper-u2", "tapered", "rotor"])
 def test_tables_are_the_systems_own_A_and_b(make):
     case = rotor_case(make())
-    sys, bins = classical_system(case), bin_aero(case)
+    sys, bins = _assembled(case)
     ts = jnp.array([0.0, 0.37, 0.61]) * sys.T
     A, b = jax.jit(lambda: stage_tables(sys, bins, ts))()
-    A_ref = jax.vmap(lambda bi: jax.vmap(lambda t: sys.A(t, bi.C, bi.omega))(ts))(bins)
-    b_ref = jax.vmap(lambda bi: jax.vmap(lambda t: sys.b_gust(t, bi))(ts))(bins)
+    # the references in one program too (run eagerly, each of their operations compiles alone)
+    A_ref, b_ref = jax.jit(lambda: (jax.vmap(lambda bi: jax.vmap(lambda t: sys.A(t, bi.C, bi.omega))(ts))(bins),
+                                    jax.vmap(lambda bi: jax.vmap(lambda t: sys.b_gust(t, bi))(ts))(bins)))()
     assert A.shape == A_ref.shape and b.shape == b_ref.shape
     assert _rel(A, A_ref) < 1e-13 and _rel(b, b_ref) < 1e-13
 
@@ -60,12 +74,12 @@ def test_tables_are_the_systems_own_A_and_b(make):
 @pytest.mark.parametrize("method", ["rk4"])
 def test_steady_state_from_tables_is_the_one_from_callables(method):
     case = _paper()
-    sys, bins = classical_system(case), bin_aero(case)
+    sys, bins = _assembled(case)
     bi = jax.tree_util.tree_map(lambda x: x[2], bins)
     n = 64
     ref = jax.jit(lambda: periodic_steady_state(lambda t: sys.A(t, bi.C, bi.omega), lambda t: sys.b_gust(t, bi),
                                                 bi.omega, sys.T, n, n_out=16, method=method))()
-    A, b = stage_tables(sys, bins, stage_times(0.0, sys.T, n, method))
+    A, b = _tables(sys, bins, stage_times(0.0, sys.T, n, method))
     new = jax.jit(lambda: periodic_steady_state_stages(A[2], b[2], bi.omega, sys.T, n_out=16, method=method))()
     assert _rel(new.p, ref.p) < 1e-12
     assert _rel(new.multipliers, ref.multipliers) < 1e-12
@@ -77,8 +91,8 @@ def test_several_frequencies_at_once_are_each_frequency_alone():
     gives each frequency's steady state and multipliers of the one-frequency call, for a
     real A (the real and imaginary parts apart) and a complex one."""
     case = _paper()
-    sys, bins = classical_system(case), bin_aero(case)
-    A, b = stage_tables(sys, bins, stage_times(0.0, sys.T, 64))
+    sys, bins = _assembled(case)
+    A, b = _tables(sys, bins, stage_times(0.0, sys.T, 64))
     omegas = jnp.asarray(bins.omega)
     for A_i in (A[2], A[2] + 0.05j * A[3]):
         together = jax.jit(lambda: periodic_steady_state_stages(A_i, b[2], omegas, sys.T, n_out=16))()

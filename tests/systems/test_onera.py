@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from jaxblade.aero.onera import onera_circulation_rate, onera_loads
+from jaxblade.compiled import jitted
 from jaxblade.params import Case, Onera, Sizes
 from jaxblade.systems.onera import StateLayout, assemble_onera, load_jacobian
 from jaxblade.systems.build import onera_system
@@ -22,9 +23,16 @@ def case():
     return Case(blade=default_blade())
 
 
+# The system and its functions compiled, one program each for the file (the same shapes
+# throughout): op by op each call compiled its operations anew.
+_AB = jax.jit(lambda s, U, Ud: s.AB(U, Ud))
+_jacobian = jax.jit(lambda s, U, Ud: s.jacobian(U, Ud))
+_load_jacobian = jax.jit(lambda c, U, Ud: load_jacobian(blade_strip(c), c.onera, c.flow.u0, U, Ud))
+
+
 @pytest.fixture(scope="module")
 def system(case):
-    return onera_system(case)
+    return jitted(onera_system)(case)
 
 
 @pytest.mark.slow
@@ -41,15 +49,15 @@ def test_monomial_decomposition_is_exact(case, system):
     any (U, Udot): the loads are linear in these monomials."""
     rng = np.random.default_rng(1)
     for U, Ud in rng.uniform([5.0, -300.0], [40.0, 300.0], size=(3, 2)):
-        direct = load_jacobian(blade_strip(case), case.onera, case.flow.u0, U, Ud)
-        np.testing.assert_allclose(system.jacobian(U, Ud), direct, rtol=1e-12,
+        direct = _load_jacobian(case, U, Ud)
+        np.testing.assert_allclose(_jacobian(system, U, Ud), direct, rtol=1e-12,
                                    atol=1e-12 * float(jnp.max(jnp.abs(direct))))
 
 
 @pytest.mark.slow
 def test_AB_solves_the_descriptor_form(system):
-    Mhat, Khat, Fhat = system.matrices(25.0, 40.0)
-    A, B = system.AB(25.0, 40.0)
+    Mhat, Khat, Fhat = jax.jit(lambda s: s.matrices(25.0, 40.0))(system)
+    A, B = _AB(system, 25.0, 40.0)
     np.testing.assert_allclose(Mhat @ A, Khat, atol=1e-9 * float(jnp.max(jnp.abs(Khat))))
     np.testing.assert_allclose(Mhat @ B, Fhat, atol=1e-9 * float(jnp.max(jnp.abs(Fhat))))
 
@@ -61,9 +69,9 @@ def test_fast_rhs_equals_AB(system):
     U = jnp.array([18.0, 23.0, 27.0, 30.0])
     Ud = jnp.array([-200.0, 0.0, 50.0, 300.0])
     u = jnp.array([0.05, -0.02, 0.0, 0.1])
-    r = system.rhs(x, u, U, Ud)
+    r = jax.jit(lambda s: s.rhs(x, u, U, Ud))(system)
     for i in range(4):
-        A, B = system.AB(U[i], Ud[i])
+        A, B = _AB(system, U[i], Ud[i])
         ref = A @ x[i] + B * u[i]
         np.testing.assert_allclose(r[i], ref, rtol=1e-11, atol=1e-11 * float(jnp.max(jnp.abs(ref))))
 
@@ -74,7 +82,7 @@ def test_steady_circulation(system, case):
     U, u = 23.0, 0.03
     lay = system.layout
     x = jnp.zeros(14).at[lay.gamma].set(case.onera.a0 * U * u)
-    A, B = system.AB(U, 0.0)
+    A, B = _AB(system, U, 0.0)
     np.testing.assert_allclose((A @ x + B * u)[lay.gamma], 0.0, atol=1e-12 * case.onera.a0 * U * u * 1e3)
 
 
@@ -83,11 +91,11 @@ def test_apparent_mass_reduces_to_classical(case):
     """With s = pi and U = u0 the flap-acceleration terms are the classical
     -pi rho b^2 wddot (lift) and -pi rho b^3 a wddot (moment) (docs/model.md section 6)."""
     c = replace(case, onera=Onera(s=np.pi))
-    sysm = onera_system(c)
+    sysm = jitted(onera_system)(c)
     lay, nf = sysm.layout, c.sizes.n_flap
     n, nd = lay.n, c.sizes.n_dof
     u0 = c.flow.u0
-    Ja = np.asarray(sysm.jacobian(u0, 0.0))[:nd, n:n + nf]
+    Ja = np.asarray(_jacobian(sysm, u0, 0.0))[:nd, n:n + nf]
     psi_m, th_m, P_psi, P_th = (np.asarray(v) for v in element_projections(c.blade, c.sizes))
     R, b, a, rho = c.blade.R, c.blade.b, c.blade.a, c.flow.rho
     ref_w = -np.pi * rho * b**2 * R**3 * P_psi.T @ psi_m
@@ -109,10 +117,10 @@ def test_element_projection_converges_to_exact_integral(case):
 def test_no_air_gives_structural_frequencies(case):
     """With (almost) no air the dof eigenvalues of A are +-i omega of the structure."""
     c = replace(case, flow=replace(case.flow, rho=1e-12))
-    A, _ = onera_system(c).AB(23.0, 0.0)
+    A, _ = _AB(jitted(onera_system)(c), 23.0, 0.0)
     ev = np.linalg.eigvals(np.asarray(A))
     osc = np.sort(np.abs(ev.imag[ev.imag > 1.0])) / (2 * np.pi)
-    f, _ = natural_frequencies(c.blade, c.sizes)
+    f, _ = jitted(natural_frequencies)(c.blade, c.sizes)
     np.testing.assert_allclose(osc, np.sort(np.asarray(f)), rtol=1e-8)
 
 
@@ -143,7 +151,7 @@ def test_typical_section_is_one_element_of_the_same_assembly():
     equation with alpha = alpha_p - hdot/u0 (docs/model.md section 6)."""
     sec = typical_section(a=-0.2, x_theta=0.1, mu_mass=20.0, r2=0.24, sigma=0.4)
     on, u0 = Onera(), 1.7
-    A = np.asarray(assemble_onera(sec, on, u0).AB(u0, 0.0)[0])
+    A = np.asarray(jax.jit(lambda sec: assemble_onera(sec, on, u0).AB(u0, 0.0)[0])(sec))  # one program
 
     def loads(v):  # x = [h, alpha, hd, alphad, Gamma], then [hdd, alphadd]
         _, al, hd, ald, gam, hdd, _ = v
@@ -151,7 +159,7 @@ def test_typical_section_is_one_element_of_the_same_assembly():
         L, M = onera_loads(on, sec.b, sec.a, sec.rho, u0, u0, 0.0, alpha, alpha_dot, gam)
         return jnp.stack([L, M, onera_circulation_rate(on, sec.b, u0, u0, alpha, ald, gam)])
 
-    J = np.asarray(jax.jacfwd(loads)(jnp.zeros(7)))
+    J = np.asarray(jax.jit(jax.jacfwd(loads))(jnp.zeros(7)))
     Ms, Ks = np.asarray(sec.M), np.asarray(sec.K)
     Mhat = np.eye(5)
     Mhat[2:4, 2:4] = Ms - J[:2, 5:]

@@ -75,7 +75,7 @@ def test_constant_tables_are_the_uniform_blade_systems():
     assert not c0.blade.spanwise_section and c1.blade.spanwise_section
     s0, s1 = (jitted(classical_system)(c) for c in (c0, c1))
     assert np.ndim(s0.b) == 0 and s1.b.shape == (c0.sizes.n_quad,)
-    b0, b1 = bin_aero(c0), bin_aero(c1)
+    b0, b1 = (jitted(bin_aero)(c) for c in (c0, c1))  # (eagerly, each operation compiles alone)
     assert b1.C.shape == (4, c0.sizes.n_quad)
     i = 2
     A_and_B = jax.jit(lambda s, bi, t: (s.A(t, bi.C, bi.omega), s.b_gust(t, bi)))
@@ -226,13 +226,18 @@ def test_k_method_reproduces_the_uniform_wing(hale_flutter):
 # ------------------------------------------------------------ (c) ONERA elements -> the span integrals
 
 
+@jax.jit
+def _onera_jacobian(strip, onera, u0):
+    """The ONERA elements' load Jacobian at u0, Udot = 0 (one program per strip size)."""
+    return assemble_onera(strip, onera, u0).jacobian(u0, 0.0)
+
+
 def _static_onera(strip, onera, u0):
     """The ONERA elements' static aerodynamic stiffness per Phi (n_dof, nt) and load
     per unit theta0 (n_dof,), N*m: the circulation at its steady state."""
-    sys = jitted(assemble_onera)(strip, onera, u0)
+    J = np.asarray(_onera_jacobian(strip, onera, u0))
     lay = StateLayout.of_strip(strip)
     nd = strip.n_dof
-    J = np.asarray(sys.jacobian(u0, 0.0))
     g = np.arange(lay.gamma.start, lay.gamma.stop)
     cols = np.r_[np.arange(lay.phi.start, lay.phi.stop), J.shape[1] - 1]
     Jd, Jg = J[:nd], J[nd:]
@@ -240,16 +245,20 @@ def _static_onera(strip, onera, u0):
     return out[:, :-1], out[:, -1]
 
 
+@jax.jit
+def _classical_static_parts(strip, u0):
+    """(K - Ks, M^-1 F, M) of the classical model at C = 1 (one program per strip size)."""
+    sys = assemble_classical(strip, PulsatingStream.of(strip.b, Flow(u0=u0, mu=0.0, rho=strip.rho)))
+    J = sys.section(0.0, 1.0 + 0.0j, 0.0)
+    Mtot, _, K = sys._generalized(J)
+    return K - sys.Ks, jnp.real(sys._forcing(J, J[..., 6])), Mtot  # M^-1 F, and M is the dof mass
+
+
 def _static_classical(strip, u0):
     """The classical model's quasi-steady (C = 1) static stiffness per Phi and load per
     theta0 (the span integrals by Gauss quadrature, b and a per station)."""
-    sys = assemble_classical(strip, PulsatingStream.of(strip.b, Flow(u0=u0, mu=0.0, rho=strip.rho)))
-    J = sys.section(0.0, 1.0 + 0.0j, 0.0)
-    _, _, K = sys._generalized(J)
+    Ka, f, Mtot = (np.asarray(x) for x in _classical_static_parts(strip, u0))
     nf = strip.n_flap
-    Ka = np.asarray(K - sys.Ks)
-    f = np.asarray(jnp.real(sys._forcing(J, J[..., 6])))  # M^-1 F, and M is the dof mass
-    Mtot = np.asarray(sys._generalized(J)[0])
     return -Ka[:, nf:], Mtot @ f[strip.n_dof:]
 
 

@@ -194,6 +194,16 @@ def test_case_file_gust_errors(tmp_path, gust, key):
 # ------------------------------------------------------------ the methods (slow)
 
 
+_F_CHUNK = 256
+
+
+@jax.jit
+def _classical_AB(sysC, ba):
+    """Eq. 16's A(C(k)) and gust input b at each of ba's frequencies (mu = 0)."""
+    return (jax.vmap(lambda Ck, w: sysC.A(0.0, Ck, w))(ba.C, ba.omega),
+            jax.vmap(lambda b: sysC.b_gust(0.0, b))(ba))
+
+
 def _resolvent_H(case, f_hz, model):
     """(n_f, 2) complex tip responses [w_tip (m), phi_tip (rad)] per rad of alpha_G at
     f_hz, from the steady (mu = 0) system: H = C (i omega I - A)^-1 B. ONERA: A, B of
@@ -204,10 +214,12 @@ def _resolvent_H(case, f_hz, model):
         A, B = (np.asarray(x) for x in sysO.AB(U0, 0.0))
         A, B, C = np.broadcast_to(A, (s.size,) + A.shape), np.broadcast_to(B, (s.size, B.size)), sysO.outputs
     else:
-        sysC, ba = classical_system(case), bin_aero(case, f_hz)
-        # jitted: one program per frequency count, not each primitive op by op
-        A = np.asarray(jax.jit(jax.vmap(lambda Ck, w: sysC.A(0.0, Ck, w)))(ba.C, ba.omega))
-        B = np.asarray(jax.jit(jax.vmap(lambda b: sysC.b_gust(0.0, b)))(ba))
+        sysC = classical_system(case)
+        # in chunks of one size (the last padded with its last frequency): one program and
+        # one set of bin_aero's eager ops for every frequency count, not one per count
+        n, pad = s.size, -s.size % _F_CHUNK
+        f = np.pad(np.asarray(f_hz, dtype=float), (0, pad), mode="edge").reshape(-1, _F_CHUNK)
+        A, B = (np.concatenate(x)[:n] for x in zip(*(_classical_AB(sysC, bin_aero(case, c)) for c in f)))
         C = sysC.outputs
     X = np.linalg.solve(s[:, None, None] * np.eye(A.shape[-1]) - A, B[..., None])[..., 0]
     return X @ np.asarray(C)[:2].T
