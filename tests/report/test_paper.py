@@ -15,9 +15,10 @@ from ..cli.test_output import check_json
 
 @pytest.fixture(scope="module")
 def quick_paper(tmp_path_factory):
-    """`jaxblade paper --quick` once for the module (about 200 s on 2 cores): every packaged
-    case at its quick sizes, in a new process, since the command's exit code, manifest and
-    files are the facts; both tests below read this one run."""
+    """`jaxblade paper --quick` once for the module (72-102 s in the suite on 2 cores,
+    2026-12-25; over 60 s because the fact is the main job itself: every packaged case at
+    its quick sizes, in a new process, since the command's exit code, manifest and files
+    are the facts); both tests below read this one run."""
     out = tmp_path_factory.mktemp("paper")
     r = subprocess.run([sys.executable, "-m", "jaxblade", "paper", "--quick", "--out", str(out), "--json"],
                        capture_output=True, text=True, timeout=1200)
