@@ -180,14 +180,13 @@ def test_bit_identical_on_one_and_two_devices():
     here = {}
     exec(compile(DEVICE_RUN, "<DEVICE_RUN>", "exec"), here)
     outs = [json.loads(json.dumps(here["out"]))]  # as the other's: through JSON
-    for nd in (2,):
-        env = dict(os.environ, JAX_PLATFORMS="cpu", OPENBLAS_NUM_THREADS="1")
-        flags = " ".join(f for f in env.get("XLA_FLAGS", "").split() if "force_host_platform_device_count" not in f)
-        env["XLA_FLAGS"] = (flags + (f" --xla_force_host_platform_device_count={nd}" if nd > 1 else "")).strip()
-        p = subprocess.run([sys.executable, "-c", DEVICE_SCRIPT], capture_output=True, text=True, env=env, cwd=root,
-                           timeout=600)
-        assert p.returncode == 0, p.stderr[-3000:]
-        outs.append(json.loads(p.stdout.strip().splitlines()[-1]))
+    env = dict(os.environ, JAX_PLATFORMS="cpu", OPENBLAS_NUM_THREADS="1")
+    flags = " ".join(f for f in env.get("XLA_FLAGS", "").split() if "force_host_platform_device_count" not in f)
+    env["XLA_FLAGS"] = (flags + " --xla_force_host_platform_device_count=2").strip()
+    p = subprocess.run([sys.executable, "-c", DEVICE_SCRIPT], capture_output=True, text=True, env=env, cwd=root,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    outs.append(json.loads(p.stdout.strip().splitlines()[-1]))
     assert [o["n"] for o in outs] == [1, 2]
     assert outs[0]["v"] == outs[1]["v"] and min(outs[0]["v"][0]) > 0
 
